@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.22)
+project(dirtflow VERSION 0.1.0 LANGUAGES CXX)
+
+# ---------------------------------------------------------------------------
+# Build settings
+# ---------------------------------------------------------------------------
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  # -O2 -g: fast enough to benchmark, symbols for perf/callgrind.
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(DIRTFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(DIRTFLOW_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+
+# Every binary lands in build/bin, every plugin in build/plugins: the engine
+# finds its plugins relative to its own executable, so a build tree runs as is.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(DIRTFLOW_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/plugins)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# ---------------------------------------------------------------------------
+# Dependencies (all from Debian 12 packages; see README "Set-up")
+# ---------------------------------------------------------------------------
+find_package(Threads REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(TBB REQUIRED COMPONENTS tbb)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+# PCL's config drags in VTK, whose config asks for MPI_C in a C++-only project.
+# dirtflow needs no visualisation, so keep VTK out.
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
+find_package(PCL REQUIRED COMPONENTS common sample_consensus segmentation filters)
+
+include(cmake/dirtflow.cmake)
+
+# ---------------------------------------------------------------------------
+# Layers: core (engine) <- stages (algorithms) <- plugins (adapters)
+# ---------------------------------------------------------------------------
+add_subdirectory(core)
+add_subdirectory(stages)
+add_subdirectory(plugins)
+
+if(DIRTFLOW_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(DIRTFLOW_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(benchmarks)
+endif()

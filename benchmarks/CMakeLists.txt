@@ -1,0 +1,19 @@
+# dirtflow_benchmark(<target> SOURCES ... LIBS ...)
+function(dirtflow_benchmark target)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_LIBS} benchmark::benchmark benchmark::benchmark_main)
+endfunction()
+
+# Stage benchmarks by convention: benchmarks/stages/<stage>[_<what>]_benchmark.cpp.
+file(GLOB stage_benchmarks CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stages/*_benchmark.cpp)
+foreach(src ${stage_benchmarks})
+  get_filename_component(stem ${src} NAME_WE)
+  string(REGEX REPLACE "_benchmark$" "" stage_stem ${stem})
+  dirtflow_stage_for_stem(${stage_stem} stage_lib)
+  dirtflow_benchmark(${stem} SOURCES ${src} LIBS ${stage_lib})
+endforeach()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core/CMakeLists.txt)
+  add_subdirectory(core)
+endif()

@@ -1,0 +1,30 @@
+include(GoogleTest)
+
+# dirtflow_gtest(<target> SOURCES ... LIBS ... [LABELS ...])
+function(dirtflow_gtest target)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
+  endif()
+  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST
+    PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "DIRTFLOW_LOG_LEVEL=warn")
+endfunction()
+
+
+# Stage tests by convention: tests/stages/<stage>[_<what>]_test.cpp links dirtflow_stage_<stage>.
+file(GLOB stage_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stages/*_test.cpp)
+foreach(src ${stage_tests})
+  get_filename_component(stem ${src} NAME_WE)
+  string(REGEX REPLACE "_test$" "" stage_stem ${stem})
+  dirtflow_stage_for_stem(${stage_stem} stage_lib)
+  dirtflow_gtest(${stem} SOURCES ${src} LIBS ${stage_lib})
+endforeach()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core/CMakeLists.txt)
+  add_subdirectory(core)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/CMakeLists.txt)
+  add_subdirectory(plugins)
+endif()

@@ -2,3 +2,26 @@
 add_library(dirtflow_types INTERFACE)
 target_include_directories(dirtflow_types INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dirtflow_types INTERFACE dirtflow_thirdparty)
+
+# The engine: frame packet, plugin ABI and loader, parameter schemas, graph
+# loading and validation, the TBB runner, statistics, logging. A shared library,
+# because every type that crosses the plugin boundary must live in one place.
+set(core_sources
+  src/params.cpp
+  src/slot_map.cpp
+  src/frame.cpp
+  src/plugin.cpp
+  src/plugin_loader.cpp
+  src/log.cpp
+  src/stats.cpp)
+foreach(optional src/graph.cpp src/runner.cpp)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${optional})
+    list(APPEND core_sources ${optional})
+  endif()
+endforeach()
+add_library(dirtflow_core SHARED ${core_sources})
+add_library(dirtflow::core ALIAS dirtflow_core)
+set_target_properties(dirtflow_core PROPERTIES OUTPUT_NAME dirtflow_core)
+target_link_libraries(dirtflow_core
+  PUBLIC dirtflow_types spdlog::spdlog
+  PRIVATE TBB::tbb yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} Threads::Threads)

@@ -1,0 +1,116 @@
+// YAML graph files: reading, validation and the validated graph description.
+//
+// A graph file:
+//   name: ipa2013                 # optional, defaults to the file stem
+//   description: ...              # optional
+//   threads: 0                    # worker threads, 0 = all cores
+//   max_in_flight: 4              # frames in the pipeline at once
+//   plugin_path: [my/plugins]     # optional extra plugin folders (relative to the file)
+//   source:  {plugin: synthetic_scene, params: {...}}
+//   nodes:                        # processing nodes
+//     - name: segment             # unique, snake_case
+//       plugin: ground_ransac
+//       after: [source]           # default: the previous node (the source for the first)
+//       params: {...}
+//   sinks:                        # like nodes; `after` defaults to every node without successor
+//     - {name: map_writer, plugin: map_server_writer}
+//
+// Validation runs in passes and collects every error, each with its position
+// (`file:line:col: error: message`, 1-based): YAML syntax; duplicate keys;
+// unknown keys (with a did-you-mean); wrong types; values out of range; missing
+// required values; unknown plugins (listing those available); `after` naming a
+// node that does not exist; cycles; a slot read that no upstream node writes;
+// two nodes that may run at the same time touching the same slot (write/write or
+// write/read); slot type mismatches.
+#pragma once
+
+#include <dirtflow/params.h>
+#include <dirtflow/plugin.h>
+
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace dirtflow {
+
+class PluginLoader;
+
+/// A position in a graph file (1-based line and column; 0 = unknown).
+struct SourceLocation {
+  std::string file;
+  int line = 0;
+  int column = 0;
+  std::string str() const;  ///< "file:line:col"
+};
+
+struct Diagnostic {
+  SourceLocation where;
+  std::string message;
+  std::string str() const;  ///< "file:line:col: error: message"
+};
+
+/// A configuration error: every diagnostic of every validation pass.
+class ConfigError : public std::runtime_error {
+ public:
+  explicit ConfigError(std::vector<Diagnostic> diagnostics);
+  const std::vector<Diagnostic>& diagnostics() const { return diagnostics_; }
+
+ private:
+  std::vector<Diagnostic> diagnostics_;
+};
+
+inline constexpr const char* kSourceNodeName = "source";
+
+struct NodeConfig {
+  std::string name;
+  std::string plugin;
+  const PluginSpec* spec = nullptr;  ///< resolved plugin, owned by the Registry
+  Params params;                     ///< validated, defaults merged
+  std::vector<std::string> after;    ///< upstream node names ("source" for the source)
+  SlotContract slots;                ///< the contract for these params
+  bool is_sink = false;
+  SourceLocation where;              ///< position of the node in the file
+};
+
+struct GraphConfig {
+  std::string name;
+  std::string description;
+  std::filesystem::path file;
+  int threads = 0;        ///< 0 = all cores
+  int max_in_flight = 4;
+  std::vector<std::filesystem::path> plugin_path;
+  NodeConfig source;
+  std::vector<NodeConfig> nodes;  ///< nodes then sinks, in a topological order
+};
+
+/// A `--set node.param=value` override.
+struct ParamOverride {
+  std::string node;
+  std::string param;
+  std::string value;  ///< YAML text of the value
+  std::string text;   ///< the whole argument, for error messages
+};
+/// Parses "node.param=value"; throws ConfigError on a malformed argument.
+ParamOverride parse_override(const std::string& text);
+
+/// Reads and validates a graph file. Plugin folders named in the file are loaded
+/// through `loader` before plugins are resolved. Throws ConfigError listing every
+/// problem found.
+GraphConfig load_graph_file(const std::filesystem::path& file, PluginLoader& loader,
+                            const std::vector<ParamOverride>& overrides = {});
+/// The same for YAML text; `display_name` is used as the file in positions.
+GraphConfig load_graph_string(const std::string& yaml, const std::string& display_name,
+                              PluginLoader& loader, const std::vector<ParamOverride>& overrides = {});
+
+/// Replaces the source of a validated graph (the command line's `--input`):
+/// finds the first source plugin that accepts `input` and sets its input param.
+/// Throws ConfigError if none does.
+void replace_source_for_input(GraphConfig& graph, const Registry& registry,
+                              const std::filesystem::path& input);
+
+/// Closest candidate by edit distance, or empty if nothing is close.
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
+
+}  // namespace dirtflow

@@ -1,0 +1,187 @@
+// The plugin interface: what a plugin library declares and what the engine calls.
+//
+// A plugin library exports one C entry point (see DIRTFLOW_PLUGIN below) that
+// returns a descriptor; the engine checks its ABI version and calls its register
+// function, which adds one or more PluginSpecs to the Registry. A PluginSpec
+// declares a node type: its parameters, the frame slots it reads and writes,
+// whether it is stateful, and a factory.
+//
+// Every type here lives in libdirtflow_core.so with out-of-line virtual
+// destructors, so typeinfo is unique across plugin libraries.
+#pragma once
+
+#include <dirtflow/frame.h>
+#include <dirtflow/params.h>
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace spdlog {
+class logger;
+}
+
+namespace dirtflow {
+
+// ---------------------------------------------------------------------------
+// ABI version. Bump MAJOR on any incompatible change of the types in core's
+// public headers; MINOR when adding. A plugin is refused when its major differs
+// from the engine's or its minor is newer (GStreamer's rule).
+// ---------------------------------------------------------------------------
+inline constexpr std::uint32_t kPluginAbiMajor = 1;
+inline constexpr std::uint32_t kPluginAbiMinor = 0;
+
+/// A slot a plugin reads or writes, with the type it expects there.
+struct SlotUse {
+  std::string name;
+  std::string type;
+
+  template <class T>
+  static SlotUse of(const Slot<T>& slot) {
+    return {slot.name, type_name<T>()};
+  }
+};
+
+/// The slots one node reads and writes (may depend on its parameters).
+struct SlotContract {
+  std::vector<SlotUse> reads;
+  std::vector<SlotUse> writes;
+};
+
+/// Run-wide context shared by every node of one run.
+struct RunContext {
+  std::string graph_name;
+  std::filesystem::path graph_file;   ///< empty for graphs not read from a file
+  std::filesystem::path output_dir;   ///< where sinks write (`--out`), created by the runner
+  SlotMap scene;                      ///< scene-level data a source publishes (labels, grid...)
+  std::atomic<bool> stop_requested{false};  ///< set on SIGINT/SIGTERM or --fail-fast
+};
+
+/// What a factory gets to build one node.
+struct NodeContext {
+  std::string node_name;                 ///< the node's name in the graph
+  const Params& params;                  ///< validated, defaults merged
+  std::shared_ptr<spdlog::logger> log;   ///< named "<node_name>"
+  RunContext& run;
+};
+
+/// A processing node. Stateless nodes (the default) are called from several
+/// threads at once on different frames, so process() must be thread-safe;
+/// stateful nodes are called serially, in frame order.
+class Node {
+ public:
+  virtual ~Node();
+  /// Processes one frame that no upstream node skipped or failed. Throw to fail
+  /// the frame; call frame.skip(name, reason) to skip it.
+  virtual void process(Frame& frame) = 0;
+  /// Called once after the last frame (flush, write outputs). Not called when
+  /// the run was aborted by an error before any frame.
+  virtual void finish();
+};
+
+/// A source produces the frames of a run, one at a time (always serially).
+class Source {
+ public:
+  virtual ~Source();
+  /// Fills the inputs of `frame` (not its index: the runner assigns it).
+  /// Returns false at the end of the stream. Throws on an unrecoverable error.
+  virtual bool next(Frame& frame) = 0;
+  /// Number of frames if known in advance (for progress and ETA).
+  virtual std::optional<std::size_t> size_hint() const;
+  /// Lines of a report printed at the end (entries skipped while reading...).
+  virtual std::vector<std::string> report() const;
+};
+
+enum class PluginKind { kSource, kStage, kSink };
+const char* to_string(PluginKind kind);
+
+/// Declaration of one node type.
+struct PluginSpec {
+  std::string name;          ///< the `plugin:` name in graphs, snake_case, unique
+  PluginKind kind = PluginKind::kStage;
+  std::string description;   ///< one sentence
+  ParamSchema params;
+  SlotContract slots;        ///< static contract; see `contract` for parameter-dependent ones
+  bool stateful = false;     ///< needs frames one at a time, in capture order
+  std::string example;       ///< a YAML example node, shown by `dirtflow describe`
+
+  /// Optional: the contract for given parameters (overrides `slots`).
+  std::function<SlotContract(const Params&)> contract;
+  /// Factory for kStage and kSink.
+  std::function<std::unique_ptr<Node>(const NodeContext&)> create_node;
+  /// Factory for kSource.
+  std::function<std::unique_ptr<Source>(const NodeContext&)> create_source;
+  /// For sources: does this source read the given `--input` path? The command
+  /// line asks every source and uses the first that says yes, setting `input_param`.
+  std::function<bool(const std::filesystem::path&)> accepts_input;
+  std::string input_param = "path";
+
+  std::string library;  ///< file it was loaded from (filled by the loader)
+
+  SlotContract contract_for(const Params& p) const { return contract ? contract(p) : slots; }
+};
+
+/// Thrown on plugin registration and loading errors.
+class PluginError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// All known node types. Plugins add to it from their register function.
+class Registry {
+ public:
+  Registry();
+  ~Registry();
+  Registry(const Registry&) = delete;
+  Registry& operator=(const Registry&) = delete;
+
+  /// Adds a node type; throws PluginError on a duplicate or malformed spec.
+  void add(PluginSpec spec);
+  const PluginSpec* find(const std::string& name) const;
+  std::vector<const PluginSpec*> all() const;  ///< sorted by name
+  std::vector<std::string> names() const;
+
+  /// The library whose register function is running (set by the loader, used to
+  /// fill PluginSpec::library and name both files in duplicate errors).
+  void set_current_library(std::string library) { current_library_ = std::move(library); }
+  /// Number of registered specs, and removal of those added after a count (the
+  /// loader's rollback when a register function throws half way).
+  std::size_t size() const { return specs_.size(); }
+  void truncate(std::size_t count);
+
+ private:
+  std::vector<std::unique_ptr<PluginSpec>> specs_;
+  std::string current_library_;
+};
+
+}  // namespace dirtflow
+
+// ---------------------------------------------------------------------------
+// The C entry point of a plugin library.
+// ---------------------------------------------------------------------------
+extern "C" {
+struct DirtflowPluginDescriptor {
+  std::uint32_t abi_major;
+  std::uint32_t abi_minor;
+  const char* name;         ///< library name, unique ("segmentation")
+  const char* description;  ///< one sentence
+  void (*register_plugins)(dirtflow::Registry& registry);
+};
+}
+
+#define DIRTFLOW_PLUGIN_ENTRY_POINT "dirtflow_plugin_descriptor"
+
+/// Defines the entry point of a plugin library:
+///   DIRTFLOW_PLUGIN("segmentation", "Floor plane segmentation", register_plugins)
+#define DIRTFLOW_PLUGIN(NAME, DESCRIPTION, REGISTER_FN)                                   \
+  extern "C" __attribute__((visibility("default"))) const DirtflowPluginDescriptor*      \
+  dirtflow_plugin_descriptor() {                                                          \
+    static const DirtflowPluginDescriptor descriptor{                                     \
+        dirtflow::kPluginAbiMajor, dirtflow::kPluginAbiMinor, NAME, DESCRIPTION, &REGISTER_FN}; \
+    return &descriptor;                                                                   \
+  }

@@ -1,0 +1,44 @@
+#include <dirtflow/log.h>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+#include <mutex>
+
+namespace dirtflow {
+
+namespace {
+std::mutex& logger_mutex() {
+  static std::mutex m;
+  return m;
+}
+}  // namespace
+
+bool set_log_level(const std::string& level) {
+  const auto parsed = spdlog::level::from_str(level);
+  // from_str returns `off` for unknown names: accept "off" only when asked for.
+  if (parsed == spdlog::level::off && level != "off") return false;
+  spdlog::set_level(parsed);
+  return true;
+}
+
+void init_logging_from_env() {
+  spdlog::set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
+  if (const char* env = std::getenv("DIRTFLOW_LOG_LEVEL")) set_log_level(env);
+}
+
+std::shared_ptr<spdlog::logger> node_logger(const std::string& name) {
+  std::lock_guard lock(logger_mutex());
+  if (auto existing = spdlog::get(name)) return existing;
+  // All node loggers share one stderr sink so lines from threads do not interleave.
+  static auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+  auto logger = std::make_shared<spdlog::logger>(name, sink);
+  logger->set_level(spdlog::get_level());
+  spdlog::register_logger(logger);
+  return logger;
+}
+
+std::shared_ptr<spdlog::logger> engine_logger() { return node_logger("dirtflow"); }
+
+}  // namespace dirtflow

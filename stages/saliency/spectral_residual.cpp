@@ -1,0 +1,262 @@
+#include "saliency/spectral_residual.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace dirtflow::stages {
+
+std::optional<SaliencyVariant> parse_saliency_variant(std::string_view name) {
+  if (name == "reference") return SaliencyVariant::kReference;
+  if (name == "paper") return SaliencyVariant::kPaper;
+  if (name == "phase_only") return SaliencyVariant::kPhaseOnly;
+  return std::nullopt;
+}
+
+std::string to_string(SaliencyVariant variant) {
+  switch (variant) {
+    case SaliencyVariant::kReference: return "reference";
+    case SaliencyVariant::kPaper: return "paper";
+    case SaliencyVariant::kPhaseOnly: return "phase_only";
+  }
+  return "unknown";
+}
+
+std::string SpectralResidualParams::validate() const {
+  std::ostringstream err;
+  if (!(image_size_ratio > 0.0 && image_size_ratio <= 1.0))
+    err << "image_size_ratio must be in (0, 1], got " << image_size_ratio;
+  else if (blur_iterations < 0)
+    err << "blur_iterations must be >= 0, got " << blur_iterations;
+  else if (!(blur_sigma > 0.0))
+    err << "blur_sigma must be > 0, got " << blur_sigma;
+  else if (!(log_epsilon >= 0.0) || !std::isfinite(log_epsilon))
+    err << "log_epsilon must be finite and >= 0, got " << log_epsilon;
+  else if (mask_dilate_iterations < 0 || mask_erode_iterations < 0 ||
+           mask_vertical_erode_iterations < 0)
+    err << "mask iteration counts must be >= 0, got dilate " << mask_dilate_iterations
+        << ", erode " << mask_erode_iterations << ", vertical erode "
+        << mask_vertical_erode_iterations;
+  else if (!(border_fraction >= 0.0 && border_fraction < 0.5))
+    err << "border_fraction must be in [0, 0.5), got " << border_fraction;
+  return err.str();
+}
+
+void check_saliency_inputs(const cv::Mat& bgr, const cv::Mat& valid_mask, std::string_view who) {
+  const std::string prefix(who);
+  if (bgr.empty()) throw std::invalid_argument(prefix + ": the colour image is empty");
+  if (bgr.type() != CV_8UC3)
+    throw std::invalid_argument(prefix + ": the colour image must be CV_8UC3 (BGR), got type " +
+                                std::to_string(bgr.type()));
+  if (!valid_mask.empty()) {
+    if (valid_mask.type() != CV_8UC1)
+      throw std::invalid_argument(prefix + ": the valid mask must be CV_8U, got type " +
+                                  std::to_string(valid_mask.type()));
+    if (valid_mask.size() != bgr.size()) {
+      std::ostringstream err;
+      err << prefix << ": size mismatch: valid mask " << valid_mask.cols << "x" << valid_mask.rows
+          << ", colour image " << bgr.cols << "x" << bgr.rows;
+      throw std::invalid_argument(err.str());
+    }
+  }
+}
+
+namespace {
+
+void throw_if_invalid(const SpectralResidualParams& params) {
+  if (const std::string err = params.validate(); !err.empty())
+    throw std::invalid_argument("spectral_residual_saliency: invalid params: " + err);
+}
+
+// spectrum <- exp(R) e^{i Phi} (or e^{i Phi} for PFT), in place. Works on the complex value
+// directly (F * exp(R) / A) instead of via an angle: cv::phase / cartToPolar are only accurate
+// to about 0.3 degrees. Where A = 0, Phi = atan2(0, 0) = 0, so the result is (exp(R), 0).
+void apply_residual_gain(const SpectralResidualParams& params, SaliencyWorkspace& ws) {
+  cv::Mat& spec = ws.spectrum;
+  const bool residual = params.variant != SaliencyVariant::kPhaseOnly;
+  if (residual) {
+    ws.amplitude.create(spec.size(), CV_32F);
+    ws.log_amplitude.create(spec.size(), CV_32F);
+    const float eps = static_cast<float>(params.log_epsilon);
+    for (int y = 0; y < spec.rows; ++y) {
+      const cv::Vec2f* f = spec.ptr<cv::Vec2f>(y);
+      float* a = ws.amplitude.ptr<float>(y);
+      float* l = ws.log_amplitude.ptr<float>(y);
+      for (int x = 0; x < spec.cols; ++x) {
+        a[x] = std::sqrt(f[x][0] * f[x][0] + f[x][1] * f[x][1]);
+        l[x] = std::log(a[x] + eps);
+      }
+    }
+    // Mean filter on the unshifted spectrum, OpenCV default border (see header).
+    cv::blur(ws.log_amplitude, ws.log_mean, cv::Size(3, 3));
+  }
+  for (int y = 0; y < spec.rows; ++y) {
+    cv::Vec2f* f = spec.ptr<cv::Vec2f>(y);
+    const float* a = residual ? ws.amplitude.ptr<float>(y) : nullptr;
+    const float* l = residual ? ws.log_amplitude.ptr<float>(y) : nullptr;
+    const float* m = residual ? ws.log_mean.ptr<float>(y) : nullptr;
+    for (int x = 0; x < spec.cols; ++x) {
+      float amp;
+      float target;  // the new amplitude
+      if (residual) {
+        amp = a[x];
+        target = std::exp(l[x] - m[x]);
+      } else {
+        amp = std::sqrt(f[x][0] * f[x][0] + f[x][1] * f[x][1]);
+        target = 1.0f;
+      }
+      if (amp > 0.0f) {
+        const float g = target / amp;
+        f[x][0] *= g;
+        f[x][1] *= g;
+      } else {
+        f[x][0] = target;
+        f[x][1] = 0.0f;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void compute_raw_saliency(const cv::Mat& bgr, const SpectralResidualParams& params,
+                          SaliencyWorkspace& ws, cv::Mat& out) {
+  check_saliency_inputs(bgr, cv::Mat(), "spectral_residual_saliency");
+  throw_if_invalid(params);
+
+  const cv::Size small(cvRound(bgr.cols * params.image_size_ratio),
+                       cvRound(bgr.rows * params.image_size_ratio));
+  if (small.width < 1 || small.height < 1) {
+    std::ostringstream err;
+    err << "spectral_residual_saliency: image " << bgr.cols << "x" << bgr.rows
+        << " downscaled by image_size_ratio " << params.image_size_ratio << " is empty";
+    throw std::invalid_argument(err.str());
+  }
+
+  // Step 1. Bilinear resize of the three channels at once equals resizing each channel.
+  if (params.image_size_ratio == 1.0)
+    bgr.copyTo(ws.small_bgr);
+  else
+    cv::resize(bgr, ws.small_bgr, cv::Size(), params.image_size_ratio, params.image_size_ratio,
+               cv::INTER_LINEAR);
+  cv::split(ws.small_bgr, ws.small_channels);
+
+  ws.accumulator.create(ws.small_bgr.size(), CV_32F);
+  ws.accumulator.setTo(0.0f);
+  const bool reference = params.variant == SaliencyVariant::kReference;
+  for (const cv::Mat& c : ws.small_channels) {
+    c.convertTo(ws.channel, CV_32F, 1.0 / 255.0);
+    // Step 2-5.
+    cv::dft(ws.channel, ws.spectrum, cv::DFT_COMPLEX_OUTPUT);
+    apply_residual_gain(params, ws);
+    cv::dft(ws.spectrum, ws.back, cv::DFT_INVERSE | cv::DFT_COMPLEX_OUTPUT);  // unscaled
+    // Step 6: combine.
+    for (int y = 0; y < ws.back.rows; ++y) {
+      const cv::Vec2f* d = ws.back.ptr<cv::Vec2f>(y);
+      float* acc = ws.accumulator.ptr<float>(y);
+      if (reference)
+        for (int x = 0; x < ws.back.cols; ++x) acc[x] += std::abs(d[x][0]);
+      else
+        for (int x = 0; x < ws.back.cols; ++x) acc[x] += d[x][0] * d[x][0] + d[x][1] * d[x][1];
+    }
+  }
+  if (reference) ws.accumulator *= 1.0 / static_cast<double>(ws.small_channels.size());
+
+  for (int i = 0; i < params.blur_iterations; ++i) {
+    cv::GaussianBlur(ws.accumulator, ws.smoothed, cv::Size(3, 3), params.blur_sigma,
+                     params.blur_sigma);
+    cv::swap(ws.accumulator, ws.smoothed);
+  }
+  if (ws.accumulator.size() == bgr.size())
+    ws.accumulator.copyTo(out);
+  else
+    cv::resize(ws.accumulator, out, bgr.size(), 0, 0, cv::INTER_LINEAR);
+}
+
+void compute_restriction_mask(const cv::Size& size, const cv::Mat& valid_mask,
+                              const SpectralResidualParams& params, SaliencyWorkspace& ws,
+                              cv::Mat& restriction) {
+  throw_if_invalid(params);
+  if (size.width <= 0 || size.height <= 0)
+    throw std::invalid_argument("spectral_residual_saliency: restriction mask size is empty");
+  if (!valid_mask.empty()) {
+    if (valid_mask.type() != CV_8UC1)
+      throw std::invalid_argument("spectral_residual_saliency: the valid mask must be CV_8U");
+    if (valid_mask.size() != size) {
+      std::ostringstream err;
+      err << "spectral_residual_saliency: size mismatch: valid mask " << valid_mask.cols << "x"
+          << valid_mask.rows << ", image " << size.width << "x" << size.height;
+      throw std::invalid_argument(err.str());
+    }
+  }
+
+  restriction.create(size, CV_8U);
+  if (params.restrict_to_mask && !valid_mask.empty()) {
+    const double scale = params.scale_mask_with_width ? size.width / 640.0 : 1.0;
+    const int dilations = static_cast<int>(std::lround(params.mask_dilate_iterations * scale));
+    const int erosions = static_cast<int>(std::lround(params.mask_erode_iterations * scale));
+    const int vertical =
+        static_cast<int>(std::lround(params.mask_vertical_erode_iterations * scale));
+    const cv::Mat square = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+    const cv::Mat column = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(1, 3));
+    cv::compare(valid_mask, 0, ws.mask_a, cv::CMP_NE);
+    // Default morphology border: outside the image counts as floor for erosion, so the image
+    // edge itself does not erode the mask (the border band below handles it).
+    if (dilations > 0) {
+      cv::dilate(ws.mask_a, ws.mask_b, square, cv::Point(-1, -1), dilations);
+      cv::swap(ws.mask_a, ws.mask_b);
+    }
+    if (erosions > 0) {
+      cv::erode(ws.mask_a, ws.mask_b, square, cv::Point(-1, -1), erosions);
+      cv::swap(ws.mask_a, ws.mask_b);
+    }
+    if (vertical > 0) {
+      cv::erode(ws.mask_a, ws.mask_b, column, cv::Point(-1, -1), vertical);
+      cv::swap(ws.mask_a, ws.mask_b);
+    }
+    ws.mask_a.copyTo(restriction);
+  } else {
+    restriction.setTo(255);
+  }
+
+  if (params.zero_border) {
+    // Integer band widths like the reference's W/20, H/20.
+    const int bx = std::min(static_cast<int>(size.width * params.border_fraction), size.width);
+    const int by = std::min(static_cast<int>(size.height * params.border_fraction), size.height);
+    if (by > 0) {
+      restriction.rowRange(0, by).setTo(0);
+      restriction.rowRange(size.height - by, size.height).setTo(0);
+    }
+    if (bx > 0) {
+      restriction.colRange(0, bx).setTo(0);
+      restriction.colRange(size.width - bx, size.width).setTo(0);
+    }
+  }
+}
+
+void apply_restriction_mask(cv::Mat& saliency, const cv::Mat& restriction) {
+  if (saliency.type() != CV_32F || restriction.type() != CV_8U ||
+      saliency.size() != restriction.size())
+    throw std::invalid_argument(
+        "apply_restriction_mask: needs a CV_32F saliency and a CV_8U mask of the same size");
+  for (int y = 0; y < saliency.rows; ++y) {
+    float* s = saliency.ptr<float>(y);
+    const uchar* m = restriction.ptr<uchar>(y);
+    for (int x = 0; x < saliency.cols; ++x)
+      if (!m[x]) s[x] = 0.0f;
+  }
+}
+
+cv::Mat compute_saliency(const cv::Mat& bgr, const cv::Mat& valid_mask,
+                         const SpectralResidualParams& params, SaliencyWorkspace& workspace) {
+  check_saliency_inputs(bgr, valid_mask, "spectral_residual_saliency");
+  cv::Mat out;
+  compute_raw_saliency(bgr, params, workspace, out);
+  compute_restriction_mask(bgr.size(), valid_mask, params, workspace, workspace.restriction);
+  apply_restriction_mask(out, workspace.restriction);
+  return out;
+}
+
+}  // namespace dirtflow::stages

@@ -1,0 +1,328 @@
+// Tests of the spectral residual saliency stage (algorithm.md section 3).
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <complex>
+#include <stdexcept>
+#include <vector>
+
+#include "saliency/spectral_residual.h"
+
+namespace dirtflow::stages {
+namespace {
+
+using Complex = std::complex<double>;
+
+int reflect101(int i, int n) {
+  if (n == 1) return 0;
+  while (i < 0 || i >= n) i = i < 0 ? -i : 2 * (n - 1) - i;
+  return i;
+}
+
+// 3x3 separable filter with taps k (k[0] at offset -1) and BORDER_REFLECT_101, in double.
+cv::Mat filter3x3(const cv::Mat& src, const double k[3]) {
+  cv::Mat dst(src.size(), CV_64F);
+  for (int y = 0; y < src.rows; ++y)
+    for (int x = 0; x < src.cols; ++x) {
+      double s = 0.0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          s += k[dy + 1] * k[dx + 1] *
+               src.at<double>(reflect101(y + dy, src.rows), reflect101(x + dx, src.cols));
+      dst.at<double>(y, x) = s;
+    }
+  return dst;
+}
+
+// The reference arithmetic of section 3, written step by step in double precision.
+cv::Mat reference_by_hand(const cv::Mat& bgr, double ratio, int blur_iterations, double eps) {
+  std::vector<cv::Mat> channels;
+  cv::split(bgr, channels);
+  cv::Mat sum;
+  for (const cv::Mat& c8 : channels) {
+    // 1. Downscale (bilinear) and scale to [0, 1].
+    cv::Mat small8;
+    if (ratio == 1.0)
+      small8 = c8.clone();
+    else
+      cv::resize(c8, small8, cv::Size(), ratio, ratio, cv::INTER_LINEAR);
+    cv::Mat c;
+    small8.convertTo(c, CV_64F, 1.0 / 255.0);
+    // 2. DFT, amplitude and phase.
+    cv::Mat spec;
+    cv::dft(c, spec, cv::DFT_COMPLEX_OUTPUT);
+    cv::Mat amp(c.size(), CV_64F), phase(c.size(), CV_64F), logamp(c.size(), CV_64F);
+    for (int y = 0; y < c.rows; ++y)
+      for (int x = 0; x < c.cols; ++x) {
+        const cv::Vec2d f = spec.at<cv::Vec2d>(y, x);
+        const Complex z(f[0], f[1]);
+        amp.at<double>(y, x) = std::abs(z);
+        phase.at<double>(y, x) = std::arg(z);
+        // 3. Log amplitude with the guard.
+        logamp.at<double>(y, x) = std::log(std::abs(z) + eps);
+      }
+    // 4. Spectral residual against the 3x3 mean.
+    const double mean_taps[3] = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+    const cv::Mat residual = logamp - filter3x3(logamp, mean_taps);
+    // 5. Inverse DFT of exp(R) e^{i Phi}, unscaled.
+    cv::Mat back_in(c.size(), CV_64FC2);
+    for (int y = 0; y < c.rows; ++y)
+      for (int x = 0; x < c.cols; ++x) {
+        const Complex z = std::polar(std::exp(residual.at<double>(y, x)), phase.at<double>(y, x));
+        back_in.at<cv::Vec2d>(y, x) = cv::Vec2d(z.real(), z.imag());
+      }
+    cv::Mat back;
+    cv::dft(back_in, back, cv::DFT_INVERSE | cv::DFT_COMPLEX_OUTPUT);
+    // 6. |Re|, summed here, averaged below.
+    cv::Mat re(c.size(), CV_64F);
+    for (int y = 0; y < c.rows; ++y)
+      for (int x = 0; x < c.cols; ++x) re.at<double>(y, x) = std::abs(back.at<cv::Vec2d>(y, x)[0]);
+    if (sum.empty())
+      sum = re;
+    else
+      sum += re;
+  }
+  cv::Mat mean = sum / 3.0;
+  const double w = std::exp(-1.0 / (2 * 0.8 * 0.8));
+  const double gauss[3] = {w / (1 + 2 * w), 1 / (1 + 2 * w), w / (1 + 2 * w)};
+  for (int i = 0; i < blur_iterations; ++i) mean = filter3x3(mean, gauss);
+  cv::Mat mean32, out;
+  mean.convertTo(mean32, CV_32F);
+  cv::resize(mean32, out, bgr.size(), 0, 0, cv::INTER_LINEAR);
+  return out;
+}
+
+cv::Mat random_image(cv::Size size, int seed) {
+  cv::Mat img(size, CV_8UC3);
+  cv::RNG rng(seed);
+  rng.fill(img, cv::RNG::UNIFORM, 0, 256);
+  return img;
+}
+
+// A periodic floor: vertical stripes (period 20 px) crossed by tile grooves every 80 px.
+cv::Mat periodic_floor(cv::Size size) {
+  cv::Mat img(size, CV_8UC3);
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x) {
+      const double stripe = 20.0 * std::sin(2.0 * CV_PI * x / 20.0);
+      const bool groove = (x % 80) < 2 || (y % 80) < 2;
+      const double v = 150.0 + stripe - (groove ? 40.0 : 0.0);
+      img.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(v * 0.9),
+                                          cv::saturate_cast<uchar>(v),
+                                          cv::saturate_cast<uchar>(v * 1.1));
+    }
+  return img;
+}
+
+TEST(SpectralResidualSaliency, ReferenceMatchesStepByStepArithmetic) {
+  const cv::Mat img = random_image({32, 24}, 7);
+  SpectralResidualParams params;  // reference variant
+  params.restrict_to_mask = false;
+  params.zero_border = false;
+  SaliencyWorkspace ws;
+  for (double ratio : {1.0, 0.5}) {
+    params.image_size_ratio = ratio;
+    cv::Mat raw;
+    compute_raw_saliency(img, params, ws, raw);
+    const cv::Mat expected = reference_by_hand(img, ratio, params.blur_iterations, 1e-9);
+    ASSERT_EQ(raw.type(), CV_32F);
+    ASSERT_EQ(raw.size(), img.size());
+    double max_expected = 0.0;
+    cv::minMaxLoc(expected, nullptr, &max_expected);
+    ASSERT_GT(max_expected, 0.0);
+    // Float DFTs against double: 1e-4 of the peak.
+    EXPECT_LE(cv::norm(raw, expected, cv::NORM_INF), 1e-4 * max_expected) << "ratio " << ratio;
+    // The full stage with restriction off is the raw map.
+    const cv::Mat full = compute_saliency(img, cv::Mat(), params, ws);
+    EXPECT_EQ(cv::norm(full, raw, cv::NORM_INF), 0.0);
+  }
+}
+
+TEST(SpectralResidualSaliency, RawScaleIsUnscaledInverseDft) {
+  // One pixel impulse: |F| = const, so R = 0 everywhere and exp(R) e^{i Phi} = F / |F|: the
+  // inverse (unscaled) DFT is N * delta, N = pixel count. With no blur and ratio 1, the
+  // reference map is N at the impulse and 0 elsewhere.
+  cv::Mat img(cv::Size(16, 12), CV_8UC3, cv::Scalar::all(0));
+  img.at<cv::Vec3b>(5, 7) = cv::Vec3b(255, 255, 255);
+  SpectralResidualParams params;
+  params.image_size_ratio = 1.0;
+  params.blur_iterations = 0;
+  params.log_epsilon = 0.0;  // no zero amplitude here
+  SaliencyWorkspace ws;
+  cv::Mat raw;
+  compute_raw_saliency(img, params, ws, raw);
+  cv::Mat expected(img.size(), CV_32F, cv::Scalar(0));
+  expected.at<float>(5, 7) = 16.0f * 12.0f;
+  EXPECT_LE(cv::norm(raw, expected, cv::NORM_INF), 1e-3);
+  // paper: sum over three channels of |N delta|^2 = 3 N^2.
+  params.variant = SaliencyVariant::kPaper;
+  compute_raw_saliency(img, params, ws, raw);
+  expected.at<float>(5, 7) = 3.0f * 192.0f * 192.0f;
+  EXPECT_LE(cv::norm(raw, expected, cv::NORM_INF), 1.0);
+}
+
+class SaliencyBlob : public ::testing::TestWithParam<SaliencyVariant> {};
+
+TEST_P(SaliencyBlob, MaximumIsAtTheBlob) {
+  cv::Mat img = periodic_floor({640, 480});
+  const cv::Point blob(402, 214);  // ~2 cm dark blob at 300 px/m
+  cv::circle(img, blob, 3, cv::Scalar(40, 30, 20), cv::FILLED);
+  SpectralResidualParams params;
+  params.variant = GetParam();
+  SaliencyWorkspace ws;
+  const cv::Mat sal = compute_saliency(img, cv::Mat(), params, ws);
+  double max_value = 0.0;
+  cv::Point max_at;
+  cv::minMaxLoc(sal, nullptr, &max_value, nullptr, &max_at);
+  EXPECT_TRUE(std::isfinite(max_value));
+  EXPECT_LE(cv::norm(max_at - blob), 6.0) << "max at " << max_at << " for " << to_string(GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(AllVariants, SaliencyBlob,
+                         ::testing::Values(SaliencyVariant::kReference, SaliencyVariant::kPaper,
+                                           SaliencyVariant::kPhaseOnly),
+                         [](const auto& info) { return to_string(info.param); });
+
+TEST(SpectralResidualSaliency, RestrictionZeroesOutsideErodedMaskAndBorder) {
+  const cv::Mat img = random_image({640, 480}, 3);
+  cv::Mat valid(img.size(), CV_8U, cv::Scalar(0));
+  valid(cv::Rect(cv::Point(100, 80), cv::Point(540, 400))).setTo(255);
+  SpectralResidualParams params;
+  SaliencyWorkspace ws;
+  // Dilate 2 then erode 25 (3x3): x [100,540) -> [123,517); y [80,400) -> [103,377);
+  // then erode 15 vertically: y -> [118,362).
+  cv::Mat restriction;
+  compute_restriction_mask(img.size(), valid, params, ws, restriction);
+  cv::Mat expected(img.size(), CV_8U, cv::Scalar(0));
+  expected(cv::Rect(cv::Point(123, 118), cv::Point(517, 362))).setTo(255);
+  EXPECT_EQ(cv::norm(restriction, expected, cv::NORM_INF), 0.0);
+
+  const cv::Mat sal = compute_saliency(img, valid, params, ws);
+  cv::Mat outside_values;
+  sal.copyTo(outside_values, expected == 0);
+  EXPECT_EQ(cv::norm(outside_values, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::countNonZero(sal), 0.9 * cv::countNonZero(expected));
+
+  // No mask: only the W/20, H/20 band (32 px, 24 px) is zeroed.
+  compute_restriction_mask(img.size(), cv::Mat(), params, ws, restriction);
+  expected.setTo(0);
+  expected(cv::Rect(cv::Point(32, 24), cv::Point(608, 456))).setTo(255);
+  EXPECT_EQ(cv::norm(restriction, expected, cv::NORM_INF), 0.0);
+
+  // Iterations scale with width/640 (rounded half away from zero): at 320 px wide dilate 1,
+  // erode 13 (12.5), vertical 8 (7.5).
+  cv::Mat half_valid(cv::Size(320, 240), CV_8U, cv::Scalar(0));
+  half_valid(cv::Rect(cv::Point(50, 40), cv::Point(270, 200))).setTo(255);
+  compute_restriction_mask(half_valid.size(), half_valid, params, ws, restriction);
+  cv::Mat half_expected(half_valid.size(), CV_8U, cv::Scalar(0));
+  half_expected(cv::Rect(cv::Point(50 - 1 + 13, 40 - 1 + 13 + 8),
+                         cv::Point(270 + 1 - 13, 200 + 1 - 13 - 8)))
+      .setTo(255);
+  EXPECT_EQ(cv::norm(restriction, half_expected, cv::NORM_INF), 0.0);
+
+  // Both switched off: the raw map.
+  params.restrict_to_mask = false;
+  params.zero_border = false;
+  cv::Mat raw;
+  compute_raw_saliency(img, params, ws, raw);
+  EXPECT_EQ(cv::norm(compute_saliency(img, valid, params, ws), raw, cv::NORM_INF), 0.0);
+}
+
+TEST(SpectralResidualSaliency, ConstantImagesGiveFiniteOutput) {
+  SaliencyWorkspace ws;
+  for (SaliencyVariant v :
+       {SaliencyVariant::kReference, SaliencyVariant::kPaper, SaliencyVariant::kPhaseOnly}) {
+    SpectralResidualParams params;
+    params.variant = v;
+    for (int level : {0, 128}) {
+      const cv::Mat img(cv::Size(64, 48), CV_8UC3, cv::Scalar::all(level));
+      const cv::Mat sal = compute_saliency(img, cv::Mat(), params, ws);
+      EXPECT_TRUE(cv::checkRange(sal)) << to_string(v) << " level " << level;
+    }
+  }
+  // Without the guard a black image is log(0) = -inf, as in the reference: not finite.
+  SpectralResidualParams unguarded;
+  unguarded.log_epsilon = 0.0;
+  const cv::Mat black(cv::Size(64, 48), CV_8UC3, cv::Scalar::all(0));
+  cv::Mat raw;
+  compute_raw_saliency(black, unguarded, ws, raw);
+  EXPECT_FALSE(cv::checkRange(raw));
+}
+
+TEST(SpectralResidualSaliency, VariantNamesRoundTrip) {
+  for (SaliencyVariant v :
+       {SaliencyVariant::kReference, SaliencyVariant::kPaper, SaliencyVariant::kPhaseOnly}) {
+    const auto parsed = parse_saliency_variant(to_string(v));
+    ASSERT_TRUE(parsed.has_value());
+    EXPECT_EQ(*parsed, v);
+  }
+  EXPECT_EQ(to_string(SaliencyVariant::kPhaseOnly), "phase_only");
+  EXPECT_FALSE(parse_saliency_variant("Reference").has_value());
+  EXPECT_FALSE(parse_saliency_variant("").has_value());
+}
+
+TEST(SpectralResidualSaliency, ValidateNamesTheBadField) {
+  EXPECT_EQ(SpectralResidualParams{}.validate(), "");
+  SpectralResidualParams p;
+  p.image_size_ratio = 0.0;
+  EXPECT_NE(p.validate().find("image_size_ratio"), std::string::npos);
+  p = {};
+  p.blur_iterations = -1;
+  EXPECT_NE(p.validate().find("blur_iterations"), std::string::npos);
+  p = {};
+  p.blur_sigma = 0.0;
+  EXPECT_NE(p.validate().find("blur_sigma"), std::string::npos);
+  p = {};
+  p.log_epsilon = -1.0;
+  EXPECT_NE(p.validate().find("log_epsilon"), std::string::npos);
+  p = {};
+  p.mask_erode_iterations = -3;
+  EXPECT_NE(p.validate().find("mask iteration"), std::string::npos);
+  p = {};
+  p.border_fraction = 0.5;
+  EXPECT_NE(p.validate().find("border_fraction"), std::string::npos);
+}
+
+void expect_invalid(const std::function<void()>& f, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception, expected one mentioning '" << needle << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(SpectralResidualSaliency, BadInputThrowsWithReason) {
+  SaliencyWorkspace ws;
+  SpectralResidualParams params;
+  const cv::Mat img = random_image({64, 48}, 1);
+  expect_invalid([&] { compute_saliency(cv::Mat(), cv::Mat(), params, ws); }, "empty");
+  expect_invalid([&] { compute_saliency(cv::Mat(48, 64, CV_8UC1), cv::Mat(), params, ws); },
+                 "CV_8UC3");
+  expect_invalid(
+      [&] { compute_saliency(img, cv::Mat(40, 64, CV_8U, cv::Scalar(255)), params, ws); },
+      "size mismatch");
+  expect_invalid(
+      [&] { compute_saliency(img, cv::Mat(48, 64, CV_32F, cv::Scalar(1)), params, ws); },
+      "CV_8U");
+  params.image_size_ratio = 2.0;
+  expect_invalid([&] { compute_saliency(img, cv::Mat(), params, ws); }, "image_size_ratio");
+  params.image_size_ratio = 0.001;
+  expect_invalid([&] { compute_saliency(img, cv::Mat(), params, ws); }, "empty");
+}
+
+TEST(SpectralResidualSaliency, WorkspaceReuseGivesIdenticalResults) {
+  SaliencyWorkspace ws;
+  SpectralResidualParams params;
+  const cv::Mat a = random_image({640, 480}, 11);
+  const cv::Mat b = random_image({320, 240}, 12);
+  const cv::Mat first = compute_saliency(a, cv::Mat(), params, ws);
+  compute_saliency(b, cv::Mat(), params, ws);  // different size in between
+  const cv::Mat again = compute_saliency(a, cv::Mat(), params, ws);
+  EXPECT_EQ(cv::norm(first, again, cv::NORM_INF), 0.0);
+}
+
+}  // namespace
+}  // namespace dirtflow::stages

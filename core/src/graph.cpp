@@ -1,0 +1,1138 @@
+// Graph files: reading, validation in passes, and the validated GraphConfig.
+//
+// The passes (each collects every error it finds; one ConfigError at the end):
+//   1. YAML syntax (stops here: nothing else can be read)
+//   2. duplicate keys, found on the event stream (yaml-cpp 0.7 keeps both pairs of a
+//      duplicated key and lookups return one of them silently)
+//   3. schema: unknown keys, wrong types, missing keys; plugin_path folders loaded
+//   4. plugins resolved against the registry, kinds checked
+//   5. parameters against each plugin's schema, then the --set overrides
+//   6. wiring: names, `after`, duplicates, cycles, a topological order
+//   7. slots (only when passes 4-6 left a complete graph): every read written upstream,
+//      types agree, no two unordered nodes touch the same slot
+//
+// YAML is read through const nodes only and by iterating maps ourselves, so a missing
+// key never throws a position-less yaml-cpp exception and nothing gets inserted.
+#include <dirtflow/graph.h>
+#include <dirtflow/plugin_loader.h>
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <system_error>
+
+namespace dirtflow {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------
+// Small public helpers
+// ---------------------------------------------------------------------------
+
+std::string SourceLocation::str() const {
+  std::string s = file;
+  if (line > 0) {
+    s += ":" + std::to_string(line);
+    if (column > 0) s += ":" + std::to_string(column);
+  }
+  return s;
+}
+
+std::string Diagnostic::str() const {
+  const std::string w = where.str();
+  return (w.empty() ? std::string() : w + ": ") + "error: " + message;
+}
+
+namespace {
+
+std::string join_diagnostics(const std::vector<Diagnostic>& diagnostics) {
+  std::string s;
+  for (const auto& d : diagnostics) {
+    if (!s.empty()) s += '\n';
+    s += d.str();
+  }
+  return s.empty() ? std::string("invalid graph configuration") : s;
+}
+
+std::string join(const std::vector<std::string>& items, const char* separator = ", ") {
+  std::string s;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i) s += separator;
+    s += items[i];
+  }
+  return s;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+/// " (did you mean 'x'?)" or "".
+std::string suggestion(const std::string& word, const std::vector<std::string>& candidates) {
+  const std::string best = did_you_mean(word, candidates);
+  return best.empty() ? std::string() : " (did you mean '" + best + "'?)";
+}
+
+}  // namespace
+
+ConfigError::ConfigError(std::vector<Diagnostic> diagnostics)
+    : std::runtime_error(join_diagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
+
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {
+  const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
+  std::string best;
+  std::size_t best_distance = std::numeric_limits<std::size_t>::max();
+  for (const auto& c : candidates) {
+    const std::size_t d = edit_distance(word, c);
+    // A distance equal to the length of either word is a full replacement, not a typo
+    // ("a" is not a misspelling of "b").
+    if (d > limit || d >= std::max(word.size(), c.size())) continue;
+    if (d < best_distance) {
+      best_distance = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
+ParamOverride parse_override(const std::string& text) {
+  const SourceLocation where{"--set '" + text + "'", 0, 0};
+  auto fail = [&](const std::string& why) -> ParamOverride {
+    throw ConfigError({Diagnostic{where, why}});
+  };
+  const std::size_t eq = text.find('=');
+  const std::size_t dot = text.find('.');
+  if (eq == std::string::npos) return fail("expected node.param=value (no '=')");
+  if (dot == std::string::npos || dot > eq) return fail("expected node.param=value (no '.' before '=')");
+  ParamOverride o;
+  o.node = text.substr(0, dot);
+  o.param = text.substr(dot + 1, eq - dot - 1);
+  o.value = text.substr(eq + 1);
+  o.text = text;
+  if (o.node.empty()) return fail("expected node.param=value (no node name before '.')");
+  if (o.param.empty()) return fail("expected node.param=value (no parameter name after '.')");
+  if (o.value.find_first_not_of(" \t") == std::string::npos)
+    return fail("expected node.param=value (no value after '=')");
+  return o;
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------
+// YAML scalars by the YAML 1.2 core schema. Quoted scalars are strings, always:
+// `threads: "4"` is a string, not a number.
+// ---------------------------------------------------------------------------
+
+bool is_plain_scalar(const YAML::Node& n) { return n.IsScalar() && n.Tag() != "!"; }
+
+std::string describe(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "nothing";
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  if (n.IsSequence()) return "a list";
+  return "a map";
+}
+
+std::optional<std::int64_t> parse_int(const YAML::Node& n) {
+  if (!is_plain_scalar(n)) return std::nullopt;
+  std::string s = n.Scalar();
+  if (!s.empty() && s[0] == '+') s.erase(0, 1);
+  if (s.empty()) return std::nullopt;
+  std::int64_t v = 0;
+  const char* end = s.data() + s.size();
+  auto [ptr, ec] = std::from_chars(s.data(), end, v);
+  if (ec != std::errc() || ptr != end) return std::nullopt;
+  return v;
+}
+
+std::optional<double> parse_number(const YAML::Node& n) {
+  if (auto i = parse_int(n)) return double(*i);
+  if (!is_plain_scalar(n)) return std::nullopt;
+  std::string s = n.Scalar();
+  bool negative = false;
+  if (!s.empty() && (s[0] == '+' || s[0] == '-')) {
+    negative = s[0] == '-';
+    s.erase(0, 1);
+  }
+  if (s == ".inf" || s == ".Inf" || s == ".INF")
+    return negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+  if (s == ".nan" || s == ".NaN" || s == ".NAN") return std::numeric_limits<double>::quiet_NaN();
+  // Only digits, '.', exponent: from_chars alone would also take "inf" and "nan".
+  if (s.empty() || s.find_first_not_of("0123456789.eE+-") != std::string::npos ||
+      s.find_first_of("0123456789") == std::string::npos)
+    return std::nullopt;
+  double v = 0;
+  const char* end = s.data() + s.size();
+  auto [ptr, ec] = std::from_chars(s.data(), end, v);
+  if (ec != std::errc() || ptr != end) return std::nullopt;
+  return negative ? -v : v;
+}
+
+std::optional<bool> parse_bool(const YAML::Node& n) {
+  if (!is_plain_scalar(n)) return std::nullopt;
+  const std::string& s = n.Scalar();
+  if (s == "true" || s == "True" || s == "TRUE") return true;
+  if (s == "false" || s == "False" || s == "FALSE") return false;
+  return std::nullopt;
+}
+
+struct Converted {
+  std::optional<ParamValue> value;
+  std::string error;
+};
+
+/// A YAML value as the declared type of `spec`, range/choices checked.
+Converted convert_param(const YAML::Node& v, const ParamSpec& spec) {
+  auto fail = [](std::string why) { return Converted{std::nullopt, std::move(why)}; };
+  ParamValue value;
+  switch (spec.type) {
+    case ParamType::kBool:
+      if (auto b = parse_bool(v)) value = *b;
+      else return fail("expected true or false, got " + describe(v));
+      break;
+    case ParamType::kInt:
+      if (auto i = parse_int(v)) value = *i;
+      else return fail("expected an integer, got " + describe(v));
+      break;
+    case ParamType::kDouble:
+      if (auto d = parse_number(v)) value = *d;
+      else return fail("expected a number, got " + describe(v));
+      break;
+    case ParamType::kString:
+      if (v.IsScalar()) value = v.Scalar();
+      else return fail("expected a string, got " + describe(v));
+      break;
+    case ParamType::kEnum:
+      if (v.IsScalar()) value = v.Scalar();
+      else return fail("expected one of " + spec.type_description() + ", got " + describe(v));
+      break;
+    case ParamType::kDoubleList:
+    case ParamType::kIntList:
+    case ParamType::kStringList: {
+      const char* what = spec.type == ParamType::kDoubleList ? "numbers"
+                         : spec.type == ParamType::kIntList  ? "integers"
+                                                             : "strings";
+      if (!v.IsSequence()) return fail(std::string("expected a list of ") + what + ", got " + describe(v));
+      std::vector<double> doubles;
+      std::vector<std::int64_t> ints;
+      std::vector<std::string> strings;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const YAML::Node e = v[i];
+        const std::string at = "element " + std::to_string(i + 1) + ": ";
+        if (spec.type == ParamType::kDoubleList) {
+          if (auto d = parse_number(e)) doubles.push_back(*d);
+          else return fail(at + "expected a number, got " + describe(e));
+        } else if (spec.type == ParamType::kIntList) {
+          if (auto n = parse_int(e)) ints.push_back(*n);
+          else return fail(at + "expected an integer, got " + describe(e));
+        } else {
+          if (e.IsScalar()) strings.push_back(e.Scalar());
+          else return fail(at + "expected a string, got " + describe(e));
+        }
+      }
+      if (spec.type == ParamType::kDoubleList) value = std::move(doubles);
+      else if (spec.type == ParamType::kIntList) value = std::move(ints);
+      else value = std::move(strings);
+      break;
+    }
+  }
+  if (std::string why = spec.check(value); !why.empty()) return fail(why);
+  return Converted{std::move(value), {}};
+}
+
+bool is_snake_case(const std::string& s) {
+  if (s.empty() || s[0] < 'a' || s[0] > 'z') return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+  });
+}
+
+// ---------------------------------------------------------------------------
+// Pass 2: duplicate keys, on the parser's event stream.
+// ---------------------------------------------------------------------------
+
+class DuplicateKeyFinder : public YAML::EventHandler {
+ public:
+  using Report = std::function<void(const YAML::Mark&, std::string)>;
+  explicit DuplicateKeyFinder(Report report) : report_(std::move(report)) {}
+
+  void OnDocumentStart(const YAML::Mark&) override { stack_.clear(); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { item(mark, nullptr); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { item(mark, nullptr); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string& value) override {
+    item(mark, &value);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    item(mark, nullptr);
+    stack_.push_back(Level{false, true, {}});
+  }
+  void OnSequenceEnd() override { stack_.pop_back(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    item(mark, nullptr);
+    stack_.push_back(Level{true, true, {}});
+  }
+  void OnMapEnd() override { stack_.pop_back(); }
+
+ private:
+  struct Level {
+    bool is_map = false;
+    bool expect_key = true;
+    std::map<std::string, YAML::Mark> keys;
+  };
+
+  // Every item of a map alternates key, value; a container item is toggled when it
+  // starts, its own events go to its own level.
+  void item(const YAML::Mark& mark, const std::string* scalar) {
+    if (stack_.empty() || !stack_.back().is_map) return;
+    Level& level = stack_.back();
+    if (level.expect_key && scalar) {
+      auto [it, inserted] = level.keys.emplace(*scalar, mark);
+      if (!inserted)
+        report_(mark, "duplicate key '" + *scalar + "' (first defined at line " +
+                          std::to_string(it->second.line + 1) + ")");
+    }
+    level.expect_key = !level.expect_key;
+  }
+
+  Report report_;
+  std::vector<Level> stack_;
+};
+
+// ---------------------------------------------------------------------------
+// Pass 7: slots. Shared by the loader and replace_source_for_input.
+// ---------------------------------------------------------------------------
+
+void check_slots(const NodeConfig& source, const std::vector<NodeConfig>& nodes,
+                 std::vector<Diagnostic>& out) {
+  std::map<std::string, const NodeConfig*> by_name;
+  by_name[source.name] = &source;
+  for (const auto& n : nodes) by_name[n.name] = &n;
+
+  // Every ancestor finishes before a node runs (joins wait for all upstream).
+  std::map<std::string, std::set<std::string>> memo;
+  std::function<const std::set<std::string>&(const std::string&)> ancestors =
+      [&](const std::string& name) -> const std::set<std::string>& {
+    if (auto it = memo.find(name); it != memo.end()) return it->second;
+    std::set<std::string> result;
+    memo[name];  // guards against cycles (the wiring pass rejects them before)
+    if (auto it = by_name.find(name); it != by_name.end()) {
+      for (const auto& up : it->second->after) {
+        result.insert(up);
+        const auto& more = ancestors(up);
+        result.insert(more.begin(), more.end());
+      }
+    }
+    return memo[name] = std::move(result);
+  };
+  auto upstream_of = [&](const std::string& a, const std::string& b) {  // a before b
+    return ancestors(b).count(a) != 0;
+  };
+
+  std::vector<const NodeConfig*> all{&source};
+  for (const auto& n : nodes) all.push_back(&n);
+  struct Writer {
+    const NodeConfig* node;
+    std::string type;
+  };
+  std::map<std::string, std::vector<Writer>> writers;
+  for (const auto* n : all) {
+    std::set<std::string> seen;
+    for (const auto& w : n->slots.writes)
+      if (seen.insert(w.name).second) writers[w.name].push_back({n, w.type});
+  }
+
+  // Reads that no upstream node writes; the parallel check does not repeat them.
+  std::set<std::pair<std::string, std::string>> unresolved;
+  for (const auto& n : nodes) {
+    std::set<std::string> seen;
+    for (const auto& r : n.slots.reads) {
+      if (!seen.insert(r.name).second) continue;
+      std::vector<const Writer*> upstream, elsewhere;
+      for (const auto& w : writers[r.name]) {
+        if (w.node == &n) continue;
+        (upstream_of(w.node->name, n.name) ? upstream : elsewhere).push_back(&w);
+      }
+      if (upstream.empty()) {
+        unresolved.insert({n.name, r.name});
+        std::string msg = "node '" + n.name + "' reads slot '" + r.name + "' (" + r.type +
+                          ") but no upstream node writes it";
+        for (const auto* w : elsewhere) {
+          if (upstream_of(n.name, w->node->name))
+            msg += "; '" + w->node->name + "' writes it but runs after '" + n.name + "'";
+          else
+            msg += "; '" + w->node->name + "' writes it but is not upstream; add it to 'after'";
+        }
+        out.push_back({n.where, msg});
+        continue;
+      }
+      for (const auto* w : upstream) {
+        if (w->type != r.type)
+          out.push_back({n.where, "node '" + n.name + "' reads slot '" + r.name + "' as " + r.type +
+                                      " but '" + w->node->name + "' writes it as " + w->type});
+      }
+    }
+  }
+
+  // Nodes that neither precede nor follow each other may run at the same time.
+  for (std::size_t i = 1; i < all.size(); ++i) {
+    for (std::size_t j = i + 1; j < all.size(); ++j) {
+      const NodeConfig& a = *all[i];
+      const NodeConfig& b = *all[j];
+      if (upstream_of(a.name, b.name) || upstream_of(b.name, a.name)) continue;
+      std::set<std::string> a_writes, b_writes, a_reads, b_reads;
+      for (const auto& s : a.slots.writes) a_writes.insert(s.name);
+      for (const auto& s : b.slots.writes) b_writes.insert(s.name);
+      for (const auto& s : a.slots.reads)
+        if (!unresolved.count({a.name, s.name})) a_reads.insert(s.name);
+      for (const auto& s : b.slots.reads)
+        if (!unresolved.count({b.name, s.name})) b_reads.insert(s.name);
+      for (const auto& s : a_writes) {
+        if (b_writes.count(s))
+          out.push_back({b.where, "nodes '" + a.name + "' and '" + b.name + "' both write slot '" + s +
+                                      "' and may run at the same time (neither is upstream of the "
+                                      "other)"});
+        if (b_reads.count(s))
+          out.push_back({b.where, "node '" + a.name + "' writes slot '" + s + "' while node '" +
+                                      b.name + "' may read it at the same time (neither is upstream "
+                                      "of the other)"});
+      }
+      for (const auto& s : b_writes) {
+        if (a_reads.count(s))
+          out.push_back({b.where, "node '" + b.name + "' writes slot '" + s + "' while node '" +
+                                      a.name + "' may read it at the same time (neither is upstream "
+                                      "of the other)"});
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
+// The reader: passes 1-7 over one YAML text.
+// ---------------------------------------------------------------------------
+
+struct Entry {
+  std::string key;
+  YAML::Node key_node;
+  YAML::Node value;
+};
+
+enum class Role { kSource, kNode, kSink };
+
+struct RawNode {
+  Role role = Role::kNode;
+  int index = 0;  // 1-based within its list
+  SourceLocation where;
+  bool has_name = false;
+  std::string name;
+  SourceLocation name_where;
+  bool has_plugin = false;
+  std::string plugin;
+  SourceLocation plugin_where;
+  YAML::Node params;  // a map, or undefined
+  bool after_given = false;
+  std::vector<std::pair<std::string, SourceLocation>> after_raw;
+  std::vector<std::string> after;  // resolved
+  const PluginSpec* spec = nullptr;
+  Params values;
+  bool params_ok = true;
+  SlotContract slots;
+
+  /// Position in the file ("node 2"), for structural errors.
+  std::string list_label() const {
+    if (role == Role::kSource) return "source";
+    return (role == Role::kSink ? "sink " : "node ") + std::to_string(index);
+  }
+  /// By name where known ("node 'segment'"), for everything else.
+  std::string label() const {
+    if (role == Role::kSource) return "source";
+    if (!has_name) return list_label();
+    return (role == Role::kSink ? "sink '" : "node '") + name + "'";
+  }
+};
+
+class GraphReader {
+ public:
+  GraphReader(std::string display, fs::path base_dir, PluginLoader& loader,
+              const std::vector<ParamOverride>& overrides)
+      : display_(std::move(display)),
+        base_dir_(std::move(base_dir)),
+        loader_(loader),
+        registry_(loader.registry()),
+        overrides_(overrides) {}
+
+  GraphConfig read(const std::string& text) {
+    YAML::Node root = parse(text);                    // passes 1 and 2
+    read_schema(root);                                // pass 3
+    resolve_plugins();                                // pass 4
+    read_params();                                    // pass 5
+    wire();                                           // pass 6
+    GraphConfig graph = build();
+    if (wiring_complete_ && contracts_complete_) {    // pass 7
+      check_slots(graph.source, graph.nodes, diagnostics_);
+    }
+    if (!diagnostics_.empty()) throw ConfigError(diagnostics_);
+    return graph;
+  }
+
+ private:
+  SourceLocation at(const YAML::Mark& m) const {
+    if (m.is_null()) return {display_, 0, 0};
+    return {display_, m.line + 1, m.column + 1};
+  }
+  SourceLocation at(const YAML::Node& n) const { return at(n.Mark()); }
+  void error(const SourceLocation& where, std::string message) {
+    diagnostics_.push_back({where, std::move(message)});
+  }
+  [[noreturn]] void fail() { throw ConfigError(diagnostics_); }
+
+  // ---- passes 1 and 2 ----
+  YAML::Node parse(const std::string& text) {
+    try {
+      std::istringstream stream(text);
+      YAML::Parser parser(stream);
+      DuplicateKeyFinder finder(
+          [&](const YAML::Mark& m, std::string msg) { error(at(m), std::move(msg)); });
+      parser.HandleNextDocument(finder);
+      return YAML::Load(text);
+    } catch (const YAML::ParserException& e) {
+      diagnostics_.clear();  // duplicate keys found before the syntax error only add noise
+      error(at(e.mark), "YAML syntax: " + e.msg);
+      fail();
+    } catch (const YAML::Exception& e) {
+      error(at(e.mark), "YAML: " + e.msg);
+      fail();
+    }
+  }
+
+  // ---- pass 3 helpers ----
+  std::vector<Entry> entries(const YAML::Node& map, const std::string& context) {
+    std::vector<Entry> out;
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      if (!it->first.IsScalar()) {
+        error(at(it->first), "keys in " + context + " must be plain names");
+        continue;
+      }
+      out.push_back({it->first.Scalar(), it->first, it->second});
+    }
+    return out;
+  }
+  static const Entry* find(const std::vector<Entry>& entries, const std::string& key) {
+    const Entry* found = nullptr;
+    for (const auto& e : entries)  // the last one, like yaml-cpp's documentation claims
+      if (e.key == key) found = &e;
+    return found;
+  }
+  void check_keys(const std::vector<Entry>& entries, const std::vector<std::string>& allowed,
+                  const std::string& context) {
+    for (const auto& e : entries) {
+      if (std::find(allowed.begin(), allowed.end(), e.key) != allowed.end()) continue;
+      std::string s = suggestion(e.key, allowed);
+      if (s.empty()) s = "; expected one of: " + join(allowed);
+      error(at(e.key_node), "unknown key '" + e.key + "' in " + context + s);
+    }
+  }
+  std::optional<std::string> string_value(const Entry& e, const std::string& context) {
+    if (e.value.IsScalar()) return e.value.Scalar();
+    error(at(e.value), context + "'" + e.key + "' must be a string, got " + describe(e.value));
+    return std::nullopt;
+  }
+
+  void read_schema(const YAML::Node& root) {
+    if (!root.IsDefined() || root.IsNull()) {
+      error({display_, 1, 1}, "the graph is empty (expected a map with 'source' and 'nodes')");
+      fail();
+    }
+    if (!root.IsMap()) {
+      error(at(root), "a graph must be a map with keys (name, source, nodes, ...), got " +
+                          describe(root));
+      fail();
+    }
+    const auto top = entries(root, "graph");
+    check_keys(top, {"name", "description", "threads", "max_in_flight", "plugin_path", "source",
+                     "nodes", "sinks"},
+               "graph");
+    if (const Entry* e = find(top, "name")) {
+      if (auto s = string_value(*e, "")) name_ = *s;
+    }
+    if (const Entry* e = find(top, "description")) {
+      if (auto s = string_value(*e, "")) description_ = *s;
+    }
+    if (const Entry* e = find(top, "threads")) {
+      auto v = parse_int(e->value);
+      if (v && *v >= 0 && *v <= std::numeric_limits<int>::max())
+        threads_ = int(*v);
+      else
+        error(at(e->value), "'threads' must be an integer >= 0 (0 = all cores), got " + describe(e->value));
+    }
+    if (const Entry* e = find(top, "max_in_flight")) {
+      auto v = parse_int(e->value);
+      if (v && *v >= 1 && *v <= std::numeric_limits<int>::max())
+        max_in_flight_ = int(*v);
+      else
+        error(at(e->value), "'max_in_flight' must be an integer >= 1, got " + describe(e->value));
+    }
+    if (const Entry* e = find(top, "plugin_path")) read_plugin_path(*e);
+
+    if (const Entry* e = find(top, "source")) {
+      RawNode source;
+      source.role = Role::kSource;
+      source.name = kSourceNodeName;
+      source.has_name = true;
+      read_node(e->value, source);
+      source_ = std::move(source);
+    } else {
+      error(at(root), "the graph has no 'source'");
+      wiring_complete_ = false;
+    }
+    for (Role role : {Role::kNode, Role::kSink}) {
+      const char* key = role == Role::kNode ? "nodes" : "sinks";
+      const Entry* e = find(top, key);
+      if (!e || e->value.IsNull()) continue;
+      if (!e->value.IsSequence()) {
+        error(at(e->value), std::string("'") + key + "' must be a list of nodes, got " + describe(e->value));
+        wiring_complete_ = false;
+        continue;
+      }
+      for (std::size_t i = 0; i < e->value.size(); ++i) {
+        RawNode n;
+        n.role = role;
+        n.index = int(i) + 1;
+        read_node(e->value[i], n);
+        nodes_.push_back(std::move(n));
+      }
+    }
+  }
+
+  void read_plugin_path(const Entry& e) {
+    std::vector<YAML::Node> items;
+    if (e.value.IsScalar()) {
+      items.push_back(e.value);
+    } else if (e.value.IsSequence()) {
+      for (std::size_t i = 0; i < e.value.size(); ++i) items.push_back(e.value[i]);
+    } else {
+      error(at(e.value), "'plugin_path' must be a folder or a list of folders, got " + describe(e.value));
+      return;
+    }
+    for (const auto& item : items) {
+      if (!item.IsScalar()) {
+        error(at(item), "'plugin_path' entries must be folder names, got " + describe(item));
+        continue;
+      }
+      fs::path dir = item.Scalar();
+      if (dir.is_relative()) dir = base_dir_ / dir;
+      std::error_code ec;
+      if (!fs::is_directory(dir, ec)) {
+        error(at(item), "plugin folder '" + item.Scalar() + "' not found (looked for '" +
+                            dir.string() + "')");
+        continue;
+      }
+      plugin_path_.push_back(dir);
+      try {
+        loader_.load_directory(dir);
+      } catch (const std::exception& ex) {
+        error(at(item), "cannot load plugins from '" + dir.string() + "': " + ex.what());
+      }
+    }
+  }
+
+  void read_node(const YAML::Node& map, RawNode& n) {
+    n.where = at(map);
+    if (!map.IsMap()) {
+      error(at(map), n.list_label() + " must be a map (" +
+                         (n.role == Role::kSource ? "plugin, params" : "name, plugin, params, after") +
+                         "), got " + describe(map));
+      wiring_complete_ = false;
+      return;
+    }
+    const std::string context = n.list_label();
+    const auto es = entries(map, context);
+    if (n.role == Role::kSource)
+      check_keys(es, {"plugin", "params"}, context);
+    else
+      check_keys(es, {"name", "plugin", "params", "after"}, context);
+
+    if (n.role != Role::kSource) {
+      if (const Entry* e = find(es, "name")) {
+        if (auto s = string_value(*e, context + ": ")) {
+          n.name = *s;
+          n.has_name = true;
+          n.name_where = at(e->value);
+        }
+      } else {
+        error(at(map), context + " has no 'name'");
+      }
+      if (!n.has_name) wiring_complete_ = false;
+    }
+    if (const Entry* e = find(es, "plugin")) {
+      if (auto s = string_value(*e, context + ": ")) {
+        n.plugin = *s;
+        n.has_plugin = true;
+        n.plugin_where = at(e->value);
+      }
+    } else {
+      error(at(map), context + " has no 'plugin'");
+    }
+    if (!n.has_plugin) contracts_complete_ = false;
+    if (const Entry* e = find(es, "params")) {
+      if (e->value.IsMap())
+        n.params = e->value;
+      else if (!e->value.IsNull())
+        error(at(e->value), context + ": 'params' must be a map of parameter names to values, got " +
+                                describe(e->value));
+    }
+    if (const Entry* e = find(es, "after")) {
+      if (e->value.IsNull()) return;  // `after:` left empty = the default
+      n.after_given = true;
+      std::vector<YAML::Node> items;
+      if (e->value.IsScalar()) {
+        items.push_back(e->value);
+      } else if (e->value.IsSequence()) {
+        for (std::size_t i = 0; i < e->value.size(); ++i) items.push_back(e->value[i]);
+        if (items.empty()) {
+          error(at(e->value), context + ": 'after' is empty; name at least one node (or 'source')");
+          wiring_complete_ = false;
+        }
+      } else {
+        error(at(e->value), context + ": 'after' must be a node name or a list of node names, got " +
+                                describe(e->value));
+        wiring_complete_ = false;
+      }
+      for (const auto& item : items) {
+        if (item.IsScalar()) {
+          n.after_raw.emplace_back(item.Scalar(), at(item));
+        } else {
+          error(at(item), context + ": 'after' entries must be node names, got " + describe(item));
+          wiring_complete_ = false;
+        }
+      }
+    }
+  }
+
+  // ---- pass 4 ----
+  void resolve_plugin(RawNode& n) {
+    if (!n.has_plugin) return;
+    n.spec = registry_.find(n.plugin);
+    if (!n.spec) {
+      contracts_complete_ = false;
+      std::string msg = n.label() + ": unknown plugin '" + n.plugin + "'" +
+                        suggestion(n.plugin, registry_.names());
+      const auto names = registry_.names();
+      msg += names.empty() ? "; no plugins are loaded" : "; available: " + join(names);
+      if (!loader_.errors().empty())
+        msg += "; libraries that failed to load: " + join(loader_.errors(), "; ");
+      error(n.plugin_where, msg);
+      return;
+    }
+    const PluginKind kind = n.spec->kind;
+    if (n.role == Role::kSource && kind != PluginKind::kSource) {
+      error(n.plugin_where, "source: plugin '" + n.plugin + "' is a " + to_string(kind) +
+                                ", not a source");
+    } else if (n.role != Role::kSource && kind == PluginKind::kSource) {
+      error(n.plugin_where, n.label() + ": plugin '" + n.plugin +
+                                "' is a source; a graph has one, under 'source'");
+    }
+  }
+  void resolve_plugins() {
+    if (source_) resolve_plugin(*source_);
+    for (auto& n : nodes_) resolve_plugin(n);
+  }
+
+  // ---- pass 5 ----
+  RawNode* node_named(const std::string& name) {
+    if (source_ && name == kSourceNodeName) return &*source_;
+    for (auto& n : nodes_)
+      if (n.has_name && n.name == name) return &n;
+    return nullptr;
+  }
+  std::vector<std::string> all_names() const {
+    std::vector<std::string> names;
+    if (source_) names.push_back(kSourceNodeName);
+    for (const auto& n : nodes_)
+      if (n.has_name) names.push_back(n.name);
+    return names;
+  }
+  const ParamSpec* find_param(const PluginSpec& spec, const std::string& name) {
+    for (const auto& p : spec.params)
+      if (p.name == name) return &p;
+    return nullptr;
+  }
+  std::string unknown_param(const RawNode& n, const std::string& name) {
+    std::vector<std::string> known;
+    for (const auto& p : n.spec->params) known.push_back(p.name);
+    std::string msg = n.label() + ": unknown parameter '" + name + "'";
+    std::string s = suggestion(name, known);
+    if (!s.empty()) return msg + s;
+    if (known.empty()) return msg + "; plugin '" + n.plugin + "' has no parameters";
+    return msg + "; plugin '" + n.plugin + "' has: " + join(known);
+  }
+
+  void read_params_of(RawNode& n) {
+    n.values = Params::defaults(n.spec->params);
+    if (n.params.IsDefined() && n.params.IsMap()) {
+      for (const auto& e : entries(n.params, n.label() + " params")) {
+        const ParamSpec* p = find_param(*n.spec, e.key);
+        if (!p) {
+          error(at(e.key_node), unknown_param(n, e.key));
+          n.params_ok = false;
+          continue;
+        }
+        Converted c = convert_param(e.value, *p);
+        if (c.value) {
+          n.values.set(p->name, std::move(*c.value));
+        } else {
+          error(at(e.value), n.label() + ": parameter '" + p->name + "': " + c.error);
+          n.params_ok = false;
+        }
+      }
+    }
+  }
+
+  void apply_override(const ParamOverride& o) {
+    const SourceLocation where{"--set '" + o.text + "'", 0, 0};
+    RawNode* n = node_named(o.node);
+    if (!n) {
+      const auto names = all_names();
+      error(where, "unknown node '" + o.node + "'" + suggestion(o.node, names) + "; nodes: " + join(names));
+      return;
+    }
+    if (!n->spec) return;  // its unknown plugin is reported already
+    const ParamSpec* p = find_param(*n->spec, o.param);
+    if (!p) {
+      error(where, unknown_param(*n, o.param));
+      return;
+    }
+    YAML::Node value;
+    try {
+      value = YAML::Load(o.value);
+    } catch (const YAML::Exception& e) {
+      error(where, n->label() + ": parameter '" + p->name + "': cannot read value '" + o.value +
+                       "': " + e.msg);
+      return;
+    }
+    Converted c = convert_param(value, *p);
+    if (c.value) {
+      n->values.set(p->name, std::move(*c.value));
+    } else {
+      error(where, n->label() + ": parameter '" + p->name + "': " + c.error);
+      n->params_ok = false;
+    }
+  }
+
+  void check_required(RawNode& n) {
+    for (const auto& p : n.spec->params) {
+      if (p.default_value || n.values.has(p.name)) continue;
+      error(n.where, n.label() + ": missing required parameter '" + p.name + "' (" +
+                         p.type_description() + ")");
+      n.params_ok = false;
+    }
+  }
+
+  void read_params() {
+    std::vector<RawNode*> resolved;
+    if (source_ && source_->spec) resolved.push_back(&*source_);
+    for (auto& n : nodes_)
+      if (n.spec) resolved.push_back(&n);
+    for (RawNode* n : resolved) read_params_of(*n);
+    for (const auto& o : overrides_) apply_override(o);
+    for (RawNode* n : resolved) check_required(*n);
+    // The slot contract may depend on the parameters; a bad value falls back to the default.
+    for (RawNode* n : resolved) {
+      try {
+        n->slots = n->spec->contract_for(n->values);
+      } catch (const std::exception& e) {
+        contracts_complete_ = false;
+        if (n->params_ok)
+          error(n->where, n->label() + ": plugin '" + n->plugin +
+                              "' could not declare its slots: " + e.what());
+      }
+    }
+  }
+
+  // ---- pass 6 ----
+  void wire() {
+    std::map<std::string, const RawNode*> first;
+    for (const auto& n : nodes_) {
+      if (!n.has_name) continue;
+      if (n.name == kSourceNodeName) {
+        error(n.name_where, n.list_label() + ": the name 'source' is reserved for the graph's source");
+        wiring_complete_ = false;
+        continue;
+      }
+      if (!is_snake_case(n.name))
+        error(n.name_where, n.list_label() + ": node name '" + n.name +
+                                "' must be snake_case ([a-z][a-z0-9_]*)");
+      auto [it, inserted] = first.emplace(n.name, &n);
+      if (!inserted) {
+        error(n.name_where, "duplicate node name '" + n.name + "' (first used at line " +
+                                std::to_string(it->second->name_where.line) + ")");
+        wiring_complete_ = false;
+      }
+    }
+    const std::vector<std::string> names = all_names();
+    auto known = [&](const std::string& s) { return s == kSourceNodeName || first.count(s) != 0; };
+
+    // Explicit `after`, then the defaults: nodes follow the previous node; sinks follow
+    // every node that no other node follows.
+    const RawNode* previous = nullptr;
+    for (auto& n : nodes_) {
+      if (n.role != Role::kNode) continue;
+      if (n.after_given) {
+        resolve_after(n, names, known);
+      } else if (!previous) {
+        n.after = {kSourceNodeName};
+      } else if (previous->has_name) {
+        n.after = {previous->name};
+      } else {
+        wiring_complete_ = false;
+      }
+      previous = &n;
+    }
+    std::set<std::string> followed;
+    for (const auto& n : nodes_)
+      if (n.role == Role::kNode) followed.insert(n.after.begin(), n.after.end());
+    std::vector<std::string> terminals;
+    for (const auto& n : nodes_)
+      if (n.role == Role::kNode && n.has_name && !followed.count(n.name)) terminals.push_back(n.name);
+    if (terminals.empty()) terminals.push_back(kSourceNodeName);
+    for (auto& n : nodes_) {
+      if (n.role != Role::kSink) continue;
+      if (n.after_given)
+        resolve_after(n, names, known);
+      else
+        n.after = terminals;
+    }
+    find_cycles();
+    if (wiring_complete_) order_ = topological_order();
+  }
+
+  template <class Known>
+  void resolve_after(RawNode& n, const std::vector<std::string>& names, Known known) {
+    for (const auto& [up, where] : n.after_raw) {
+      if (n.has_name && up == n.name) {
+        error(where, n.label() + " lists itself in 'after' (cycle: " + up + " -> " + up + ")");
+        wiring_complete_ = false;
+      } else if (!known(up)) {
+        std::vector<std::string> others;
+        for (const auto& s : names)
+          if (!n.has_name || s != n.name) others.push_back(s);
+        error(where, n.label() + ": 'after' names unknown node '" + up + "'" + suggestion(up, others) +
+                         "; nodes: " + join(others));
+        wiring_complete_ = false;
+      } else if (std::find(n.after.begin(), n.after.end(), up) == n.after.end()) {
+        n.after.push_back(up);
+      }
+    }
+  }
+
+  int index_of(const std::string& name) const {
+    for (std::size_t i = 0; i < nodes_.size(); ++i)
+      if (nodes_[i].has_name && nodes_[i].name == name) return int(i);
+    return -1;
+  }
+
+  void find_cycles() {
+    enum Color { kWhite, kGray, kBlack };
+    std::vector<Color> color(nodes_.size(), kWhite);
+    std::vector<int> stack;
+    std::set<std::set<int>> reported;
+    std::function<void(int)> visit = [&](int i) {
+      color[i] = kGray;
+      stack.push_back(i);
+      for (const auto& up : nodes_[i].after) {
+        const int j = index_of(up);
+        if (j < 0 || j == i) continue;  // the source, or a self-loop reported already
+        if (color[j] == kGray) {
+          // stack: ... j ... i, each entry downstream of the next; print in flow order.
+          auto from = std::find(stack.begin(), stack.end(), j);
+          std::vector<int> cycle(from, stack.end());
+          if (reported.insert(std::set<int>(cycle.begin(), cycle.end())).second) {
+            std::string path = nodes_[j].name;
+            for (auto it = cycle.rbegin(); it != cycle.rend(); ++it) path += " -> " + nodes_[*it].name;
+            error(nodes_[j].where, "cycle: " + path);
+          }
+          wiring_complete_ = false;
+        } else if (color[j] == kWhite) {
+          visit(j);
+        }
+      }
+      stack.pop_back();
+      color[i] = kBlack;
+    };
+    for (std::size_t i = 0; i < nodes_.size(); ++i)
+      if (color[i] == kWhite) visit(int(i));
+  }
+
+  // Kahn's algorithm, always taking the earliest ready node in file order.
+  std::vector<int> topological_order() const {
+    std::vector<int> order;
+    std::vector<bool> placed(nodes_.size(), false);
+    std::set<std::string> done{kSourceNodeName};
+    while (order.size() < nodes_.size()) {
+      bool progress = false;
+      for (std::size_t i = 0; i < nodes_.size(); ++i) {
+        if (placed[i]) continue;
+        const auto& after = nodes_[i].after;
+        if (!std::all_of(after.begin(), after.end(), [&](const auto& s) { return done.count(s); }))
+          continue;
+        placed[i] = true;
+        order.push_back(int(i));
+        done.insert(nodes_[i].name);
+        progress = true;
+        break;
+      }
+      if (!progress) break;  // unreachable: cycles were rejected
+    }
+    return order;
+  }
+
+  // ---- result ----
+  NodeConfig to_config(const RawNode& n) const {
+    NodeConfig c;
+    c.name = n.name;
+    c.plugin = n.plugin;
+    c.spec = n.spec;
+    c.params = n.values;
+    c.after = n.after;
+    c.slots = n.slots;
+    c.is_sink = n.role == Role::kSink;
+    c.where = n.where;
+    return c;
+  }
+
+  GraphConfig build() const {
+    GraphConfig g;
+    g.name = name_.empty() ? fs::path(display_).stem().string() : name_;
+    g.description = description_;
+    g.threads = threads_;
+    g.max_in_flight = max_in_flight_;
+    g.plugin_path = plugin_path_;
+    if (source_) g.source = to_config(*source_);
+    if (wiring_complete_)
+      for (int i : order_) g.nodes.push_back(to_config(nodes_[std::size_t(i)]));
+    return g;
+  }
+
+  std::string display_;
+  fs::path base_dir_;
+  PluginLoader& loader_;
+  Registry& registry_;
+  const std::vector<ParamOverride>& overrides_;
+  std::vector<Diagnostic> diagnostics_;
+
+  std::string name_, description_;
+  int threads_ = 0;
+  int max_in_flight_ = 4;
+  std::vector<fs::path> plugin_path_;
+  std::optional<RawNode> source_;
+  std::vector<RawNode> nodes_;  // nodes, then sinks, in file order
+  std::vector<int> order_;
+  bool wiring_complete_ = true;
+  bool contracts_complete_ = true;
+};
+
+}  // namespace
+
+GraphConfig load_graph_string(const std::string& yaml, const std::string& display_name,
+                              PluginLoader& loader, const std::vector<ParamOverride>& overrides) {
+  GraphReader reader(display_name, fs::path(display_name).parent_path(), loader, overrides);
+  return reader.read(yaml);
+}
+
+GraphConfig load_graph_file(const fs::path& file, PluginLoader& loader,
+                            const std::vector<ParamOverride>& overrides) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError({Diagnostic{{file.string(), 0, 0}, "cannot open the graph file"}});
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ConfigError({Diagnostic{{file.string(), 0, 0}, "cannot read the graph file"}});
+  GraphReader reader(file.string(), fs::absolute(file).parent_path(), loader, overrides);
+  GraphConfig graph = reader.read(text.str());
+  graph.file = file;
+  return graph;
+}
+
+void replace_source_for_input(GraphConfig& graph, const Registry& registry, const fs::path& input) {
+  const SourceLocation where{"--input '" + input.string() + "'", 0, 0};
+  std::vector<std::string> sources;
+  const PluginSpec* chosen = nullptr;
+  for (const PluginSpec* spec : registry.all()) {
+    if (spec->kind != PluginKind::kSource) continue;
+    sources.push_back(spec->name);
+    if (chosen || !spec->accepts_input) continue;
+    try {
+      if (spec->accepts_input(input)) chosen = spec;
+    } catch (const std::exception&) {
+      // A source that cannot even inspect the path does not read it.
+    }
+  }
+  if (!chosen) {
+    throw ConfigError({Diagnostic{where, "no source plugin reads '" + input.string() + "'; sources: " +
+                                             (sources.empty() ? std::string("none loaded") : join(sources))}});
+  }
+  const ParamSpec* input_spec = nullptr;
+  for (const auto& p : chosen->params)
+    if (p.name == chosen->input_param) input_spec = &p;
+  if (!input_spec || (input_spec->type != ParamType::kString && input_spec->type != ParamType::kEnum)) {
+    throw ConfigError({Diagnostic{where, "source plugin '" + chosen->name + "' accepts '" + input.string() +
+                                             "' but declares no string parameter '" +
+                                             chosen->input_param + "'"}});
+  }
+
+  NodeConfig source;
+  source.name = kSourceNodeName;
+  source.plugin = chosen->name;
+  source.spec = chosen;
+  // The same plugin keeps the graph's settings (and --set overrides); another starts
+  // from its defaults.
+  source.params = graph.source.plugin == chosen->name ? graph.source.params : Params::defaults(chosen->params);
+  source.params.set(chosen->input_param, input.string());
+  source.where = where;
+  std::vector<Diagnostic> errors;
+  if (std::string why = input_spec->check(source.params.at(chosen->input_param)); !why.empty())
+    errors.push_back({where, "source '" + chosen->name + "': parameter '" + chosen->input_param + "': " + why});
+  for (const auto& p : chosen->params)
+    if (!p.default_value && !source.params.has(p.name))
+      errors.push_back({where, "source '" + chosen->name + "': missing required parameter '" + p.name +
+                                   "' (" + p.type_description() + ")"});
+  if (errors.empty()) {
+    try {
+      source.slots = chosen->contract_for(source.params);
+    } catch (const std::exception& e) {
+      errors.push_back({where, "source '" + chosen->name + "' could not declare its slots: " + e.what()});
+    }
+  }
+  if (errors.empty()) {
+    std::vector<Diagnostic> slot_errors;
+    check_slots(source, graph.nodes, slot_errors);
+    for (auto& d : slot_errors) {
+      d.message += " (with source '" + chosen->name + "' chosen for --input)";
+      errors.push_back(std::move(d));
+    }
+  }
+  if (!errors.empty()) throw ConfigError(std::move(errors));
+  graph.source = std::move(source);
+}
+
+}  // namespace dirtflow

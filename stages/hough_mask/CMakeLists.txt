@@ -1,0 +1,1 @@
+dirtflow_stage(hough_mask SOURCES line_mask.cpp)

@@ -1,0 +1,114 @@
+#include "hough_mask/line_mask.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace dirtflow::stages {
+
+std::string LineMaskParams::validate() const {
+  std::ostringstream err;
+  auto finite_pos = [](double v) { return std::isfinite(v) && v > 0; };
+  if (!(std::isfinite(canny_low) && canny_low >= 0))
+    err << "canny_low must be >= 0 (got " << canny_low << "); ";
+  if (!(std::isfinite(canny_high) && canny_high >= canny_low))
+    err << "canny_high must be >= canny_low (got " << canny_high << " < " << canny_low << "); ";
+  if (canny_aperture != 3 && canny_aperture != 5 && canny_aperture != 7)
+    err << "canny_aperture must be 3, 5 or 7 (got " << canny_aperture << "); ";
+  if (!finite_pos(rho_px)) err << "rho_px must be > 0 (got " << rho_px << "); ";
+  if (!(finite_pos(theta_deg) && theta_deg <= 180))
+    err << "theta_deg must be in (0, 180] (got " << theta_deg << "); ";
+  if (votes < 1) err << "votes must be >= 1 (got " << votes << "); ";
+  if (!(std::isfinite(min_length_px) && min_length_px >= 0))
+    err << "min_length_px must be >= 0 (got " << min_length_px << "); ";
+  if (!(std::isfinite(max_gap_px) && max_gap_px >= 0))
+    err << "max_gap_px must be >= 0 (got " << max_gap_px << "); ";
+  if (thickness_px < 1 || thickness_px > 255)
+    err << "thickness_px must be in [1, 255] (got " << thickness_px << "); ";
+  std::string s = err.str();
+  if (s.size() >= 2) s.resize(s.size() - 2);
+  return s;
+}
+
+std::vector<cv::Vec4i> detect_lines(const cv::Mat& image, const LineMaskParams& params,
+                                    LineMaskWorkspace& ws) {
+  if (const std::string e = params.validate(); !e.empty())
+    throw std::invalid_argument("hough_mask: invalid parameters: " + e);
+  if (image.empty()) throw std::invalid_argument("hough_mask: the input image is empty");
+  switch (image.type()) {
+    case CV_8UC1:
+      ws.grey = image;  // shares the buffer; Canny only reads it
+      break;
+    case CV_8UC3:
+      cv::cvtColor(image, ws.grey, cv::COLOR_BGR2GRAY);
+      break;
+    case CV_8UC4:
+      cv::cvtColor(image, ws.grey, cv::COLOR_BGRA2GRAY);
+      break;
+    default:
+      throw std::invalid_argument(
+          "hough_mask: the input image must be CV_8UC1, CV_8UC3 or CV_8UC4 (got type " +
+          std::to_string(image.type()) + ")");
+  }
+  cv::Canny(ws.grey, ws.edges, params.canny_low, params.canny_high, params.canny_aperture);
+  // Drop the reference to the caller's image so the workspace does not keep it alive.
+  if (image.type() == CV_8UC1) ws.grey = cv::Mat();
+  std::vector<cv::Vec4i> lines;
+  cv::HoughLinesP(ws.edges, lines, params.rho_px, params.theta_deg * CV_PI / 180.0,
+                  params.votes, params.min_length_px, params.max_gap_px);
+  return lines;
+}
+
+namespace {
+void draw_lines(cv::Mat& img, const std::vector<cv::Vec4i>& lines, int thickness,
+                const cv::Scalar& value) {
+  for (const cv::Vec4i& l : lines)
+    cv::line(img, {l[0], l[1]}, {l[2], l[3]}, value, thickness, cv::LINE_8);
+}
+void check_thickness(int thickness_px) {
+  if (thickness_px < 1 || thickness_px > 255)
+    throw std::invalid_argument("hough_mask: thickness_px must be in [1, 255] (got " +
+                                std::to_string(thickness_px) + ")");
+}
+}  // namespace
+
+void paint_out_lines(cv::Mat& saliency, const std::vector<cv::Vec4i>& lines, int thickness_px) {
+  if (saliency.empty()) throw std::invalid_argument("hough_mask: the saliency image is empty");
+  if (saliency.type() != CV_32FC1)
+    throw std::invalid_argument("hough_mask: the saliency image must be CV_32FC1 (got type " +
+                                std::to_string(saliency.type()) + ")");
+  check_thickness(thickness_px);
+  draw_lines(saliency, lines, thickness_px, cv::Scalar(0.0));
+}
+
+void line_mask(cv::Size size, const std::vector<cv::Vec4i>& lines, int thickness_px,
+               cv::Mat& mask) {
+  if (size.width <= 0 || size.height <= 0)
+    throw std::invalid_argument("hough_mask: line mask size must be positive");
+  check_thickness(thickness_px);
+  mask.create(size, CV_8UC1);
+  mask.setTo(0);
+  draw_lines(mask, lines, thickness_px, cv::Scalar(255));
+}
+
+cv::Mat line_mask(cv::Size size, const std::vector<cv::Vec4i>& lines, int thickness_px) {
+  cv::Mat m;
+  line_mask(size, lines, thickness_px, m);
+  return m;
+}
+
+std::vector<cv::Vec4i> remove_lines(const cv::Mat& image, cv::Mat& saliency,
+                                    const LineMaskParams& params, LineMaskWorkspace& ws) {
+  if (!image.empty() && !saliency.empty() && image.size() != saliency.size())
+    throw std::invalid_argument("hough_mask: image (" + std::to_string(image.cols) + "x" +
+                                std::to_string(image.rows) + ") and saliency (" +
+                                std::to_string(saliency.cols) + "x" +
+                                std::to_string(saliency.rows) + ") differ in size");
+  std::vector<cv::Vec4i> lines = detect_lines(image, params, ws);
+  paint_out_lines(saliency, lines, params.thickness_px);
+  return lines;
+}
+
+}  // namespace dirtflow::stages

@@ -1,0 +1,131 @@
+#include "threshold/dirt_blobs.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace dirtflow::stages {
+
+std::string DirtThresholdParams::validate() const {
+  std::ostringstream err;
+  if (!(std::isfinite(dirt_threshold) && dirt_threshold >= 0.0 && dirt_threshold <= 1.0))
+    err << "dirt_threshold must be in [0, 1] (got " << dirt_threshold << "); ";
+  if (!(std::isfinite(min_area_px) && min_area_px >= 0.0))
+    err << "min_area_px must be >= 0 (got " << min_area_px << "); ";
+  std::string s = err.str();
+  if (s.size() >= 2) s.resize(s.size() - 2);
+  return s;
+}
+
+DirtThresholdParams DirtThresholdParams::reference() {
+  DirtThresholdParams p;
+  p.dirt_threshold = 0.2;
+  p.min_area_px = 0.0;
+  p.include_holes = true;
+  p.pixel_area_rect = false;
+  return p;
+}
+
+std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
+                                      const DirtThresholdParams& params,
+                                      DirtThresholdWorkspace& ws) {
+  if (const std::string e = params.validate(); !e.empty())
+    throw std::invalid_argument("threshold: invalid parameters: " + e);
+  if (d.empty()) throw std::invalid_argument("threshold: the normalised saliency is empty");
+  if (d.type() != CV_32FC1)
+    throw std::invalid_argument("threshold: the normalised saliency must be CV_32FC1 (got type " +
+                                std::to_string(d.type()) + ")");
+  if (!valid.empty()) {
+    if (valid.size() != d.size())
+      throw std::invalid_argument("threshold: valid mask (" + std::to_string(valid.cols) + "x" +
+                                  std::to_string(valid.rows) + ") and saliency (" +
+                                  std::to_string(d.cols) + "x" + std::to_string(d.rows) +
+                                  ") differ in size");
+    if (valid.type() != CV_8UC1)
+      throw std::invalid_argument("threshold: valid mask must be CV_8UC1 (got type " +
+                                  std::to_string(valid.type()) + ")");
+  }
+
+  // NaN > T_d is false, so NaN never becomes dirt.
+  cv::compare(d, params.dirt_threshold, ws.binary, cv::CMP_GT);
+  if (!valid.empty()) {
+    // binary &= (valid != 0)
+    cv::compare(valid, 0, ws.blob_mask, cv::CMP_NE);
+    cv::bitwise_and(ws.binary, ws.blob_mask, ws.binary);
+  }
+
+  ws.contours.clear();
+  ws.hierarchy.clear();
+  // findContours (OpenCV >= 3.2) does not modify its input.
+  cv::findContours(ws.binary, ws.contours, ws.hierarchy,
+                   params.include_holes ? cv::RETR_CCOMP : cv::RETR_EXTERNAL,
+                   cv::CHAIN_APPROX_NONE);
+
+  std::vector<DirtBlob> blobs;
+  blobs.reserve(ws.contours.size());
+  for (size_t i = 0; i < ws.contours.size(); ++i) {
+    const std::vector<cv::Point>& c = ws.contours[i];
+    // RETR_CCOMP: top-level contours (parent < 0) are outer borders, the rest are holes.
+    const bool hole = params.include_holes && ws.hierarchy[i][3] >= 0;
+    const cv::Rect box = cv::boundingRect(c);
+    ws.blob_mask.create(box.size(), CV_8UC1);
+    ws.blob_mask.setTo(0);
+    cv::drawContours(ws.blob_mask, ws.contours, static_cast<int>(i), cv::Scalar(255), cv::FILLED,
+                     cv::LINE_8, cv::noArray(), 0, -box.tl());
+    // Blob pixels: inside the contour and above T_d (holes of an outer blob excluded; for a
+    // hole contour these are the dirt pixels bordering the hole).
+    cv::bitwise_and(ws.blob_mask, ws.binary(box), ws.blob_mask);
+    const int count = cv::countNonZero(ws.blob_mask);
+    if (count <= 0 || count < params.min_area_px) continue;
+    double peak = 0.0;
+    cv::minMaxLoc(d(box), nullptr, &peak, nullptr, nullptr, ws.blob_mask);
+    const double mean = cv::mean(d(box), ws.blob_mask)[0];
+
+    DirtBlob b;
+    b.rect = cv::minAreaRect(c);
+    if (params.pixel_area_rect) {
+      b.rect.size.width += 1.0f;
+      b.rect.size.height += 1.0f;
+    }
+    b.area_px = count;
+    b.peak = peak;
+    b.mean = mean;
+    b.hole = hole;
+    blobs.push_back(b);
+  }
+  return blobs;
+}
+
+std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& normalised, const cv::Mat& valid_mask,
+                                      const DirtThresholdParams& params) {
+  DirtThresholdWorkspace ws;
+  return find_dirt_blobs(normalised, valid_mask, params, ws);
+}
+
+WorldDetection to_world(const DirtBlob& blob, const BirdseyeMapping& m) {
+  if (!(std::isfinite(m.pixels_per_metre) && m.pixels_per_metre > 0))
+    throw std::invalid_argument("threshold: mapping pixels_per_metre must be > 0");
+  if (!m.world_from_camera.matrix().allFinite() || !m.plane_rotation.allFinite() ||
+      !m.plane_origin.allFinite() || !m.view_centre.allFinite())
+    throw std::invalid_argument("threshold: mapping or pose contains NaN or infinity");
+  WorldDetection w;
+  w.centre = m.pixel_to_world({blob.rect.center.x, blob.rect.center.y});
+  cv::Point2f pts[4];
+  blob.rect.points(pts);
+  for (int k = 0; k < 4; ++k) w.corners[k] = m.pixel_to_world({pts[k].x, pts[k].y});
+  w.area_m2 = blob.area_px / (m.pixels_per_metre * m.pixels_per_metre);
+  w.score = blob.peak;
+  w.mean_score = blob.mean;
+  return w;
+}
+
+WorldDetections to_world(const std::vector<DirtBlob>& blobs, const BirdseyeMapping& mapping) {
+  WorldDetections out;
+  out.reserve(blobs.size());
+  for (const DirtBlob& b : blobs) out.push_back(to_world(b, mapping));
+  return out;
+}
+
+}  // namespace dirtflow::stages

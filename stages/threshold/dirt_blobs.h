@@ -1,0 +1,82 @@
+// Dirt thresholding: normalised saliency -> dirt blobs (algorithm.md section 5).
+//
+// The binary map D_s > T_d (restricted to an optional valid mask) is split into contours;
+// each contour becomes a rotated rectangle (cv::minAreaRect) in bird's-eye pixels with its
+// pixel area and a score (peak and mean of D_s over the blob's pixels). to_world() maps a
+// blob through the BirdseyeMapping into a WorldDetection for the dirt map and the writers.
+//
+// Inputs:  normalised saliency D_s, CV_32FC1, values in [0, 1];
+//          valid mask (optional), CV_8UC1 same size, nonzero = may hold dirt.
+// Outputs: std::vector<DirtBlob> (bird's-eye px), or WorldDetections via to_world().
+//
+// Parameters (DirtThresholdParams):
+//   dirt_threshold  0.15   T_d, [0, 1] (paper's evaluated value; reference configs 0.2)
+//   min_area_px     4      blobs with fewer pixels are dropped (px; reference 0 = none, so
+//                          single noise pixels become detections). 4 px = 0.44 cm^2 at 300 px/m.
+//   include_holes   false  also return hole contours as blobs (reference: true)
+//   pixel_area_rect true   grow the rectangle by 1 px in width and height so it covers the
+//                          pixel areas, not just the pixel centres (a single pixel -> 1x1 px
+//                          instead of 0x0). Reference: false (plain minAreaRect of the contour).
+//
+// Reentrant: scratch in DirtThresholdWorkspace (one per thread).
+//
+// YAML example:
+//   - name: threshold
+//     plugin: dirt_threshold
+//     params: {dirt_threshold: 0.15, min_area_px: 4, include_holes: false}
+#pragma once
+
+#include "common/birdseye_mapping.h"
+#include "common/world_detection.h"
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+namespace dirtflow::stages {
+
+struct DirtThresholdParams {
+  double dirt_threshold = 0.15;  ///< T_d: D_s strictly above it is dirt ([0, 1])
+  double min_area_px = 4.0;      ///< smallest blob kept (pixels, >= 0; 0 = keep all)
+  bool include_holes = false;    ///< also return hole contours (reference behaviour: true)
+  bool pixel_area_rect = true;   ///< grow rect by 1 px per side pair (reference: false)
+
+  /// Empty when valid, else a description of every problem.
+  std::string validate() const;
+  /// The reference implementation's behaviour (T_d 0.2 as in its configs, no size filter,
+  /// holes included, plain minAreaRect).
+  static DirtThresholdParams reference();
+};
+
+struct DirtBlob {
+  cv::RotatedRect rect;  ///< bird's-eye pixels (pixel centres at integer coordinates)
+  double area_px = 0.0;  ///< pixels of the blob (inside its contour and above T_d)
+  double peak = 0.0;     ///< max D_s over the blob's pixels
+  double mean = 0.0;     ///< mean D_s over the blob's pixels
+  bool hole = false;     ///< true for a hole contour (only with include_holes)
+};
+
+/// Scratch buffers, reused across frames.
+struct DirtThresholdWorkspace {
+  cv::Mat binary;
+  cv::Mat blob_mask;
+  std::vector<std::vector<cv::Point>> contours;
+  std::vector<cv::Vec4i> hierarchy;
+};
+
+/// Throws std::invalid_argument on an empty or non-CV_32FC1 map, a mask of another size or
+/// type, or invalid params. NaN in D_s counts as no dirt.
+std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& normalised, const cv::Mat& valid_mask,
+                                      const DirtThresholdParams& params,
+                                      DirtThresholdWorkspace& workspace);
+/// Convenience overload with a temporary workspace (allocates per call).
+std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& normalised, const cv::Mat& valid_mask,
+                                      const DirtThresholdParams& params);
+
+/// Blob -> world: centre and the four rectangle corners through pixel -> plane -> camera ->
+/// world; area_m2 = area_px / rho^2; score = peak, mean_score = mean.
+WorldDetection to_world(const DirtBlob& blob, const BirdseyeMapping& mapping);
+WorldDetections to_world(const std::vector<DirtBlob>& blobs, const BirdseyeMapping& mapping);
+
+}  // namespace dirtflow::stages

@@ -1,0 +1,220 @@
+#include "threshold/dirt_blobs.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace ds = dirtflow::stages;
+
+namespace {
+
+void fill_rotated(cv::Mat& img, const cv::RotatedRect& r, float v) {
+  cv::Point2f p[4];
+  r.points(p);
+  std::vector<cv::Point> poly;
+  for (auto& q : p) poly.emplace_back(cvRound(q.x), cvRound(q.y));
+  cv::fillConvexPoly(img, poly, cv::Scalar(v));
+}
+
+// Angle-independent description of a rotated rectangle: long side, short side, direction of
+// the long side in [0, 180) degrees.
+struct Shape {
+  double longer, shorter, angle;
+};
+Shape shape(const cv::RotatedRect& r) {
+  double w = r.size.width, h = r.size.height, a = r.angle;
+  if (w < h) {
+    std::swap(w, h);
+    a += 90;
+  }
+  a = std::fmod(std::fmod(a, 180.0) + 180.0, 180.0);
+  return {w, h, a};
+}
+double angle_diff(double a, double b) {
+  double d = std::fabs(a - b);
+  return std::min(d, 180.0 - d);
+}
+
+}  // namespace
+
+TEST(Threshold, AxisAlignedRectangle) {
+  cv::Mat d(200, 300, CV_32FC1, cv::Scalar(0.05f));
+  d(cv::Rect(100, 50, 40, 20)).setTo(0.5f);  // pixels x 100..139, y 50..69
+  d.at<float>(60, 120) = 0.9f;
+  const auto blobs = ds::find_dirt_blobs(d, {}, {});
+  ASSERT_EQ(blobs.size(), 1u);
+  const ds::DirtBlob& b = blobs[0];
+  EXPECT_NEAR(b.rect.center.x, 119.5, 1e-4);
+  EXPECT_NEAR(b.rect.center.y, 59.5, 1e-4);
+  const Shape s = shape(b.rect);
+  EXPECT_NEAR(s.longer, 40.0, 1e-4);  // pixel-area rectangle: exactly the 40 x 20 pixels
+  EXPECT_NEAR(s.shorter, 20.0, 1e-4);
+  EXPECT_NEAR(angle_diff(s.angle, 0.0), 0.0, 1e-3);
+  EXPECT_EQ(b.area_px, 800.0);
+  EXPECT_FLOAT_EQ(b.peak, 0.9f);
+  EXPECT_NEAR(b.mean, (799 * 0.5 + 0.9) / 800.0, 1e-6);
+  EXPECT_FALSE(b.hole);
+
+  // Reference rectangles span the pixel centres only.
+  auto ref = ds::DirtThresholdParams::reference();
+  ref.dirt_threshold = 0.15;
+  const auto rb = ds::find_dirt_blobs(d, {}, ref);
+  ASSERT_EQ(rb.size(), 1u);
+  EXPECT_NEAR(shape(rb[0].rect).longer, 39.0, 1e-4);
+  EXPECT_NEAR(shape(rb[0].rect).shorter, 19.0, 1e-4);
+}
+
+TEST(Threshold, RotatedRectangles) {
+  for (double angle : {0.0, 20.0, 45.0, 70.0, 110.0, 160.0}) {
+    cv::Mat d(400, 400, CV_32FC1, cv::Scalar(0.0f));
+    const cv::RotatedRect truth({200.0f, 180.0f}, {80.0f, 30.0f}, static_cast<float>(angle));
+    fill_rotated(d, truth, 0.6f);
+    const auto blobs = ds::find_dirt_blobs(d, {}, {});
+    ASSERT_EQ(blobs.size(), 1u) << angle;
+    const Shape s = shape(blobs[0].rect);
+    EXPECT_NEAR(blobs[0].rect.center.x, 200.0, 1.0) << angle;
+    EXPECT_NEAR(blobs[0].rect.center.y, 180.0, 1.0) << angle;
+    EXPECT_NEAR(s.longer, 80.0, 2.5) << angle;  // rasterisation: about 1 px per side
+    EXPECT_NEAR(s.shorter, 30.0, 2.5) << angle;
+    EXPECT_LT(angle_diff(s.angle, angle), 2.0) << angle;
+    EXPECT_NEAR(blobs[0].area_px, 80.0 * 30.0, 0.06 * 80 * 30) << angle;
+  }
+}
+
+TEST(Threshold, ThresholdIsStrict) {
+  cv::Mat d(50, 50, CV_32FC1, cv::Scalar(0.0f));
+  d(cv::Rect(10, 10, 5, 5)).setTo(0.15f);  // equal to T_d: not dirt
+  d(cv::Rect(30, 30, 5, 5)).setTo(0.151f);
+  const auto blobs = ds::find_dirt_blobs(d, {}, {});
+  ASSERT_EQ(blobs.size(), 1u);
+  EXPECT_NEAR(blobs[0].rect.center.x, 32.0, 1e-4);
+}
+
+TEST(Threshold, MinAreaFilter) {
+  cv::Mat d(100, 100, CV_32FC1, cv::Scalar(0.0f));
+  d.at<float>(10, 10) = 1.0f;                // 1 px
+  d(cv::Rect(30, 30, 2, 1)).setTo(1.0f);     // 2 px
+  d(cv::Rect(50, 50, 2, 2)).setTo(1.0f);     // 4 px
+  d(cv::Rect(70, 70, 5, 5)).setTo(1.0f);     // 25 px
+  ds::DirtThresholdParams p;
+  EXPECT_EQ(ds::find_dirt_blobs(d, {}, p).size(), 2u);  // default min 4 px
+  p.min_area_px = 0;
+  const auto all = ds::find_dirt_blobs(d, {}, p);
+  ASSERT_EQ(all.size(), 4u);
+  // A single pixel is a 1 x 1 px rectangle with the pixel-area rule.
+  for (const auto& b : all)
+    if (b.area_px == 1) {
+      EXPECT_NEAR(b.rect.size.width, 1.0, 1e-5);
+      EXPECT_NEAR(b.rect.size.height, 1.0, 1e-5);
+    }
+  p.min_area_px = 5;
+  const auto big = ds::find_dirt_blobs(d, {}, p);
+  ASSERT_EQ(big.size(), 1u);
+  EXPECT_EQ(big[0].area_px, 25);
+}
+
+TEST(Threshold, HolesOnOff) {
+  // A ring: 30 x 30 square with a 10 x 10 hole.
+  cv::Mat d(100, 100, CV_32FC1, cv::Scalar(0.0f));
+  d(cv::Rect(20, 20, 30, 30)).setTo(0.7f);
+  d(cv::Rect(30, 30, 10, 10)).setTo(0.0f);
+  ds::DirtThresholdParams p;
+  const auto outer = ds::find_dirt_blobs(d, {}, p);
+  ASSERT_EQ(outer.size(), 1u);
+  EXPECT_EQ(outer[0].area_px, 900 - 100);  // the hole's pixels are not part of the blob
+  EXPECT_FALSE(outer[0].hole);
+
+  p.include_holes = true;
+  const auto both = ds::find_dirt_blobs(d, {}, p);
+  ASSERT_EQ(both.size(), 2u);
+  const auto hole_it = std::find_if(both.begin(), both.end(), [](auto& b) { return b.hole; });
+  ASSERT_NE(hole_it, both.end());
+  EXPECT_NEAR(hole_it->rect.center.x, 34.5, 1e-4);
+  EXPECT_NEAR(hole_it->rect.center.y, 34.5, 1e-4);
+  // The hole contour runs over the dirt pixels around the hole: 12 x 12 pixel centres span.
+  EXPECT_NEAR(shape(hole_it->rect).longer, 12.0, 1.0);
+}
+
+TEST(Threshold, ValidMaskRestricts) {
+  cv::Mat d(100, 100, CV_32FC1, cv::Scalar(0.0f));
+  d(cv::Rect(10, 10, 10, 10)).setTo(1.0f);
+  d(cv::Rect(60, 60, 10, 10)).setTo(1.0f);
+  cv::Mat valid(100, 100, CV_8UC1, cv::Scalar(0));
+  valid(cv::Rect(0, 0, 50, 50)).setTo(1);
+  const auto blobs = ds::find_dirt_blobs(d, valid, {});
+  ASSERT_EQ(blobs.size(), 1u);
+  EXPECT_NEAR(blobs[0].rect.center.x, 14.5, 1e-4);
+}
+
+TEST(Threshold, NaNIsNoDirt) {
+  cv::Mat d(20, 20, CV_32FC1, cv::Scalar(std::nanf("")));
+  EXPECT_TRUE(ds::find_dirt_blobs(d, {}, {}).empty());
+}
+
+TEST(Threshold, ValidateRejectsOutOfRange) {
+  ds::DirtThresholdParams p;
+  EXPECT_EQ(p.validate(), "");
+  p.dirt_threshold = 1.5;
+  EXPECT_NE(p.validate().find("dirt_threshold"), std::string::npos);
+  p.dirt_threshold = -0.1;
+  EXPECT_NE(p.validate().find("dirt_threshold"), std::string::npos);
+  p.dirt_threshold = std::nan("");
+  EXPECT_NE(p.validate().find("dirt_threshold"), std::string::npos);
+  p = {};
+  p.min_area_px = -1;
+  EXPECT_NE(p.validate().find("min_area_px"), std::string::npos);
+  cv::Mat d(10, 10, CV_32FC1, cv::Scalar(0));
+  EXPECT_THROW(ds::find_dirt_blobs(d, {}, p), std::invalid_argument);
+}
+
+TEST(Threshold, BadInputIsRejected) {
+  EXPECT_THROW(ds::find_dirt_blobs(cv::Mat(), {}, {}), std::invalid_argument);
+  EXPECT_THROW(ds::find_dirt_blobs(cv::Mat(10, 10, CV_8UC1), {}, {}), std::invalid_argument);
+  cv::Mat d(10, 10, CV_32FC1, cv::Scalar(0));
+  EXPECT_THROW(ds::find_dirt_blobs(d, cv::Mat(5, 5, CV_8UC1), {}), std::invalid_argument);
+  EXPECT_THROW(ds::find_dirt_blobs(d, cv::Mat(10, 10, CV_32FC1), {}), std::invalid_argument);
+}
+
+TEST(Threshold, ToWorld) {
+  // Camera looking straight down from 1 m: plane frame = camera frame shifted to the floor.
+  ds::BirdseyeMapping m;
+  m.plane_rotation = Eigen::Matrix3d::Identity();
+  m.plane_origin = Eigen::Vector3d(0, 0, 1.0);
+  m.view_centre = Eigen::Vector2d(0.0, 0.0);
+  m.pixels_per_metre = 100.0;
+  m.size = {200, 100};
+  // World: camera at (5, 2, 1), x_C = x_W, y_C = -y_W, z_C = -z_W.
+  Eigen::Matrix3d r;
+  r << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  m.world_from_camera = Eigen::Isometry3d::Identity();
+  m.world_from_camera.linear() = r;
+  m.world_from_camera.translation() = Eigen::Vector3d(5, 2, 1);
+
+  ds::DirtBlob b;
+  b.rect = cv::RotatedRect({150.0f, 50.0f}, {20.0f, 10.0f}, 0.0f);  // 0.5 m right of centre
+  b.area_px = 200;
+  b.peak = 0.8;
+  b.mean = 0.4;
+  const ds::WorldDetection w = ds::to_world(b, m);
+  EXPECT_NEAR((w.centre - Eigen::Vector3d(5.5, 2.0, 0.0)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(w.area_m2, 0.02, 1e-12);
+  EXPECT_EQ(w.score, 0.8);
+  EXPECT_EQ(w.mean_score, 0.4);
+  double minx = 1e9, maxx = -1e9, miny = 1e9, maxy = -1e9;
+  for (const auto& c : w.corners) {
+    minx = std::min(minx, c.x());
+    maxx = std::max(maxx, c.x());
+    miny = std::min(miny, c.y());
+    maxy = std::max(maxy, c.y());
+    EXPECT_NEAR(c.z(), 0.0, 1e-9);
+  }
+  EXPECT_NEAR(maxx - minx, 0.2, 1e-6);
+  EXPECT_NEAR(maxy - miny, 0.1, 1e-6);
+  EXPECT_EQ(ds::to_world(std::vector<ds::DirtBlob>{b, b}, m).size(), 2u);
+
+  m.world_from_camera.translation().x() = std::nan("");
+  EXPECT_THROW(ds::to_world(b, m), std::invalid_argument);
+}

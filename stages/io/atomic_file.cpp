@@ -1,0 +1,103 @@
+#include "io/atomic_file.h"
+
+#include "io/input_error.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+#include <utility>
+
+namespace dirtflow::stages {
+namespace fs = std::filesystem;
+
+fs::path temporary_path_for(const fs::path& path) {
+  static std::atomic<unsigned long> counter{0};
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  return folder / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+                   std::to_string(counter.fetch_add(1)));
+}
+
+void write_file_atomically(const fs::path& path, std::string_view bytes) {
+  AtomicFileStream out(path);
+  out.write(bytes);
+  out.commit();
+}
+
+std::string read_file_bytes(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(path, "file does not exist");
+  if (fs::is_directory(path, ec)) throw InputError(path, "is a folder, expected a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path, "read error");
+  return std::move(ss).str();
+}
+
+AtomicFileStream::AtomicFileStream(const fs::path& path) : path_(path) {
+  if (path.filename().empty()) throw OutputError(path, "not a file name");
+  tmp_path_ = temporary_path_for(path);
+  file_ = std::fopen(tmp_path_.c_str(), "wb");
+  if (!file_)
+    throw OutputError(path, "cannot create " + tmp_path_.string() + ": " + std::strerror(errno));
+}
+
+AtomicFileStream::~AtomicFileStream() { discard(); }
+
+AtomicFileStream::AtomicFileStream(AtomicFileStream&& o) noexcept
+    : path_(std::move(o.path_)), tmp_path_(std::move(o.tmp_path_)), file_(std::exchange(o.file_, nullptr)) {}
+
+AtomicFileStream& AtomicFileStream::operator=(AtomicFileStream&& o) noexcept {
+  if (this != &o) {
+    discard();
+    path_ = std::move(o.path_);
+    tmp_path_ = std::move(o.tmp_path_);
+    file_ = std::exchange(o.file_, nullptr);
+  }
+  return *this;
+}
+
+void AtomicFileStream::write(std::string_view bytes) {
+  if (!file_) throw OutputError(path_, "write on a closed file");
+  if (!bytes.empty() && std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
+    throw OutputError(path_, std::string("write failed: ") + std::strerror(errno));
+}
+
+void AtomicFileStream::flush() {
+  if (file_) std::fflush(file_);
+}
+
+void AtomicFileStream::commit() {
+  if (!file_) throw OutputError(path_, "commit on a closed file");
+  bool ok = std::fflush(file_) == 0;
+  ok = ok && ::fsync(::fileno(file_)) == 0;
+  const int err = errno;
+  ok = (std::fclose(std::exchange(file_, nullptr)) == 0) && ok;
+  if (!ok) {
+    std::error_code ec;
+    fs::remove(tmp_path_, ec);
+    throw OutputError(path_, std::string("write failed: ") + std::strerror(err));
+  }
+  std::error_code ec;
+  fs::rename(tmp_path_, path_, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(tmp_path_, ignored);
+    throw OutputError(path_, "cannot rename " + tmp_path_.string() + ": " + ec.message());
+  }
+}
+
+void AtomicFileStream::discard() {
+  if (!file_) return;
+  std::fclose(std::exchange(file_, nullptr));
+  std::error_code ec;
+  fs::remove(tmp_path_, ec);
+}
+
+}  // namespace dirtflow::stages

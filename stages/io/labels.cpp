@@ -1,0 +1,237 @@
+#include "io/labels.h"
+
+#include "io/atomic_file.h"
+#include "io/config_files.h"
+#include "io/input_error.h"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace dirtflow::stages {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::array<const char*, 9> kNumberKeys = {"center_x", "center_y", "center_z",
+                                                    "width_x",  "width_y",  "width_z",
+                                                    "height_x", "height_y", "height_z"};
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+
+std::string decode_entities(std::string_view s) {
+  static const std::array<std::pair<std::string_view, char>, 5> kEntities = {
+      {{"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&quot;", '"'}, {"&apos;", '\''}}};
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size();) {
+    bool done = false;
+    if (s[i] == '&') {
+      for (const auto& [name, ch] : kEntities) {
+        if (s.substr(i, name.size()) == name) {
+          out += ch;
+          i += name.size();
+          done = true;
+          break;
+        }
+      }
+    }
+    if (!done) out += s[i++];  // a bare '&' (the old writer's verbatim text) stays as is
+  }
+  return out;
+}
+
+std::string escape(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+bool parse_number(std::string_view s, double& v) {
+  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
+  return res.ec == std::errc() && res.ptr == s.data() + s.size() && std::isfinite(v);
+}
+
+}  // namespace
+
+DirtLabels parse_labels(std::string_view text, const fs::path& path) {
+  DirtLabels labels;
+  constexpr std::string_view kTag = "<taggedRectangle";
+  std::size_t pos = 0;
+  int line = 1;
+  std::size_t line_pos = 0;  // text[0, line_pos) has been counted into `line`
+  auto line_at = [&](std::size_t p) {
+    line += static_cast<int>(std::count(text.begin() + line_pos, text.begin() + p, '\n'));
+    line_pos = p;
+    return line;
+  };
+  while ((pos = text.find(kTag, pos)) != std::string_view::npos) {
+    const std::size_t start = pos;
+    pos += kTag.size();
+    // <taggedRectangles> is the container, not a rectangle.
+    if (pos < text.size() && !is_space(text[pos]) && text[pos] != '/' && text[pos] != '>') continue;
+    const int tag_line = line_at(start);
+    std::map<std::string, std::string> attrs;
+    bool closed = false;
+    while (pos < text.size()) {
+      while (pos < text.size() && is_space(text[pos])) ++pos;
+      if (pos >= text.size()) break;
+      if (text[pos] == '/' || text[pos] == '>') {
+        closed = true;
+        break;
+      }
+      const std::size_t name_start = pos;
+      while (pos < text.size() && !is_space(text[pos]) && text[pos] != '=' && text[pos] != '>' &&
+             text[pos] != '/')
+        ++pos;
+      const std::string name(text.substr(name_start, pos - name_start));
+      while (pos < text.size() && is_space(text[pos])) ++pos;
+      if (pos >= text.size() || text[pos] != '=')
+        throw InputError(path, line_at(pos < text.size() ? pos : text.size()),
+                         "malformed taggedRectangle: attribute '" + name + "' has no value");
+      ++pos;
+      while (pos < text.size() && is_space(text[pos])) ++pos;
+      if (pos >= text.size() || (text[pos] != '"' && text[pos] != '\''))
+        throw InputError(path, line_at(std::min(pos, text.size())),
+                         "malformed taggedRectangle: attribute '" + name + "' value is not quoted");
+      const char quote = text[pos++];
+      const std::size_t value_end = text.find(quote, pos);
+      if (value_end == std::string_view::npos)
+        throw InputError(path, tag_line,
+                         "malformed taggedRectangle: attribute '" + name + "' is not terminated");
+      attrs[name] = decode_entities(text.substr(pos, value_end - pos));
+      pos = value_end + 1;
+    }
+    if (!closed) throw InputError(path, tag_line, "taggedRectangle is not terminated");
+    double v[9];
+    for (std::size_t i = 0; i < kNumberKeys.size(); ++i) {
+      const auto it = attrs.find(kNumberKeys[i]);
+      if (it == attrs.end())
+        throw InputError(path, tag_line,
+                         std::string("taggedRectangle lacks attribute '") + kNumberKeys[i] + "'");
+      if (!parse_number(it->second, v[i]))
+        throw InputError(path, tag_line,
+                         std::string("taggedRectangle attribute '") + kNumberKeys[i] +
+                             "' is not a number: '" + it->second + "'");
+    }
+    DirtLabel l;
+    l.centre = {v[0], v[1], v[2]};
+    l.width_end = {v[3], v[4], v[5]};
+    l.height_end = {v[6], v[7], v[8]};
+    if (const auto it = attrs.find("text"); it != attrs.end()) l.text = it->second;
+    labels.push_back(std::move(l));
+  }
+  return labels;
+}
+
+DirtLabels read_labels(const fs::path& path) { return parse_labels(read_file_bytes(path), path); }
+
+std::string format_labels(const DirtLabels& labels, const std::string& image_name) {
+  std::ostringstream o;
+  o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<tagset>\n<image>\n <imageName>"
+    << escape(image_name) << "</imageName>\n<taggedRectangles>\n";
+  for (const DirtLabel& l : labels) {
+    const Eigen::Vector3d* pts[3] = {&l.centre, &l.width_end, &l.height_end};
+    o << "<taggedRectangle";
+    for (int i = 0; i < 9; ++i) o << ' ' << kNumberKeys[i] << "=\"" << format_double((*pts[i / 3])(i % 3)) << '"';
+    o << " text=\"" << escape(l.text) << "\" />\n";
+  }
+  o << "</taggedRectangles>\n</image>\n</tagset>\n";
+  return o.str();
+}
+
+void write_labels(const fs::path& path, const DirtLabels& labels, const std::string& image_name) {
+  write_file_atomically(path, format_labels(labels, image_name));
+}
+
+std::optional<LabelRaster> parse_label_raster(std::string_view s) {
+  if (s == "filled") return LabelRaster::filled;
+  if (s == "ipa_cross") return LabelRaster::ipa_cross;
+  return std::nullopt;
+}
+
+std::string to_string(LabelRaster r) { return r == LabelRaster::filled ? "filled" : "ipa_cross"; }
+
+cv::Mat rasterise_labels(const DirtLabels& labels, const GridSpec& grid, LabelRaster mode) {
+  if (grid.empty() || !(grid.cell > 0) || !grid.origin.allFinite())
+    throw std::invalid_argument("rasterise_labels: empty or invalid grid");
+  cv::Mat gt(grid.rows, grid.cols, CV_32SC1, cv::Scalar(0));
+  cv::Mat touched(grid.rows, grid.cols, CV_8UC1);
+  for (const DirtLabel& l : labels) {
+    if (!l.centre.allFinite() || !l.width_end.allFinite() || !l.height_end.allFinite())
+      throw std::invalid_argument("rasterise_labels: label '" + l.text + "' is not finite");
+    touched.setTo(0);
+    // Cell coordinates (continuous): cell (c, r) spans [c, c+1) x [r, r+1).
+    auto to_cell = [&](const Eigen::Vector3d& p) {
+      return Eigen::Vector2d((p.x() - grid.origin.x()) / grid.cell,
+                             (p.y() - grid.origin.y()) / grid.cell);
+    };
+    const Eigen::Vector2d c = to_cell(l.centre);
+    const Eigen::Vector2d w = to_cell(l.width_end) - c, h = to_cell(l.height_end) - c;
+    auto mark = [&](const Eigen::Vector2d& p) {
+      const int col = static_cast<int>(std::floor(p.x())), row = static_cast<int>(std::floor(p.y()));
+      if (grid.contains(col, row)) touched.at<uint8_t>(row, col) = 1;
+    };
+    mark(c);
+    if (mode == LabelRaster::ipa_cross) {
+      // Sample both full axes densely enough to hit every cell they cross.
+      for (const Eigen::Vector2d& axis : {w, h}) {
+        const int n = 2 * static_cast<int>(std::ceil(axis.norm() * 4.0)) + 1;
+        for (int i = 0; i <= n; ++i) mark(c - axis + axis * (2.0 * i / n));
+      }
+    } else {
+      // A cell is touched when the rectangle and the cell square overlap: test by the
+      // separating axis theorem on the two rectangle axes and the two grid axes.
+      const Eigen::Vector2d corners[4] = {c - w - h, c + w - h, c + w + h, c - w + h};
+      double lo_x = corners[0].x(), hi_x = lo_x, lo_y = corners[0].y(), hi_y = lo_y;
+      for (const auto& p : corners) {
+        lo_x = std::min(lo_x, p.x()); hi_x = std::max(hi_x, p.x());
+        lo_y = std::min(lo_y, p.y()); hi_y = std::max(hi_y, p.y());
+      }
+      const int c0 = std::max(0, static_cast<int>(std::floor(lo_x)));
+      const int c1 = std::min(grid.cols - 1, static_cast<int>(std::floor(hi_x)));
+      const int r0 = std::max(0, static_cast<int>(std::floor(lo_y)));
+      const int r1 = std::min(grid.rows - 1, static_cast<int>(std::floor(hi_y)));
+      const double wn = w.norm(), hn = h.norm();
+      for (int row = r0; row <= r1; ++row) {
+        for (int col = c0; col <= c1; ++col) {
+          // Open overlap: a rectangle that only touches a cell's edge does not count.
+          bool separated = hi_x <= col || lo_x >= col + 1 || hi_y <= row || lo_y >= row + 1;
+          const Eigen::Vector2d cell_centre(col + 0.5, row + 0.5);
+          const Eigen::Vector2d axes[2] = {w, h};
+          const double halves[2] = {wn, hn};
+          for (int a = 0; a < 2 && !separated; ++a) {
+            if (halves[a] <= 0) continue;
+            const Eigen::Vector2d u = axes[a] / halves[a];
+            const double d = std::abs(u.dot(cell_centre - c));
+            const double cell_half = 0.5 * (std::abs(u.x()) + std::abs(u.y()));
+            // The rectangle projects onto u as [-extent, extent] (the other axis adds
+            // nothing when the label's axes are orthogonal, as they should be).
+            const double extent = halves[a] + std::abs(u.dot(axes[1 - a]));
+            if (d >= extent + cell_half) separated = true;
+          }
+          if (!separated) touched.at<uint8_t>(row, col) = 1;
+        }
+      }
+    }
+    cv::add(gt, cv::Scalar(1), gt, touched);
+  }
+  return gt;
+}
+
+}  // namespace dirtflow::stages

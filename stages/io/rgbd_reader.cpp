@@ -1,0 +1,81 @@
+#include "io/rgbd_reader.h"
+
+#include "io/bag.h"
+#include "io/input_error.h"
+#include "io/sequence_folder.h"
+
+#include <fstream>
+#include <sstream>
+
+namespace dirtflow::stages {
+namespace fs = std::filesystem;
+
+RgbdReader::~RgbdReader() = default;
+
+void ReaderReport::skip(const std::string& reason, const std::string& detail) {
+  ++skipped;
+  ++skipped_by_reason[reason];
+  if (examples.size() < kMaxExamples) examples.push_back(reason + ": " + detail);
+}
+
+std::string ReaderReport::summary() const {
+  std::ostringstream o;
+  o << source.string() << ": " << entries << " entries, " << delivered << " frames, " << skipped
+    << " skipped";
+  if (!skipped_by_reason.empty()) {
+    o << " (";
+    bool first = true;
+    for (const auto& [reason, n] : skipped_by_reason) {
+      o << (first ? "" : ", ") << reason << ": " << n;
+      first = false;
+    }
+    o << ")";
+  }
+  return o.str();
+}
+
+std::unique_ptr<RgbdReader> open_reader(const fs::path& path, const ReaderOptions& options) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(path, "no such file or folder");
+  if (fs::is_directory(path, ec)) {
+    if (!fs::exists(path / "rgb.txt", ec))
+      throw InputError(path, "folder is not a sequence folder (no rgb.txt)");
+    return std::make_unique<SequenceFolderReader>(path, options);
+  }
+  bool bag = path.extension() == ".bag";
+  if (!bag) {
+    std::ifstream in(path, std::ios::binary);
+    char magic[8] = {};
+    in.read(magic, 8);
+    bag = std::string(magic, 8) == "#ROSBAG ";
+  }
+  if (!bag) throw InputError(path, "not a ROS bag (*.bag) nor a sequence folder");
+  return std::make_unique<BagReader>(path, options);
+}
+
+fs::path labels_path_for(const fs::path& source) {
+  std::error_code ec;
+  if (fs::is_directory(source, ec)) return source / "labels.xml";
+  fs::path p = source;
+  return p.replace_extension(".xml");
+}
+
+std::string scene_name_for(const fs::path& source) {
+  std::error_code ec;
+  fs::path p = source;
+  if (fs::is_directory(p, ec)) {
+    if (p.filename().empty()) p = p.parent_path();  // "folder/"
+    return p.filename().string();
+  }
+  return p.stem().string();
+}
+
+namespace detail {
+void ensure_exclusive(cv::Mat& m, int rows, int cols, int type) {
+  const bool reusable = !m.empty() && m.u != nullptr && m.u->refcount == 1 && m.rows == rows &&
+                        m.cols == cols && m.type() == type && m.isContinuous();
+  if (!reusable) m = cv::Mat(rows, cols, type);
+}
+}  // namespace detail
+
+}  // namespace dirtflow::stages

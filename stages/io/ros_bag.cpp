@@ -1,0 +1,396 @@
+// The only translation unit with ROS headers (built as C++17, see CMakeLists.txt).
+#include "io/atomic_file.h"
+#include "io/bag.h"
+#include "io/config_files.h"
+#include "io/input_error.h"
+
+#include <geometry_msgs/TransformStamped.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <tf2/buffer_core.h>
+#include <tf2/exceptions.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <set>
+#include <sstream>
+
+namespace dirtflow::stages {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string strip_slash(const std::string& frame) {
+  std::size_t i = 0;
+  while (i < frame.size() && frame[i] == '/') ++i;
+  return frame.substr(i);
+}
+
+ros::Time to_ros_time(double t) {
+  if (!std::isfinite(t) || t < 0 || t > 4e9) throw std::invalid_argument("bag time out of range: " + format_double(t));
+  return ros::Time(t);
+}
+
+Pose pose_from_msg(const geometry_msgs::Transform& t) {
+  Eigen::Quaterniond q(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z);
+  q.normalize();
+  Pose p = Pose::Identity();
+  p.linear() = q.toRotationMatrix();
+  p.translation() = Eigen::Vector3d(t.translation.x, t.translation.y, t.translation.z);
+  return p;
+}
+
+const sensor_msgs::PointField* find_field(const sensor_msgs::PointCloud2& c, const char* name) {
+  for (const auto& f : c.fields)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+}  // namespace
+
+std::optional<BagCompression> parse_bag_compression(std::string_view s) {
+  if (s == "none") return BagCompression::none;
+  if (s == "bz2") return BagCompression::bz2;
+  if (s == "lz4") return BagCompression::lz4;
+  return std::nullopt;
+}
+
+std::string to_string(BagCompression c) {
+  switch (c) {
+    case BagCompression::none: return "none";
+    case BagCompression::bz2: return "bz2";
+    case BagCompression::lz4: return "lz4";
+  }
+  return "none";
+}
+
+// ---------------------------------------------------------------------------
+// Reader
+// ---------------------------------------------------------------------------
+
+struct BagReader::Impl {
+  fs::path path;
+  ReaderOptions options;
+  std::string map_frame;
+  rosbag::Bag bag;
+  std::unique_ptr<rosbag::View> clouds;
+  rosbag::View::iterator it;
+  std::size_t cloud_count = 0;
+  std::unique_ptr<tf2::BufferCore> buffer;
+  ReaderReport report;
+
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(path, what); }
+
+  std::string topics_in_bag() {
+    rosbag::View all(bag);
+    std::set<std::string> topics;
+    for (const rosbag::ConnectionInfo* c : all.getConnections())
+      topics.insert(c->topic + " (" + c->datatype + ")");
+    std::string s;
+    for (const auto& t : topics) s += (s.empty() ? "" : ", ") + t;
+    return s.empty() ? "none" : s;
+  }
+
+  void load_tf() {
+    rosbag::View all(bag);
+    const double span = (all.size() ? (all.getEndTime() - all.getBeginTime()).toSec() : 0.0);
+    buffer = std::make_unique<tf2::BufferCore>(ros::Duration(span + 3600.0));
+    std::size_t messages = 0;
+    for (const std::string& topic : options.tf_topics) {
+      const bool is_static = strip_slash(topic) == "tf_static";
+      rosbag::View view(bag, rosbag::TopicQuery(topic));
+      for (const rosbag::MessageInstance& m : view) {
+        const auto msg = m.instantiate<tf2_msgs::TFMessage>();
+        if (!msg)
+          fail("topic " + topic + " holds " + m.getDataType() +
+               ", expected tf/tfMessage or tf2_msgs/TFMessage");
+        ++messages;
+        for (geometry_msgs::TransformStamped t : msg->transforms) {
+          t.header.frame_id = strip_slash(t.header.frame_id);
+          t.child_frame_id = strip_slash(t.child_frame_id);
+          if (t.header.frame_id.empty() || t.child_frame_id.empty()) continue;
+          buffer->setTransform(t, "bag", is_static);
+        }
+      }
+    }
+    if (messages == 0) {
+      std::string names;
+      for (const auto& t : options.tf_topics) names += (names.empty() ? "" : ", ") + t;
+      fail("no tf messages on " + names + " (topics in bag: " + topics_in_bag() + ")");
+    }
+    if (!buffer->_frameExists(map_frame))
+      fail("tf tree has no frame '" + map_frame + "' (frames: " + frames_text() + ")");
+  }
+
+  std::string frames_text() const {
+    std::vector<std::string> names;
+    buffer->_getFrameStrings(names);
+    std::string s;
+    for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+    return s.empty() ? "none" : s;
+  }
+
+  void convert(const sensor_msgs::PointCloud2& c, const std::string& where, RgbdSample& out) {
+    if (c.height <= 1)
+      fail(where + ": cloud is not organised (width " + std::to_string(c.width) + ", height " +
+           std::to_string(c.height) + ")");
+    if (c.is_bigendian) fail(where + ": big-endian clouds are not supported");
+    const sensor_msgs::PointField* f[4] = {find_field(c, "x"), find_field(c, "y"),
+                                           find_field(c, "z"), find_field(c, "rgb")};
+    if (!f[3]) f[3] = find_field(c, "rgba");
+    const char* names[4] = {"x", "y", "z", "rgb"};
+    for (int i = 0; i < 4; ++i) {
+      if (!f[i]) fail(where + ": cloud lacks the '" + names[i] + "' field");
+      const bool ok = i < 3 ? f[i]->datatype == sensor_msgs::PointField::FLOAT32
+                            : (f[i]->datatype == sensor_msgs::PointField::FLOAT32 ||
+                               f[i]->datatype == sensor_msgs::PointField::UINT32);
+      if (!ok) fail(where + ": field '" + names[i] + "' must be 32-bit (float32" + (i == 3 ? " or uint32)" : ")"));
+      if (f[i]->offset + 4 > c.point_step) fail(where + ": field '" + names[i] + "' lies outside point_step");
+    }
+    if (static_cast<uint64_t>(c.row_step) < static_cast<uint64_t>(c.width) * c.point_step ||
+        c.data.size() < static_cast<uint64_t>(c.row_step) * c.height)
+      fail(where + ": cloud data is shorter than width x height points");
+    const int rows = static_cast<int>(c.height), cols = static_cast<int>(c.width);
+    detail::ensure_exclusive(out.cloud.points, rows, cols, CV_32FC3);
+    detail::ensure_exclusive(out.cloud.colour, rows, cols, CV_8UC3);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const uint32_t ox = f[0]->offset, oy = f[1]->offset, oz = f[2]->offset, oc = f[3]->offset;
+    for (int v = 0; v < rows; ++v) {
+      const uint8_t* row = c.data.data() + static_cast<std::size_t>(v) * c.row_step;
+      cv::Vec3f* p = out.cloud.points.ptr<cv::Vec3f>(v);
+      cv::Vec3b* col = out.cloud.colour.ptr<cv::Vec3b>(v);
+      for (int u = 0; u < cols; ++u) {
+        const uint8_t* pt = row + static_cast<std::size_t>(u) * c.point_step;
+        float x, y, z;
+        uint32_t rgb;
+        std::memcpy(&x, pt + ox, 4);
+        std::memcpy(&y, pt + oy, 4);
+        std::memcpy(&z, pt + oz, 4);
+        std::memcpy(&rgb, pt + oc, 4);
+        if (std::isfinite(x) && std::isfinite(y) && std::isfinite(z))
+          p[u] = cv::Vec3f(x, y, z);
+        else
+          p[u] = cv::Vec3f(nan, nan, nan);
+        col[u] = cv::Vec3b(rgb & 0xff, (rgb >> 8) & 0xff, (rgb >> 16) & 0xff);
+      }
+    }
+  }
+};
+
+BagReader::BagReader(const fs::path& path, const ReaderOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& d = *impl_;
+  d.path = path;
+  d.options = options;
+  d.map_frame = strip_slash(options.map_frame);
+  d.report.source = path;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(path, "bag file does not exist");
+  if (d.map_frame.empty()) throw std::invalid_argument("map_frame must not be empty");
+  try {
+    d.bag.open(path.string(), rosbag::bagmode::Read);
+    d.load_tf();
+    d.clouds = std::make_unique<rosbag::View>(d.bag, rosbag::TopicQuery(options.cloud_topic));
+    d.cloud_count = d.clouds->size();
+    if (d.cloud_count == 0)
+      d.fail("no messages on topic " + options.cloud_topic + " (topics in bag: " + d.topics_in_bag() + ")");
+    d.it = d.clouds->begin();
+  } catch (const InputError&) {
+    throw;
+  } catch (const rosbag::BagException& e) {
+    throw InputError(path, std::string("cannot read bag (truncated or not a bag?): ") + e.what());
+  } catch (const ros::Exception& e) {
+    throw InputError(path, std::string("cannot read bag: ") + e.what());
+  } catch (const std::exception& e) {
+    throw InputError(path, std::string("cannot read bag: ") + e.what());
+  }
+}
+
+BagReader::~BagReader() = default;
+
+std::optional<std::size_t> BagReader::size() const { return impl_->cloud_count; }
+const ReaderReport& BagReader::report() const { return impl_->report; }
+
+std::vector<std::string> BagReader::frames() const {
+  std::vector<std::string> names;
+  impl_->buffer->_getFrameStrings(names);
+  return names;
+}
+
+bool BagReader::next(RgbdSample& out) {
+  Impl& d = *impl_;
+  try {
+    while (d.it != d.clouds->end()) {
+      const rosbag::MessageInstance& m = *d.it;
+      const std::size_t n = d.report.entries++;
+      const std::string where = "message " + std::to_string(n) + " on " + d.options.cloud_topic;
+      const auto cloud = m.instantiate<sensor_msgs::PointCloud2>();
+      ++d.it;
+      if (!cloud) d.fail(where + " is " + m.getDataType() + ", expected sensor_msgs/PointCloud2");
+      const double stamp = cloud->header.stamp.isZero() ? m.getTime().toSec() : cloud->header.stamp.toSec();
+      const std::string frame = strip_slash(cloud->header.frame_id);
+      const std::string at = where + " t=" + format_double(stamp) + " frame '" + frame + "'";
+      if (frame.empty()) {
+        if (d.options.strict_transforms) d.fail(at + ": cloud has no frame_id");
+        d.report.skip("cloud without frame_id", at);
+        continue;
+      }
+      geometry_msgs::TransformStamped tf;
+      try {
+        tf = d.buffer->lookupTransform(d.map_frame, frame, ros::Time(stamp));
+      } catch (const tf2::TransformException& e) {
+        std::string kind = "unavailable";
+        if (dynamic_cast<const tf2::ConnectivityException*>(&e)) kind = "no tf path to " + d.map_frame;
+        else if (dynamic_cast<const tf2::ExtrapolationException*>(&e)) kind = "tf extrapolation";
+        else if (dynamic_cast<const tf2::LookupException*>(&e)) kind = "unknown tf frame";
+        if (d.options.strict_transforms) d.fail(at + ": no transform from " + d.map_frame + ": " + e.what());
+        d.report.skip("no transform (" + kind + ")", at + ": " + e.what());
+        continue;
+      }
+      d.convert(*cloud, where, out);
+      out.world_from_camera = pose_from_msg(tf.transform);
+      out.timestamp = stamp;
+      out.index = d.report.delivered++;
+      out.intrinsics.reset();
+      return true;
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(d.path, std::string("cannot read bag (truncated?): ") + e.what());
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------------------
+// Writer
+// ---------------------------------------------------------------------------
+
+RawPointCloud make_point_cloud(const OrganizedCloud& cloud, const std::string& frame_id) {
+  if (cloud.points.type() != CV_32FC3 || cloud.colour.type() != CV_8UC3 ||
+      cloud.points.size() != cloud.colour.size())
+    throw std::invalid_argument("make_point_cloud: points CV_32FC3 and colour CV_8UC3 of one size");
+  RawPointCloud c;
+  c.frame_id = frame_id;
+  c.width = cloud.points.cols;
+  c.height = cloud.points.rows;
+  c.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}, {"rgb", 16, 7, 1}};
+  c.point_step = 32;
+  c.row_step = c.point_step * c.width;
+  c.data.assign(static_cast<std::size_t>(c.row_step) * c.height, 0);
+  for (int v = 0; v < cloud.points.rows; ++v) {
+    for (int u = 0; u < cloud.points.cols; ++u) {
+      uint8_t* pt = c.data.data() + static_cast<std::size_t>(v) * c.row_step + static_cast<std::size_t>(u) * c.point_step;
+      const cv::Vec3f p = cloud.points.at<cv::Vec3f>(v, u);
+      const cv::Vec3b b = cloud.colour.at<cv::Vec3b>(v, u);
+      const uint32_t rgb = (uint32_t(b[2]) << 16) | (uint32_t(b[1]) << 8) | uint32_t(b[0]);
+      std::memcpy(pt + 0, &p[0], 4);
+      std::memcpy(pt + 4, &p[1], 4);
+      std::memcpy(pt + 8, &p[2], 4);
+      std::memcpy(pt + 16, &rgb, 4);
+    }
+  }
+  return c;
+}
+
+struct BagWriter::Impl {
+  fs::path path, tmp;
+  rosbag::Bag bag;
+  bool open = false;
+};
+
+BagWriter::BagWriter(const fs::path& path, BagCompression compression) : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  impl_->tmp = temporary_path_for(path);
+  try {
+    impl_->bag.open(impl_->tmp.string(), rosbag::bagmode::Write);
+    impl_->bag.setCompression(compression == BagCompression::bz2   ? rosbag::compression::BZ2
+                              : compression == BagCompression::lz4 ? rosbag::compression::LZ4
+                                                                   : rosbag::compression::Uncompressed);
+  } catch (const std::exception& e) {
+    throw OutputError(path, std::string("cannot create bag: ") + e.what());
+  }
+  impl_->open = true;
+}
+
+BagWriter::~BagWriter() {
+  if (impl_ && impl_->open) {
+    try {
+      impl_->bag.close();
+    } catch (...) {
+    }
+    std::error_code ec;
+    fs::remove(impl_->tmp, ec);
+  }
+}
+
+void BagWriter::write_cloud(const std::string& topic, double stamp, const RawPointCloud& c) {
+  if (!impl_->open) throw OutputError(impl_->path, "write after close()");
+  sensor_msgs::PointCloud2 msg;
+  msg.header.stamp = to_ros_time(stamp);
+  msg.header.frame_id = c.frame_id;
+  msg.width = c.width;
+  msg.height = c.height;
+  for (const RawPointField& f : c.fields) {
+    sensor_msgs::PointField pf;
+    pf.name = f.name;
+    pf.offset = f.offset;
+    pf.datatype = f.datatype;
+    pf.count = f.count;
+    msg.fields.push_back(pf);
+  }
+  msg.is_bigendian = false;
+  msg.point_step = c.point_step;
+  msg.row_step = c.row_step;
+  msg.data = c.data;
+  msg.is_dense = c.is_dense;
+  impl_->bag.write(topic, msg.header.stamp, msg);
+}
+
+void BagWriter::write_cloud(const std::string& topic, double stamp, const OrganizedCloud& cloud,
+                            const std::string& frame_id) {
+  write_cloud(topic, stamp, make_point_cloud(cloud, frame_id));
+}
+
+void BagWriter::write_tf(const std::string& topic, double stamp, const std::vector<TransformRecord>& tf) {
+  if (!impl_->open) throw OutputError(impl_->path, "write after close()");
+  tf2_msgs::TFMessage msg;
+  for (const TransformRecord& r : tf) {
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = to_ros_time(r.stamp);
+    t.header.frame_id = r.parent;
+    t.child_frame_id = r.child;
+    const Eigen::Quaterniond q(r.parent_from_child.linear());
+    const Eigen::Vector3d p = r.parent_from_child.translation();
+    t.transform.translation.x = p.x();
+    t.transform.translation.y = p.y();
+    t.transform.translation.z = p.z();
+    t.transform.rotation.x = q.x();
+    t.transform.rotation.y = q.y();
+    t.transform.rotation.z = q.z();
+    t.transform.rotation.w = q.w();
+    msg.transforms.push_back(t);
+  }
+  impl_->bag.write(topic, to_ros_time(stamp), msg);
+}
+
+void BagWriter::close() {
+  if (!impl_->open) return;
+  impl_->open = false;
+  try {
+    impl_->bag.close();
+  } catch (const std::exception& e) {
+    std::error_code ec;
+    fs::remove(impl_->tmp, ec);
+    throw OutputError(impl_->path, std::string("cannot write bag: ") + e.what());
+  }
+  std::error_code ec;
+  fs::rename(impl_->tmp, impl_->path, ec);
+  if (ec) throw OutputError(impl_->path, "cannot rename " + impl_->tmp.string() + ": " + ec.message());
+}
+
+}  // namespace dirtflow::stages

@@ -1,0 +1,1 @@
+dirtflow_stage(dirt_map SOURCES dirt_map.cpp DEPS dirtflow::stage_common)

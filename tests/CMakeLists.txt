@@ -25,9 +25,5 @@ foreach(src ${stage_tests})
   dirtflow_gtest(${stem} SOURCES ${src} LIBS ${stage_lib})
 endforeach()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core/CMakeLists.txt)
-  add_subdirectory(core)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugins/CMakeLists.txt)
-  add_subdirectory(plugins)
-endif()
+add_subdirectory(plugins)  # test plugin libraries, used by the engine tests
+add_subdirectory(core)

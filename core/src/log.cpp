@@ -29,6 +29,10 @@ void init_logging_from_env() {
 }
 
 std::shared_ptr<spdlog::logger> node_logger(const std::string& name) {
+  // Programs that never call init_logging_from_env (tests, benchmarks, other
+  // hosts of the engine) still honour DIRTFLOW_LOG_LEVEL.
+  static std::once_flag env_once;
+  std::call_once(env_once, init_logging_from_env);
   std::lock_guard lock(logger_mutex());
   if (auto existing = spdlog::get(name)) return existing;
   // All node loggers share one stderr sink so lines from threads do not interleave.

@@ -84,6 +84,7 @@ std::string RunStats::table() const {
     out << "failed: frame " << f.frame << " in node '" << f.node << "': " << f.message << "\n";
   for (const auto& r : source_report) out << "source: " << r << "\n";
   if (aborted) out << "aborted: " << abort_reason << "\n";
+  for (const auto& e : errors) out << "error: " << e << "\n";
   return out.str();
 }
 
@@ -116,6 +117,7 @@ std::string RunStats::json() const {
   j["source_report"] = source_report;
   j["aborted"] = aborted;
   if (aborted) j["abort_reason"] = abort_reason;
+  j["errors"] = errors;
   return j.dump(2) + "\n";
 }
 

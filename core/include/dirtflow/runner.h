@@ -53,8 +53,9 @@ class GraphRunner {
   ~GraphRunner();
 
   /// Creates the nodes, runs every frame of the source, calls finish() on every
-  /// node and returns the statistics. Throws RunError if a node cannot be created
-  /// or the source fails.
+  /// node and returns the statistics. Throws RunError if the graph cannot start
+  /// (a factory threw, the output folder cannot be made); errors after the start
+  /// (source failure, a finish() that threw) are in RunStats::errors.
   RunStats run();
 
   /// Asks a running graph to stop taking frames (frames in flight complete).

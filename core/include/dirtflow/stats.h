@@ -61,6 +61,9 @@ struct RunStats {
   std::vector<std::string> source_report;
   bool aborted = false;       ///< stopped early (signal or --fail-fast)
   std::string abort_reason;
+  /// Run-time errors that are not one frame's failure: the source failed, a
+  /// node's finish() (writing outputs) failed. Non-empty = the run failed.
+  std::vector<std::string> errors;
 
   /// A plain-text table for the terminal.
   std::string table() const;

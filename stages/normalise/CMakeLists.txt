@@ -1,0 +1,3 @@
+dirtflow_stage(normalise
+  SOURCES artificial_dirt.cpp
+  DEPS dirtflow_stage_saliency)

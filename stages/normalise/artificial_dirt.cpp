@@ -1,0 +1,267 @@
+#include "normalise/artificial_dirt.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace dirtflow::stages {
+
+std::optional<NormalisationMode> parse_normalisation_mode(std::string_view name) {
+  if (name == "reference") return NormalisationMode::kReference;
+  if (name == "paper") return NormalisationMode::kPaper;
+  return std::nullopt;
+}
+
+std::string to_string(NormalisationMode mode) {
+  switch (mode) {
+    case NormalisationMode::kReference: return "reference";
+    case NormalisationMode::kPaper: return "paper";
+  }
+  return "unknown";
+}
+
+std::optional<DotShape> parse_dot_shape(std::string_view name) {
+  if (name == "disc") return DotShape::kDisc;
+  if (name == "square") return DotShape::kSquare;
+  return std::nullopt;
+}
+
+std::string to_string(DotShape shape) {
+  switch (shape) {
+    case DotShape::kDisc: return "disc";
+    case DotShape::kSquare: return "square";
+  }
+  return "unknown";
+}
+
+namespace {
+// Measured M for the squared variants (see default_max_response).
+constexpr double kPaperMaxResponse = 1.15e7;     // measured 1.148e7
+constexpr double kPhaseOnlyMaxResponse = 5.74e6;  // measured 5.742e6
+}  // namespace
+
+double default_max_response(SaliencyVariant variant) {
+  // See README.md "How M was derived": M_v = max D_a(v) * 1500 / max D_a(reference), measured
+  // on the representative clean floor of tests/stages/normalise_calibration_test.cpp.
+  switch (variant) {
+    case SaliencyVariant::kReference: return 1500.0;
+    case SaliencyVariant::kPaper: return kPaperMaxResponse;
+    case SaliencyVariant::kPhaseOnly: return kPhaseOnlyMaxResponse;
+  }
+  return 1500.0;
+}
+
+std::string ArtificialDirtParams::validate() const {
+  std::ostringstream err;
+  if (!(max_expected_response >= 0.0) || !std::isfinite(max_expected_response))
+    err << "max_expected_response must be finite and >= 0 (0 = default), got "
+        << max_expected_response;
+  else if (!(dot_radius_px > 0.0) || !std::isfinite(dot_radius_px))
+    err << "dot_radius_px must be > 0, got " << dot_radius_px;
+  else
+    for (const cv::Point2d& p : dot_positions)
+      if (!(p.x >= 0.0 && p.x <= 1.0 && p.y >= 0.0 && p.y <= 1.0)) {
+        err << "dot_positions must be fractions in [0, 1], got (" << p.x << ", " << p.y << ")";
+        break;
+      }
+  return err.str();
+}
+
+namespace {
+
+constexpr const char* kWho = "artificial_dirt_normalisation";
+
+// Nearest non-zero pixel of `mask` to p (Euclidean), brute force: only called for the few dots
+// whose default position is off floor.
+std::optional<cv::Point> nearest_nonzero(const cv::Mat& mask, cv::Point p) {
+  std::optional<cv::Point> best;
+  long best_d2 = std::numeric_limits<long>::max();
+  for (int y = 0; y < mask.rows; ++y) {
+    const long dy2 = static_cast<long>(y - p.y) * (y - p.y);
+    if (dy2 >= best_d2) continue;
+    const uchar* m = mask.ptr<uchar>(y);
+    for (int x = 0; x < mask.cols; ++x) {
+      if (!m[x]) continue;
+      const long d2 = dy2 + static_cast<long>(x - p.x) * (x - p.x);
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = cv::Point(x, y);
+      }
+    }
+  }
+  return best;
+}
+
+int drawn_radius(const cv::Size& size, const ArtificialDirtParams& params) {
+  const double scale = params.scale_dots_with_width ? size.width / 640.0 : 1.0;
+  return std::max(1, static_cast<int>(std::lround(params.dot_radius_px * scale)));
+}
+
+void check_mask(const cv::Mat& mask, const cv::Size& size, const char* what) {
+  if (mask.empty()) return;
+  if (mask.type() != CV_8UC1)
+    throw std::invalid_argument(std::string(kWho) + ": " + what + " must be CV_8U");
+  if (mask.size() != size) {
+    std::ostringstream err;
+    err << kWho << ": size mismatch: " << what << " " << mask.cols << "x" << mask.rows
+        << ", colour image " << size.width << "x" << size.height;
+    throw std::invalid_argument(err.str());
+  }
+}
+
+}  // namespace
+
+std::optional<std::array<ArtificialDot, 4>> place_artificial_dirt(
+    const cv::Mat& valid_mask, const cv::Mat& restriction, int radius,
+    const ArtificialDirtParams& params, cv::Mat& fit) {
+  if (restriction.empty() || restriction.type() != CV_8UC1)
+    throw std::invalid_argument(std::string(kWho) + ": restriction mask must be non-empty CV_8U");
+  check_mask(valid_mask, restriction.size(), "valid mask");
+  const cv::Size size = restriction.size();
+  // Where a whole dot lies on the restricted floor: erode by the dot's own shape; outside the
+  // image is not floor.
+  const int side = 2 * radius + 1;
+  const cv::Mat kernel = cv::getStructuringElement(
+      params.dot_shape == DotShape::kDisc ? cv::MORPH_ELLIPSE : cv::MORPH_RECT,
+      cv::Size(side, side));
+  cv::erode(restriction, fit, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+
+  std::array<ArtificialDot, 4> dots{};
+  for (size_t i = 0; i < dots.size(); ++i) {
+    const cv::Point2d f = params.dot_positions[i];
+    const cv::Point wanted(std::min(static_cast<int>(std::lround(f.x * size.width)), size.width - 1),
+                           std::min(static_cast<int>(std::lround(f.y * size.height)),
+                                    size.height - 1));
+    dots[i].white = (i == 0 || i == 3);
+    if (fit.at<uchar>(wanted)) {
+      dots[i].centre = wanted;
+      continue;
+    }
+    dots[i].moved = true;
+    std::optional<cv::Point> p = nearest_nonzero(fit, wanted);
+    if (!p) p = nearest_nonzero(restriction, wanted);
+    if (!p) {
+      if (valid_mask.empty())
+        p = wanted;  // everything is floor
+      else
+        p = nearest_nonzero(valid_mask, wanted);
+    }
+    if (!p) return std::nullopt;
+    dots[i].centre = *p;
+  }
+  return dots;
+}
+
+void draw_artificial_dirt(cv::Mat& image, const std::array<ArtificialDot, 4>& dots, int radius,
+                          DotShape shape) {
+  for (const ArtificialDot& d : dots) {
+    const cv::Scalar colour = d.white ? cv::Scalar::all(255) : cv::Scalar::all(0);
+    if (shape == DotShape::kDisc)
+      cv::circle(image, d.centre, radius, colour, cv::FILLED, cv::LINE_8);
+    else
+      cv::rectangle(image, cv::Rect(d.centre.x - radius, d.centre.y - radius, 2 * radius + 1,
+                                    2 * radius + 1),
+                    colour, cv::FILLED);
+  }
+}
+
+cv::Mat normalise_saliency_with(const cv::Mat& bgr, const cv::Mat& valid_mask,
+                                const cv::Mat& saliency, const cv::Mat& restriction,
+                                const RawSaliencyFunction& raw_saliency,
+                                double max_expected_response, const ArtificialDirtParams& params,
+                                NormaliseWorkspace& ws, NormaliseInfo* info) {
+  check_saliency_inputs(bgr, valid_mask, kWho);
+  if (saliency.empty()) throw std::invalid_argument(std::string(kWho) + ": the saliency is empty");
+  if (saliency.type() != CV_32F)
+    throw std::invalid_argument(std::string(kWho) + ": the saliency must be CV_32F");
+  if (saliency.size() != bgr.size()) {
+    std::ostringstream err;
+    err << kWho << ": size mismatch: saliency " << saliency.cols << "x" << saliency.rows
+        << ", colour image " << bgr.cols << "x" << bgr.rows;
+    throw std::invalid_argument(err.str());
+  }
+  if (restriction.empty())
+    throw std::invalid_argument(std::string(kWho) + ": the restriction mask is empty");
+  check_mask(restriction, bgr.size(), "restriction mask");
+  if (const std::string err = params.validate(); !err.empty())
+    throw std::invalid_argument(std::string(kWho) + ": invalid params: " + err);
+  if (!(max_expected_response > 0.0) || !std::isfinite(max_expected_response))
+    throw std::invalid_argument(std::string(kWho) +
+                                ": max_expected_response must be > 0 and finite");
+  if (!raw_saliency) throw std::invalid_argument(std::string(kWho) + ": no saliency function");
+
+  NormaliseInfo local;
+  NormaliseInfo& out_info = info ? *info : local;
+  out_info = NormaliseInfo{};
+  out_info.max_expected_response = max_expected_response;
+  out_info.dot_radius = drawn_radius(bgr.size(), params);
+  cv::Mat result(bgr.size(), CV_32F, cv::Scalar(0));
+
+  const auto dots =
+      place_artificial_dirt(valid_mask, restriction, out_info.dot_radius, params, ws.fit);
+  if (!dots) {
+    out_info.reason = "no valid floor pixel to place the artificial dirt on";
+    return result;
+  }
+  out_info.dots = *dots;
+
+  bgr.copyTo(ws.with_dots);
+  draw_artificial_dirt(ws.with_dots, *dots, out_info.dot_radius, params.dot_shape);
+  raw_saliency(ws.with_dots, ws.artificial);
+  if (ws.artificial.type() != CV_32F || ws.artificial.size() != bgr.size())
+    throw std::invalid_argument(std::string(kWho) +
+                                ": the saliency function must return CV_32F of the image size");
+  apply_restriction_mask(ws.artificial, restriction);
+
+  const bool any_floor = cv::countNonZero(restriction) > 0;
+  const cv::Mat stats_mask = any_floor ? restriction : cv::Mat();
+  cv::minMaxLoc(ws.artificial, &out_info.min_artificial, &out_info.max_artificial, nullptr,
+                nullptr, stats_mask);
+
+  if (params.mode == NormalisationMode::kReference) {
+    out_info.divisor = std::max(out_info.max_artificial, max_expected_response);
+    out_info.cap = 1.0;
+    cv::multiply(saliency, cv::Scalar(1.0 / out_info.divisor), result);
+    cv::min(result, 1.0, result);
+    cv::max(result, 0.0, result);
+    return result;
+  }
+
+  // Paper, eq. 15-17.
+  out_info.cap = std::min(out_info.max_artificial / max_expected_response, 1.0);
+  const double range = out_info.max_artificial - out_info.min_artificial;
+  if (!(range > 0.0) || !std::isfinite(range)) {
+    out_info.reason = "the artificial dirt gave no saliency response (max D_a = min D_a)";
+    return result;
+  }
+  out_info.scale = out_info.cap / range;
+  cv::minMaxLoc(saliency, &out_info.min_saliency, nullptr, nullptr, nullptr, stats_mask);
+  saliency.convertTo(result, CV_32F, out_info.scale, -out_info.scale * out_info.min_saliency);
+  cv::min(result, out_info.cap, result);
+  cv::max(result, 0.0, result);
+  if (any_floor) apply_restriction_mask(result, restriction);
+  return result;
+}
+
+cv::Mat normalise_saliency(const cv::Mat& bgr, const cv::Mat& valid_mask, const cv::Mat& saliency,
+                           const SpectralResidualParams& saliency_params,
+                           const ArtificialDirtParams& params, NormaliseWorkspace& ws,
+                           NormaliseInfo* info) {
+  check_saliency_inputs(bgr, valid_mask, kWho);
+  if (const std::string err = saliency_params.validate(); !err.empty())
+    throw std::invalid_argument(std::string(kWho) + ": invalid saliency params: " + err);
+  compute_restriction_mask(bgr.size(), valid_mask, saliency_params, ws.saliency, ws.restriction);
+  const double m = params.max_expected_response > 0.0
+                       ? params.max_expected_response
+                       : default_max_response(saliency_params.variant);
+  const RawSaliencyFunction raw = [&](const cv::Mat& image, cv::Mat& out) {
+    compute_raw_saliency(image, saliency_params, ws.saliency, out);
+  };
+  return normalise_saliency_with(bgr, valid_mask, saliency, ws.restriction, raw, m, params, ws,
+                                 info);
+}
+
+}  // namespace dirtflow::stages

@@ -1,0 +1,149 @@
+// Normalisation of the saliency against artificial dirt (algorithm.md section 4).
+//
+// What it does
+//   The spectral residual amplifies noise on a clean floor, so its raw output cannot be
+//   thresholded. This stage draws four standard dots (two white, two black) into the warped
+//   image, re-runs the same saliency with the same mask and settings to get D_a, and scales the
+//   saliency D of the real image by the dots' response:
+//     reference: D_s = min(D / max(max D_a, M), 1)                       (in [0, 1])
+//     paper (eq. 15-17): r = min(max D_a / M, 1), s = r / (max D_a - min D_a),
+//                        D_s = clamp(s * (D - min D), 0, r)               (in [0, r])
+//   min D, min D_a and max D_a are taken over the restricted floor (where the saliency is
+//   kept); outside it D_s = 0. M = the largest artificial-dirt response expected over all
+//   scenes; it only makes sense for one raw saliency scale, so it is given per saliency variant
+//   by default_max_response().
+//
+// Dots
+//   Positions (0.4375, 0.4167), (0.5625, 0.4167), (0.4375, 0.5833), (0.5625, 0.5833) of (W, H);
+//   white (255, 255, 255) at upper-left and lower-right, black (0, 0, 0) at the other two.
+//   Size: dot_radius_px per 640 px of width (3 -> 7 px discs, like the reference's ~3 px discs
+//   and the paper's 7x7 px squares; dot_shape picks disc or square). A dot whose position is not
+//   on the restricted floor (or whose disc would leave it) moves to the nearest pixel where the
+//   whole dot fits on the restricted floor; if there is none, to the nearest restricted-floor
+//   pixel; if there is none, to the nearest valid floor pixel. Dots are never drawn off floor:
+//   with no valid floor at all the output is all zero and NormaliseInfo::reason says why.
+//
+// Inputs
+//   bgr CV_8UC3 warped floor image; valid_mask CV_8U same size or empty (= all floor);
+//   saliency D: CV_32F same size, the output of compute_saliency with the same params.
+// Outputs
+//   D_s CV_32F same size; NormaliseInfo (dot positions, max/min D_a, r, s) for overlays.
+//
+// Parameters (ArtificialDirtParams)
+//   mode                  reference | paper
+//   max_expected_response 0        M in raw saliency units; 0 = default_max_response(variant)
+//   dot_radius_px         3        dot radius per 640 px of width (px)
+//   scale_dots_with_width true     scale dot_radius_px by W/640
+//   dot_shape             disc     disc | square (side 2 r + 1)
+//
+// Thread safety: reentrant with one NormaliseWorkspace per thread.
+//
+// Graph node example:
+//   - name: normalise
+//     plugin: artificial_dirt_normalisation
+//     params: {mode: reference, max_expected_response: 1500, dot_radius_px: 3}
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "saliency/spectral_residual.h"
+
+namespace dirtflow::stages {
+
+enum class NormalisationMode { kReference, kPaper };
+/// "reference" | "paper" -> mode; nullopt otherwise.
+std::optional<NormalisationMode> parse_normalisation_mode(std::string_view name);
+std::string to_string(NormalisationMode mode);
+
+enum class DotShape { kDisc, kSquare };
+/// "disc" | "square" -> shape; nullopt otherwise.
+std::optional<DotShape> parse_dot_shape(std::string_view name);
+std::string to_string(DotShape shape);
+
+/// M for each saliency variant at the reference settings (ratio 0.25, 3 blurs, 640 px wide).
+/// reference: 1500 (the reference implementation's value for its raw scale). paper, phase_only:
+/// measured so that the dots on a representative clean floor map to the same fraction of M as
+/// the reference's dots do of 1500 (see normalise/README.md, "How M was derived").
+double default_max_response(SaliencyVariant variant);
+
+struct ArtificialDirtParams {
+  NormalisationMode mode = NormalisationMode::kReference;  ///< formula, see header comment
+  double max_expected_response = 0.0;  ///< M (raw saliency units); 0 = default for the variant
+  double dot_radius_px = 3.0;          ///< dot radius per 640 px of width (px); > 0
+  bool scale_dots_with_width = true;   ///< scale the radius by W/640
+  DotShape dot_shape = DotShape::kDisc;  ///< disc (reference) or square (paper's 7x7)
+  /// Dot centres as fractions of (W, H); [0] and [3] white, [1] and [2] black.
+  std::array<cv::Point2d, 4> dot_positions = {
+      cv::Point2d(0.4375, 0.4167), cv::Point2d(0.5625, 0.4167), cv::Point2d(0.4375, 0.5833),
+      cv::Point2d(0.5625, 0.5833)};
+
+  /// Empty string when valid, else a sentence naming the bad field.
+  std::string validate() const;
+};
+
+struct ArtificialDot {
+  cv::Point centre;   ///< where it was drawn (px)
+  bool white = true;  ///< white (255) or black (0)
+  bool moved = false; ///< true when the default position was not on floor
+};
+
+struct NormaliseInfo {
+  std::array<ArtificialDot, 4> dots{};
+  int dot_radius = 0;                  ///< radius actually drawn (px)
+  double max_expected_response = 0.0;  ///< M used
+  double max_artificial = 0.0;         ///< max D_a over the restricted floor
+  double min_artificial = 0.0;         ///< min D_a over the restricted floor
+  double min_saliency = 0.0;           ///< min D over the restricted floor (paper mode)
+  double divisor = 0.0;                ///< reference mode: max(max D_a, M)
+  double scale = 0.0;                  ///< paper mode: s
+  double cap = 1.0;                    ///< paper mode: r (reference: 1)
+  std::string reason;                  ///< non-empty when the output is all zero, and why
+};
+
+struct NormaliseWorkspace {
+  SaliencyWorkspace saliency;  // second saliency pass
+  cv::Mat restriction;         // CV_8U restriction mask
+  cv::Mat fit;                 // CV_8U where a whole dot fits
+  cv::Mat with_dots;           // CV_8UC3 image with the dots
+  cv::Mat artificial;          // CV_32F D_a
+};
+
+/// Raw (unrestricted) saliency of an image, written into the second argument (CV_32F, same
+/// size); used to plug another saliency implementation into the normalisation.
+using RawSaliencyFunction = std::function<void(const cv::Mat& bgr, cv::Mat& raw)>;
+
+/// Where the four dots go for this image (see header comment); radius in px as drawn.
+/// `restriction` is the CV_8U mask where the saliency is kept. Returns nullopt when there is
+/// no valid floor pixel at all.
+std::optional<std::array<ArtificialDot, 4>> place_artificial_dirt(
+    const cv::Mat& valid_mask, const cv::Mat& restriction, int radius,
+    const ArtificialDirtParams& params, cv::Mat& fit_buffer);
+
+/// Draw the dots into `image` (CV_8UC3).
+void draw_artificial_dirt(cv::Mat& image, const std::array<ArtificialDot, 4>& dots, int radius,
+                          DotShape shape);
+
+/// The stage: D_s from D, re-running compute_raw_saliency with `saliency_params` on the image
+/// with dots. Throws std::invalid_argument on bad input (empty image, wrong types, size
+/// mismatch, invalid params; the message says which).
+cv::Mat normalise_saliency(const cv::Mat& bgr, const cv::Mat& valid_mask, const cv::Mat& saliency,
+                           const SpectralResidualParams& saliency_params,
+                           const ArtificialDirtParams& params, NormaliseWorkspace& workspace,
+                           NormaliseInfo* info = nullptr);
+
+/// The same with any raw saliency implementation (e.g. the OpenCV wrapper): `restriction` is
+/// the CV_8U mask the saliency D was restricted with, `max_expected_response` must be > 0
+/// (params.max_expected_response is ignored).
+cv::Mat normalise_saliency_with(const cv::Mat& bgr, const cv::Mat& valid_mask,
+                                const cv::Mat& saliency, const cv::Mat& restriction,
+                                const RawSaliencyFunction& raw_saliency,
+                                double max_expected_response, const ArtificialDirtParams& params,
+                                NormaliseWorkspace& workspace, NormaliseInfo* info = nullptr);
+
+}  // namespace dirtflow::stages

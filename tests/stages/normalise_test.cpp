@@ -1,0 +1,272 @@
+// Tests of the artificial-dirt normalisation stage (algorithm.md section 4).
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include <functional>
+#include <stdexcept>
+
+#include "normalise/artificial_dirt.h"
+#include "normalise_test_floor.h"
+
+namespace dirtflow::stages {
+namespace {
+
+constexpr double kDirtThreshold = 0.15;  // T_d, the paper's evaluated choice
+const cv::Size kSize(640, 480);
+const cv::Point kBlob(400, 300);
+
+cv::Mat with_blob(const cv::Mat& floor, bool dark) {
+  cv::Mat img = floor.clone();
+  // A ~3 cm item at 300 px/m.
+  cv::circle(img, kBlob, 4, dark ? cv::Scalar(40, 50, 60) : cv::Scalar(230, 235, 240),
+             cv::FILLED);
+  return img;
+}
+
+struct Outcome {
+  cv::Mat normalised;
+  NormaliseInfo info;
+};
+
+Outcome run_chain(const cv::Mat& img, const cv::Mat& valid, SaliencyVariant variant,
+        NormalisationMode mode) {
+  SpectralResidualParams sp;
+  sp.variant = variant;
+  ArtificialDirtParams ap;
+  ap.mode = mode;
+  NormaliseWorkspace ws;
+  const cv::Mat d = compute_saliency(img, valid, sp, ws.saliency);
+  Outcome r;
+  r.normalised = normalise_saliency(img, valid, d, sp, ap, ws, &r.info);
+  return r;
+}
+
+double max_of(const cv::Mat& m) {
+  double hi = 0.0;
+  cv::minMaxLoc(m, nullptr, &hi);
+  return hi;
+}
+
+TEST(ArtificialDirtNormalisation, BoundedInBothModes) {
+  const cv::Mat img = with_blob(testing::periodic_floor(kSize), true);
+  for (SaliencyVariant v :
+       {SaliencyVariant::kReference, SaliencyVariant::kPaper, SaliencyVariant::kPhaseOnly}) {
+    for (NormalisationMode mode : {NormalisationMode::kReference, NormalisationMode::kPaper}) {
+      const Outcome r = run_chain(img, cv::Mat(), v, mode);
+      ASSERT_EQ(r.normalised.type(), CV_32F);
+      ASSERT_EQ(r.normalised.size(), kSize);
+      double lo = 0.0, hi = 0.0;
+      cv::minMaxLoc(r.normalised, &lo, &hi);
+      EXPECT_GE(lo, 0.0);
+      EXPECT_TRUE(r.info.reason.empty()) << r.info.reason;
+      if (mode == NormalisationMode::kReference) {
+        EXPECT_LE(hi, 1.0);
+        EXPECT_DOUBLE_EQ(r.info.divisor,
+                         std::max(r.info.max_artificial, default_max_response(v)));
+      } else {
+        EXPECT_LE(r.info.cap, 1.0);
+        EXPECT_DOUBLE_EQ(r.info.cap, std::min(r.info.max_artificial / default_max_response(v), 1.0));
+        EXPECT_LE(hi, r.info.cap + 1e-6);
+      }
+    }
+  }
+}
+
+TEST(ArtificialDirtNormalisation, ReferenceModeIsDOverMaxOfDotsAndM) {
+  // The formula on a hand-made D: D_s = min(D / max(max D_a, M), 1).
+  const cv::Mat img = testing::representative_floor(kSize);
+  SpectralResidualParams sp;
+  NormaliseWorkspace ws;
+  cv::Mat d(kSize, CV_32F, cv::Scalar(0));
+  d.at<float>(200, 300) = 750.0f;
+  d.at<float>(201, 300) = 1.0e6f;  // far above any response: clamped to 1
+  ArtificialDirtParams ap;
+  ap.max_expected_response = 1.0e5;  // larger than max D_a: the divisor is M
+  NormaliseInfo info;
+  const cv::Mat ds = normalise_saliency(img, cv::Mat(), d, sp, ap, ws, &info);
+  EXPECT_DOUBLE_EQ(info.divisor, 1.0e5);
+  EXPECT_NEAR(ds.at<float>(200, 300), 750.0 / 1.0e5, 1e-7);
+  EXPECT_EQ(ds.at<float>(201, 300), 1.0f);
+  EXPECT_EQ(ds.at<float>(0, 0), 0.0f);
+  ap.max_expected_response = 1.0;  // smaller than max D_a: the divisor is max D_a
+  normalise_saliency(img, cv::Mat(), d, sp, ap, ws, &info);
+  EXPECT_DOUBLE_EQ(info.divisor, info.max_artificial);
+}
+
+TEST(ArtificialDirtNormalisation, PaperModeFollowsEquations15To17) {
+  const cv::Mat img = testing::representative_floor(kSize);
+  SpectralResidualParams sp;
+  sp.variant = SaliencyVariant::kPaper;
+  ArtificialDirtParams ap;
+  ap.mode = NormalisationMode::kPaper;
+  NormaliseWorkspace ws;
+  const cv::Mat d = compute_saliency(img, cv::Mat(), sp, ws.saliency);
+  NormaliseInfo info;
+  const cv::Mat ds = normalise_saliency(img, cv::Mat(), d, sp, ap, ws, &info);
+  const double r = std::min(info.max_artificial / default_max_response(sp.variant), 1.0);
+  const double s = r / (info.max_artificial - info.min_artificial);
+  EXPECT_DOUBLE_EQ(info.cap, r);
+  EXPECT_DOUBLE_EQ(info.scale, s);
+  const cv::Point p(320, 240);
+  EXPECT_NEAR(ds.at<float>(p), std::min(s * (d.at<float>(p) - info.min_saliency), r), 1e-5);
+}
+
+// The separation the threshold relies on, for the variant/mode pairs where it holds with a
+// fixed T_d = 0.15 on the synthetic floor (measured values in normalise/README.md).
+struct Pair {
+  SaliencyVariant variant;
+  NormalisationMode mode;
+};
+
+class CleanVersusDirty : public ::testing::TestWithParam<Pair> {};
+
+TEST_P(CleanVersusDirty, CleanFloorBelowThresholdDirtAbove) {
+  const Pair p = GetParam();
+  for (const cv::Mat& floor :
+       {testing::representative_floor(kSize), testing::periodic_floor(kSize)}) {
+    const Outcome clean = run_chain(floor, cv::Mat(), p.variant, p.mode);
+    EXPECT_LT(max_of(clean.normalised), kDirtThreshold);
+    for (bool dark : {true, false}) {
+      const Outcome dirty = run_chain(with_blob(floor, dark), cv::Mat(), p.variant, p.mode);
+      EXPECT_GT(dirty.normalised.at<float>(kBlob), kDirtThreshold) << (dark ? "dark" : "bright");
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Separating, CleanVersusDirty,
+    ::testing::Values(Pair{SaliencyVariant::kPaper, NormalisationMode::kPaper},
+                      Pair{SaliencyVariant::kPhaseOnly, NormalisationMode::kPaper},
+                      Pair{SaliencyVariant::kPhaseOnly, NormalisationMode::kReference}),
+    [](const auto& info) {
+      return to_string(info.param.variant) + "_" + to_string(info.param.mode);
+    });
+
+TEST(ArtificialDirtNormalisation, FaithfulReferenceChainNeedsAHigherThreshold) {
+  // The reference chain (|Re| unsquared + D / max(D_a, M)) keeps the DC offset of the unscaled
+  // inverse DFT: a clean floor reaches about half the dots' level, above T_d = 0.15. What
+  // still holds: the dirt blob is clearly above everything on the clean floor.
+  const cv::Mat floor = testing::periodic_floor(kSize);
+  const Outcome clean = run_chain(floor, cv::Mat(), SaliencyVariant::kReference,
+                        NormalisationMode::kReference);
+  const Outcome dirty = run_chain(with_blob(floor, true), cv::Mat(), SaliencyVariant::kReference,
+                        NormalisationMode::kReference);
+  EXPECT_GT(max_of(clean.normalised), kDirtThreshold);  // documents the behaviour
+  EXPECT_GT(dirty.normalised.at<float>(kBlob), 1.5 * max_of(clean.normalised));
+}
+
+TEST(ArtificialDirtNormalisation, DotsAtReferencePositionsWhiteUpperLeftLowerRight) {
+  const Outcome r = run_chain(testing::representative_floor(kSize), cv::Mat(), SaliencyVariant::kReference,
+                    NormalisationMode::kReference);
+  const cv::Point expected[4] = {{280, 200}, {360, 200}, {280, 280}, {360, 280}};
+  const bool white[4] = {true, false, false, true};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(r.info.dots[i].centre, expected[i]) << i;
+    EXPECT_EQ(r.info.dots[i].white, white[i]) << i;
+    EXPECT_FALSE(r.info.dots[i].moved) << i;
+  }
+  EXPECT_EQ(r.info.dot_radius, 3);
+}
+
+TEST(ArtificialDirtNormalisation, DotsMoveOntoValidFloor) {
+  // Floor only in the left part: every default position (x = 280 or 360) is masked out.
+  cv::Mat valid(kSize, CV_8U, cv::Scalar(0));
+  valid(cv::Rect(0, 0, 250, 480)).setTo(255);
+  const cv::Mat img = testing::representative_floor(kSize);
+  const Outcome r = run_chain(img, valid, SaliencyVariant::kReference, NormalisationMode::kReference);
+  ASSERT_TRUE(r.info.reason.empty()) << r.info.reason;
+  SpectralResidualParams sp;
+  SaliencyWorkspace sw;
+  cv::Mat restriction;
+  compute_restriction_mask(kSize, valid, sp, sw, restriction);
+  const int rad = r.info.dot_radius;
+  for (const ArtificialDot& d : r.info.dots) {
+    EXPECT_TRUE(d.moved);
+    // The whole dot lies on the restricted floor.
+    const cv::Rect box(d.centre.x - rad, d.centre.y - rad, 2 * rad + 1, 2 * rad + 1);
+    ASSERT_EQ(box & cv::Rect(cv::Point(0, 0), kSize), box);
+    EXPECT_EQ(cv::countNonZero(restriction(box)), box.area()) << d.centre;
+    EXPECT_NE(valid.at<uchar>(d.centre), 0);
+    // Nearest such place: the dot's edge on the last restricted column, 250 - 1 + 2 - 25 = 226.
+    EXPECT_EQ(d.centre.x, 226 - rad) << d.centre;
+  }
+  EXPECT_GT(r.info.max_artificial, 0.0);
+}
+
+TEST(ArtificialDirtNormalisation, NoFloorGivesZerosAndAReason) {
+  const cv::Mat img = testing::representative_floor(kSize);
+  const cv::Mat none(kSize, CV_8U, cv::Scalar(0));
+  const Outcome r = run_chain(img, none, SaliencyVariant::kReference, NormalisationMode::kPaper);
+  EXPECT_FALSE(r.info.reason.empty());
+  EXPECT_EQ(cv::countNonZero(r.normalised), 0);
+}
+
+TEST(ArtificialDirtNormalisation, EnumsParseAndPrint) {
+  for (NormalisationMode m : {NormalisationMode::kReference, NormalisationMode::kPaper})
+    EXPECT_EQ(parse_normalisation_mode(to_string(m)), m);
+  for (DotShape s : {DotShape::kDisc, DotShape::kSquare}) EXPECT_EQ(parse_dot_shape(to_string(s)), s);
+  EXPECT_FALSE(parse_normalisation_mode("ref").has_value());
+  EXPECT_FALSE(parse_dot_shape("circle").has_value());
+}
+
+void expect_invalid(const std::function<void()>& f, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception, expected one mentioning '" << needle << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(ArtificialDirtNormalisation, BadInputThrowsWithReason) {
+  const cv::Mat img = testing::representative_floor({64, 48});
+  const cv::Mat d(img.size(), CV_32F, cv::Scalar(0));
+  SpectralResidualParams sp;
+  ArtificialDirtParams ap;
+  NormaliseWorkspace ws;
+  expect_invalid([&] { normalise_saliency(cv::Mat(), cv::Mat(), d, sp, ap, ws); }, "empty");
+  expect_invalid([&] { normalise_saliency(img, cv::Mat(), cv::Mat(), sp, ap, ws); }, "empty");
+  expect_invalid([&] { normalise_saliency(img, cv::Mat(), cv::Mat(40, 64, CV_32F), sp, ap, ws); },
+                 "size mismatch");
+  expect_invalid([&] { normalise_saliency(img, cv::Mat(40, 64, CV_8U), d, sp, ap, ws); },
+                 "size mismatch");
+  expect_invalid([&] { normalise_saliency(img, cv::Mat(), cv::Mat(48, 64, CV_8U), sp, ap, ws); },
+                 "CV_32F");
+  ap.dot_radius_px = 0.0;
+  expect_invalid([&] { normalise_saliency(img, cv::Mat(), d, sp, ap, ws); }, "dot_radius_px");
+  ap = {};
+  ap.max_expected_response = -1.0;
+  expect_invalid([&] { normalise_saliency(img, cv::Mat(), d, sp, ap, ws); },
+                 "max_expected_response");
+  ap = {};
+  ap.dot_positions[2] = cv::Point2d(1.5, 0.5);
+  expect_invalid([&] { normalise_saliency(img, cv::Mat(), d, sp, ap, ws); }, "dot_positions");
+  ap = {};
+  sp.image_size_ratio = 0.0;
+  expect_invalid([&] { normalise_saliency(img, cv::Mat(), d, sp, ap, ws); }, "image_size_ratio");
+}
+
+TEST(ArtificialDirtNormalisation, WorksWithAnotherSaliencyFunction) {
+  // Plug a trivial raw saliency (grey deviation from 128) through normalise_saliency_with.
+  const cv::Mat img(kSize, CV_8UC3, cv::Scalar::all(128));
+  const RawSaliencyFunction raw = [](const cv::Mat& bgr, cv::Mat& out) {
+    cv::Mat grey;
+    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+    grey.convertTo(out, CV_32F);
+    out = cv::abs(out - 128.0);
+  };
+  cv::Mat d;
+  raw(img, d);
+  const cv::Mat restriction(kSize, CV_8U, cv::Scalar(255));
+  NormaliseWorkspace ws;
+  NormaliseInfo info;
+  ArtificialDirtParams ap;
+  normalise_saliency_with(img, cv::Mat(), d, restriction, raw, 1000.0, ap, ws, &info);
+  // White dots: |255 - 128| = 127; black: 128. Max over the image = 128.
+  EXPECT_DOUBLE_EQ(info.max_artificial, 128.0);
+  EXPECT_DOUBLE_EQ(info.divisor, 1000.0);
+}
+
+}  // namespace
+}  // namespace dirtflow::stages

@@ -144,11 +144,16 @@ TEST(IoBag, TruncatedAndMissingBags) {
   for (const double fraction : {0.5, 0.9, 0.02}) {
     const fs::path cut = dir / "cut.bag";
     testing::write_text(cut, bytes.substr(0, static_cast<std::size_t>(bytes.size() * fraction)));
-    expect_error<InputError>([&] {
+    std::string message;
+    try {
       BagReader r(cut);
       RgbdSample s;
       while (r.next(s)) {}
-    }, cut.string() + ": ", "");
+    } catch (const InputError& e) {
+      message = e.what();
+    }
+    EXPECT_EQ(message.rfind(cut.string() + ": ", 0), 0u) << message;
+    EXPECT_NE(message.find("cannot read bag"), std::string::npos) << message;
   }
   expect_error<InputError>([&] { BagReader r(dir / "missing.bag"); }, (dir / "missing.bag").string() + ": ", "does not exist");
   testing::write_text(dir / "text.bag", "this is not a bag\n");

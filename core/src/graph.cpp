@@ -947,6 +947,7 @@ class GraphReader {
   }
 
   int index_of(const std::string& name) const {
+    if (name == kSourceNodeName) return -1;  // the source, even if a node misuses its name
     for (std::size_t i = 0; i < nodes_.size(); ++i)
       if (nodes_[i].has_name && nodes_[i].name == name) return int(i);
     return -1;

@@ -156,6 +156,24 @@ TEST(ArtificialDirtNormalisation, FaithfulReferenceChainNeedsAHigherThreshold) {
   EXPECT_GT(dirty.normalised.at<float>(kBlob), 1.5 * max_of(clean.normalised));
 }
 
+TEST(ArtificialDirtNormalisation, Textureless) {
+  // A perfectly constant floor (synthetic scenes): every non-DC bin is 0, so D is a constant
+  // (phase_only: 0). Paper mode subtracts min D and gives 0 for every variant; the reference
+  // chain does not (D_s = 1 on the whole floor; see README "Known limitation").
+  const cv::Mat flat(kSize, CV_8UC3, cv::Scalar(120, 130, 140));
+  for (SaliencyVariant v :
+       {SaliencyVariant::kReference, SaliencyVariant::kPaper, SaliencyVariant::kPhaseOnly}) {
+    const Outcome r = run_chain(flat, cv::Mat(), v, NormalisationMode::kPaper);
+    EXPECT_EQ(max_of(r.normalised), 0.0) << to_string(v);
+  }
+  const Outcome pft =
+      run_chain(flat, cv::Mat(), SaliencyVariant::kPhaseOnly, NormalisationMode::kReference);
+  EXPECT_EQ(max_of(pft.normalised), 0.0);
+  const Outcome ref =
+      run_chain(flat, cv::Mat(), SaliencyVariant::kReference, NormalisationMode::kReference);
+  EXPECT_EQ(max_of(ref.normalised), 1.0);  // documents the limitation
+}
+
 TEST(ArtificialDirtNormalisation, DotsAtReferencePositionsWhiteUpperLeftLowerRight) {
   const Outcome r = run_chain(testing::representative_floor(kSize), cv::Mat(), SaliencyVariant::kReference,
                     NormalisationMode::kReference);

@@ -215,13 +215,29 @@ TEST_F(GraphTest, SyntaxErrorHasPosition) {
   const auto d = errors(yaml(R"(
 source: {plugin: synthetic_scene}
 nodes:
+  - name: segment: two
+    plugin: ground_ransac
+)"));
+  ASSERT_EQ(d.size(), 1u) << dump(d);
+  expect_error(d, "YAML syntax: illegal map value", 3, 18);
+}
+
+TEST_F(GraphTest, UnclosedFlowIsASyntaxError) {
+  // yaml-cpp reports an unclosed bracket where it gave up: the end of the text.
+  const auto d = errors(yaml(R"(
+source: {plugin: synthetic_scene}
+nodes:
   - name: segment
     plugin: [ground_ransac
 )"));
   ASSERT_EQ(d.size(), 1u) << dump(d);
-  EXPECT_THAT(d[0].message, HasSubstr("YAML syntax"));
-  EXPECT_GT(d[0].where.line, 3) << d[0].str();
-  EXPECT_GT(d[0].where.column, 0) << d[0].str();
+  expect_error(d, "YAML syntax: end of sequence flow not found", 5, 1);
+}
+
+TEST_F(GraphTest, GraphMustBeAMap) {
+  const auto d = errors("- 1\n- 2\n");
+  ASSERT_EQ(d.size(), 1u) << dump(d);
+  expect_error(d, "a graph must be a map with keys (name, source, nodes, ...), got a list", 1, 1);
 }
 
 TEST_F(GraphTest, DuplicateTopLevelKey) {

@@ -21,7 +21,10 @@
 // required values; unknown plugins (listing those available); `after` naming a
 // node that does not exist; cycles; a slot read that no upstream node writes;
 // two nodes that may run at the same time touching the same slot (write/write or
-// write/read); slot type mismatches.
+// write/read); slot type mismatches. Diagnostics come pass by pass; the slot pass
+// runs only when the wiring is complete (every name, plugin and `after` resolved,
+// no cycle). A sink's default `after` is every node (not sink) that no other node
+// lists in `after`; the source when there are no nodes.
 #pragma once
 
 #include <dirtflow/params.h>
@@ -85,7 +88,11 @@ struct GraphConfig {
   std::vector<NodeConfig> nodes;  ///< nodes then sinks, in a topological order
 };
 
-/// A `--set node.param=value` override.
+/// A `--set node.param=value` override. `node` may be "source". The value is read as
+/// YAML (a scalar or a flow list such as "[1, 2]") and validated like a value in the
+/// file. Errors about an override have no file position; they are located at the
+/// argument itself and print as `--set 'segment.iterations=0': error: ...` (where.file
+/// holds "--set '<text>'", line and column are 0).
 struct ParamOverride {
   std::string node;
   std::string param;
@@ -100,13 +107,17 @@ ParamOverride parse_override(const std::string& text);
 /// problem found.
 GraphConfig load_graph_file(const std::filesystem::path& file, PluginLoader& loader,
                             const std::vector<ParamOverride>& overrides = {});
-/// The same for YAML text; `display_name` is used as the file in positions.
+/// The same for YAML text; `display_name` is used as the file in positions, its
+/// folder (possibly empty = the working directory) as the base of `plugin_path`, and
+/// its stem as the default graph name.
 GraphConfig load_graph_string(const std::string& yaml, const std::string& display_name,
                               PluginLoader& loader, const std::vector<ParamOverride>& overrides = {});
 
 /// Replaces the source of a validated graph (the command line's `--input`):
 /// finds the first source plugin that accepts `input` and sets its input param.
-/// Throws ConfigError if none does.
+/// Throws ConfigError if none does, or if the graph's slot reads are no longer
+/// satisfied by the new source (errors are located at `--input '<path>'`). A source
+/// of the same plugin keeps the graph's parameters; another starts from defaults.
 void replace_source_for_input(GraphConfig& graph, const Registry& registry,
                               const std::filesystem::path& input);
 

@@ -12,6 +12,12 @@
 // unless discard() was called.
 //
 // Stateful: call write_frame serially, in frame order.
+//
+// YAML example (the sink plugin):
+//   sinks:
+//     - name: detections
+//       plugin: detections_writer
+//       params: {out: results/carpet-food-detections.jsonl}
 #pragma once
 
 #include "common/world_detection.h"

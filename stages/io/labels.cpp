@@ -8,6 +8,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -232,6 +233,31 @@ cv::Mat rasterise_labels(const DirtLabels& labels, const GridSpec& grid, LabelRa
     cv::add(gt, cv::Scalar(1), gt, touched);
   }
   return gt;
+}
+
+GridSpec grid_covering(const std::vector<Eigen::Vector2d>& points, const DirtLabels& labels,
+                       double cell, double margin) {
+  if (!(cell > 0) || !std::isfinite(cell) || !(margin >= 0))
+    throw std::invalid_argument("grid_covering: cell must be > 0 and margin >= 0");
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  auto add = [&](const Eigen::Vector2d& p) {
+    if (!p.allFinite()) return;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  for (const auto& p : points) add(p);
+  for (const DirtLabel& l : labels)
+    for (const auto& c : l.corners()) add(c.head<2>());
+  if (!(lo.x() <= hi.x())) throw std::invalid_argument("grid_covering: no finite point or label");
+  lo -= Eigen::Vector2d::Constant(margin);
+  hi += Eigen::Vector2d::Constant(margin);
+  GridSpec g;
+  g.cell = cell;
+  g.origin = Eigen::Vector2d(std::floor(lo.x() / cell) * cell, std::floor(lo.y() / cell) * cell);
+  g.cols = std::max(1, static_cast<int>(std::floor((hi.x() - g.origin.x()) / cell)) + 1);
+  g.rows = std::max(1, static_cast<int>(std::floor((hi.y() - g.origin.y()) / cell)) + 1);
+  return g;
 }
 
 }  // namespace dirtflow::stages

@@ -8,7 +8,15 @@
 // write_labels: valid XML in the same layout, numbers written with round-trip
 //   precision, text escaped; read_labels(write_labels(x)) == x (group is not stored).
 // rasterise_labels: CV_32SC1 grid (GridSpec rows x cols, row = world y index), each
-//   cell counting the labels whose footprint touches it.
+//   cell counting the labels whose footprint touches it; mode filled (default) or
+//   ipa_cross (the 2012 tool's "+" of the two axes).
+// grid_covering: the grid for a scene without scene.yaml (every observed floor point
+//   plus the labels, with a margin).
+//
+// YAML example (evaluation node using the ground truth):
+//   - name: evaluate
+//     plugin: evaluation
+//     params: {labels: data/carpet-food.xml, label_raster: filled, cell: 0.05}
 #pragma once
 
 #include "common/dirt_label.h"
@@ -20,6 +28,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace dirtflow::stages {
 
@@ -45,5 +54,11 @@ std::string to_string(LabelRaster r);
 /// for an empty grid or a non-finite label.
 cv::Mat rasterise_labels(const DirtLabels& labels, const GridSpec& grid,
                          LabelRaster mode = LabelRaster::filled);
+
+/// Smallest grid of `cell` (m) cells, aligned to multiples of `cell`, that covers
+/// every point and every label corner, grown by `margin` (m) on each side. Non-finite
+/// points are ignored. Throws std::invalid_argument when there is nothing to cover.
+GridSpec grid_covering(const std::vector<Eigen::Vector2d>& points, const DirtLabels& labels,
+                       double cell = 0.05, double margin = 0.0);
 
 }  // namespace dirtflow::stages

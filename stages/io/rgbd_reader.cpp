@@ -4,7 +4,9 @@
 #include "io/input_error.h"
 #include "io/sequence_folder.h"
 
+#include <cmath>
 #include <fstream>
+#include <stdexcept>
 #include <sstream>
 
 namespace dirtflow::stages {
@@ -34,7 +36,20 @@ std::string ReaderReport::summary() const {
   return o.str();
 }
 
+std::string ReaderOptions::validate() const {
+  if (!(max_time_difference_s > 0) || !std::isfinite(max_time_difference_s))
+    return "max_time_difference_s must be finite and > 0";
+  if (cloud_topic.empty()) return "cloud_topic must not be empty";
+  if (tf_topics.empty()) return "tf_topics must name at least one topic";
+  for (const auto& t : tf_topics)
+    if (t.empty()) return "tf_topics must not contain an empty topic";
+  if (map_frame.find_first_not_of('/') == std::string::npos) return "map_frame must not be empty";
+  return {};
+}
+
 std::unique_ptr<RgbdReader> open_reader(const fs::path& path, const ReaderOptions& options) {
+  if (const std::string err = options.validate(); !err.empty())
+    throw std::invalid_argument("open_reader: " + err);
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path, "no such file or folder");
   if (fs::is_directory(path, ec)) {

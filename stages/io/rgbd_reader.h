@@ -70,6 +70,9 @@ struct ReaderOptions {
   std::vector<std::string> tf_topics = {"/tf"};   ///< bag: tf/tfMessage topics ("/tf_static" = static)
   std::string map_frame = "map";              ///< bag: world frame ("/map" and "map" alike)
   bool strict_transforms = false;             ///< bag: a cloud without a transform throws
+
+  /// Empty when valid, else the first problem ("max_time_difference_s must be > 0").
+  std::string validate() const;
 };
 
 /// Picks the reader by content: a folder with rgb.txt -> SequenceFolderReader; a file

@@ -190,7 +190,8 @@ BagReader::BagReader(const fs::path& path, const ReaderOptions& options)
   d.report.source = path;
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path, "bag file does not exist");
-  if (d.map_frame.empty()) throw std::invalid_argument("map_frame must not be empty");
+  if (const std::string err = options.validate(); !err.empty())
+    throw std::invalid_argument("BagReader: " + err);
   try {
     d.bag.open(path.string(), rosbag::bagmode::Read);
     d.load_tf();

@@ -211,8 +211,8 @@ SequenceFolderReader::SequenceFolderReader(const fs::path& folder, const ReaderO
   report_.source = folder;
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) throw InputError(folder, "not a sequence folder (no such folder)");
-  if (!(options.max_time_difference_s > 0))
-    throw std::invalid_argument("max_time_difference_s must be > 0");
+  if (const std::string err = options.validate(); !err.empty())
+    throw std::invalid_argument("SequenceFolderReader: " + err);
   camera_ = read_camera_yaml(folder / "camera.yaml");
   const auto rgb = read_timestamp_list(folder / "rgb.txt");
   const auto depth = read_timestamp_list(folder / "depth.txt");

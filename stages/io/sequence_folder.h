@@ -18,7 +18,12 @@
 // optional labels.xml and scene.yaml; every file written atomically; the three lists
 // are (re)written by close().
 //
-// Parameters: max_time_difference_s (s, reference 0.02).
+// Parameters (ReaderOptions): max_time_difference_s (s, reference 0.02).
+//
+// YAML example (the source plugin, and `dirtflow synth --out DIR` for the writer):
+//   source:
+//     plugin: sequence_folder
+//     params: {path: data/office-paper1, max_time_difference_s: 0.02}
 #pragma once
 
 #include "common/dirt_label.h"

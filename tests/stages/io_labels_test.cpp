@@ -98,5 +98,19 @@ TEST(IoLabels, RasteriseFilledAndCross) {
   EXPECT_THROW(rasterise_labels(labels, GridSpec{}), std::invalid_argument);
 }
 
+TEST(IoLabels, GridCoveringPointsAndLabels) {
+  const std::vector<Eigen::Vector2d> pts = {{0.12, -0.31}, {1.01, 0.2}, {std::nan(""), 5.0}};
+  const DirtLabels labels = {label(2.0, 0.0, 2.1, 0.0, 2.0, 0.1, "x")};  // reaches x 2.1, y -0.1..0.1
+  const GridSpec g = grid_covering(pts, labels, 0.05);
+  EXPECT_NEAR(g.origin.x(), 0.10, 1e-12);
+  EXPECT_NEAR(g.origin.y(), -0.35, 1e-12);
+  EXPECT_TRUE(g.cell_of({0.12, -0.31}).has_value());
+  EXPECT_TRUE(g.cell_of({2.099, 0.2}).has_value());
+  EXPECT_EQ(g.cols, 41);  // 0.10 .. 2.15
+  const GridSpec m = grid_covering(pts, {}, 0.05, 0.5);
+  EXPECT_TRUE(m.cell_of({-0.37, -0.8}).has_value());
+  EXPECT_THROW(grid_covering({}, {}, 0.05), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace dirtflow::stages

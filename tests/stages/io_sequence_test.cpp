@@ -214,6 +214,19 @@ TEST(IoSequence, BadInputsNameTheFile) {
   EXPECT_TRUE(r.next(s));
 }
 
+TEST(IoSequence, OptionsValidate) {
+  ReaderOptions o;
+  EXPECT_EQ(o.validate(), "");
+  o.max_time_difference_s = 0;
+  EXPECT_NE(o.validate().find("max_time_difference_s"), std::string::npos);
+  TempDir dir;
+  const fs::path folder = write_sequence(dir);
+  EXPECT_THROW(open_reader(folder, o), std::invalid_argument);
+  o = ReaderOptions{};
+  o.map_frame = "/";
+  EXPECT_NE(o.validate().find("map_frame"), std::string::npos);
+}
+
 TEST(IoSequence, SceneYamlAndNames) {
   TempDir dir;
   const SceneInfo s = scene_info_from_name("linoleum-paper2");

@@ -1,11 +1,10 @@
 // Ground segmentation on a rendered 640x480 scene (IPA camera: 1.26 m, 30 deg down, two boxes,
 // depth noise, 2 % holes): RANSAC on the full cloud (reference), on a strided sample, on a 1 cm
 // voxel grid, and the fixed floor plane.
-#include "segmentation/ground_segmentation.h"
-
 #include <benchmark/benchmark.h>
 
 #include "../../tests/stages/floor_scene_render.h"
+#include "segmentation/ground_segmentation.h"
 
 namespace ds = dirtflow::stages;
 namespace dt = dirtflow::test;
@@ -46,7 +45,8 @@ void BM_Segmentation_Ransac(benchmark::State& state) {
     ds::FloorSegmentation seg = ds::segment_ground(scene.cloud, pose, params, ws);
     benchmark::DoNotOptimize(seg.plane);
   }
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
   state.SetLabel(ds::to_string(params.fit_subsample));
 }
 BENCHMARK(BM_Segmentation_Ransac)
@@ -70,7 +70,8 @@ void BM_Segmentation_FixedPlane(benchmark::State& state) {
     ds::FloorSegmentation seg = ds::fixed_floor_plane(scene.cloud, pose, {});
     benchmark::DoNotOptimize(seg.plane);
   }
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Segmentation_FixedPlane)
     ->ArgNames({"width", "height"})

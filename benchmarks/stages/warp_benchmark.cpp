@@ -1,11 +1,11 @@
 // Bird's-eye warp of a rendered 640x480 checkerboard floor (IPA camera: 1.26 m, 30 deg down)
 // with each homography method, to 640x480 (reference) and 900x900 outputs.
-#include "warp/birdseye_warp.h"
-
 #include <benchmark/benchmark.h>
+
 #include <opencv2/imgproc.hpp>
 
 #include "../../tests/stages/floor_scene_render.h"
+#include "warp/birdseye_warp.h"
 
 namespace ds = dirtflow::stages;
 namespace dt = dirtflow::test;
@@ -57,7 +57,8 @@ void BM_Warp_Birdseye(benchmark::State& state) {
         ds::warp_to_birdseye(in.scene.cloud, in.mask, in.plane, k, in.pose, params, ws);
     benchmark::DoNotOptimize(view.image.data);
   }
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
   state.SetLabel(ds::to_string(params.method) + (state.range(3) ? "" : " (K estimated)"));
 }
 BENCHMARK(BM_Warp_Birdseye)

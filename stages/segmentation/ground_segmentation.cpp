@@ -11,10 +11,9 @@
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 namespace dirtflow::stages {
@@ -67,8 +66,8 @@ struct MaskBuffers {
 // Writes the floor mask (valid pixels within `band` of `plane`) and the plane colour image;
 // returns the inlier count and sets `filled` to the hole pixels added by the close.
 int make_floor_mask(const OrganizedCloud& cloud, const Eigen::Vector4d& plane, double band,
-                    int close_holes_px, cv::Mat& mask, cv::Mat& plane_colour,
-                    MaskBuffers& buffers, int& filled) {
+                    int close_holes_px, cv::Mat& mask, cv::Mat& plane_colour, MaskBuffers& buffers,
+                    int& filled) {
   const cv::Size size = cloud.points.size();
   reuse_or_create(mask, size, CV_8U);
   const float a = static_cast<float>(plane[0]), b = static_cast<float>(plane[1]),
@@ -118,9 +117,12 @@ std::optional<FitSubsample> parse_fit_subsample(std::string_view text) {
 
 std::string to_string(FitSubsample value) {
   switch (value) {
-    case FitSubsample::full: return "full";
-    case FitSubsample::stride: return "stride";
-    case FitSubsample::voxel: return "voxel";
+    case FitSubsample::full:
+      return "full";
+    case FitSubsample::stride:
+      return "stride";
+    case FitSubsample::voxel:
+      return "voxel";
   }
   return "unknown";
 }
@@ -316,8 +318,8 @@ FloorSegmentation segment_ground(const OrganizedCloud& cloud, const Pose& world_
         Eigen::Vector3d normal;
         pcl::eigen33(covariance, eigen_value, normal);
         if (!normal.allFinite() || normal.norm() < 0.5) break;
-        plane = oriented(Eigen::Vector4d(normal.x(), normal.y(), normal.z(),
-                                         -normal.dot(centroid.head<3>())));
+        plane = oriented(
+            Eigen::Vector4d(normal.x(), normal.y(), normal.z(), -normal.dot(centroid.head<3>())));
       }
       count = collect_inliers(valid, plane, params.inlier_distance, ws.full_inliers);
     }
@@ -326,8 +328,8 @@ FloorSegmentation segment_ground(const OrganizedCloud& cloud, const Pose& world_
     Eigen::Vector3d centroid_w = Eigen::Vector3d::Zero();
     const Eigen::Vector3d normal_w = r_wc * plane.head<3>();
     if (count < params.min_plane_points) {
-      why = std::to_string(count) + " inliers, fewer than min_plane_points = " +
-            std::to_string(params.min_plane_points);
+      why = std::to_string(count) +
+            " inliers, fewer than min_plane_points = " + std::to_string(params.min_plane_points);
     } else if (std::fabs(plane[2]) < kMinAbsC) {
       why = "plane is parallel to the optical axis";
     } else if (!(-normal_w.z() >= min_down)) {
@@ -345,9 +347,9 @@ FloorSegmentation segment_ground(const OrganizedCloud& cloud, const Pose& world_
     if (why.empty()) {
       result.found = true;
       result.plane = plane;
-      result.inliers = make_floor_mask(cloud, plane, params.inlier_distance,
-                                       params.close_holes_px, ws.mask, ws.plane_colour,
-                                       ws.mask_buffers, result.filled_holes);
+      result.inliers =
+          make_floor_mask(cloud, plane, params.inlier_distance, params.close_holes_px, ws.mask,
+                          ws.plane_colour, ws.mask_buffers, result.filled_holes);
       result.floor_mask = ws.mask;
       result.plane_colour = ws.plane_colour;
       return result;
@@ -404,12 +406,12 @@ FloorSegmentation fixed_floor_plane(const OrganizedCloud& cloud, const Pose& wor
   }
   result.plane = *plane;
   MaskBuffers buffers;
-  result.inliers = make_floor_mask(cloud, *plane, params.inlier_distance, params.close_holes_px,
-                                   result.floor_mask, result.plane_colour, buffers,
-                                   result.filled_holes);
+  result.inliers =
+      make_floor_mask(cloud, *plane, params.inlier_distance, params.close_holes_px,
+                      result.floor_mask, result.plane_colour, buffers, result.filled_holes);
   if (result.inliers == 0) {
-    result.reason = "no valid point within " + fmt(params.inlier_distance) +
-                    " m of the fixed floor plane";
+    result.reason =
+        "no valid point within " + fmt(params.inlier_distance) + " m of the fixed floor plane";
     return result;
   }
   result.found = true;

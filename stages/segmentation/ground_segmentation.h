@@ -52,9 +52,8 @@
 #include <dirtflow/rgbd.h>
 
 #include <Eigen/Core>
-#include <opencv2/core.hpp>
-
 #include <memory>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -72,27 +71,27 @@ std::optional<FitSubsample> parse_fit_subsample(std::string_view text);
 std::string to_string(FitSubsample value);
 
 struct GroundSegmentationParams {
-  double inlier_distance = 0.05;      ///< m: RANSAC threshold and floor-mask band
-  int ransac_iterations = 100;        ///< RANSAC iterations per attempt
-  bool refine_coefficients = true;    ///< least-squares refit on the full-cloud inliers
-  double refine_distance = 0.02;      ///< m: band of two extra refits; 0 = off (reference)
-  int min_plane_points = 100;         ///< minimum full-cloud inliers of an accepted plane
-  double max_normal_angle_deg = 60.0; ///< deg from world vertical (reference 60, paper 30)
-  double max_floor_height = 0.3;      ///< m: max |z_W| of the inliers' centroid
-  int floor_search_iterations = 3;    ///< plane attempts before giving up
+  double inlier_distance = 0.05;       ///< m: RANSAC threshold and floor-mask band
+  int ransac_iterations = 100;         ///< RANSAC iterations per attempt
+  bool refine_coefficients = true;     ///< least-squares refit on the full-cloud inliers
+  double refine_distance = 0.02;       ///< m: band of two extra refits; 0 = off (reference)
+  int min_plane_points = 100;          ///< minimum full-cloud inliers of an accepted plane
+  double max_normal_angle_deg = 60.0;  ///< deg from world vertical (reference 60, paper 30)
+  double max_floor_height = 0.3;       ///< m: max |z_W| of the inliers' centroid
+  int floor_search_iterations = 3;     ///< plane attempts before giving up
   FitSubsample fit_subsample = FitSubsample::stride;  ///< points RANSAC fits on
-  int fit_sample_points = 5000;       ///< target RANSAC sample size for `stride`
-  double voxel_leaf_size = 0.01;      ///< m: voxel edge for `voxel`
-  int close_holes_px = 4;             ///< px: close radius for depth holes in the floor; 0 = off
+  int fit_sample_points = 5000;                       ///< target RANSAC sample size for `stride`
+  double voxel_leaf_size = 0.01;                      ///< m: voxel edge for `voxel`
+  int close_holes_px = 4;  ///< px: close radius for depth holes in the floor; 0 = off
 
   /// Empty if valid, else a sentence naming the first bad field.
   std::string validate() const;
 };
 
 struct FixedPlaneParams {
-  double floor_height = 0.0;     ///< m: world z of the floor
-  double inlier_distance = 0.05; ///< m: floor-mask band around the plane
-  int close_holes_px = 4;        ///< px: close radius for depth holes in the floor; 0 = off
+  double floor_height = 0.0;      ///< m: world z of the floor
+  double inlier_distance = 0.05;  ///< m: floor-mask band around the plane
+  int close_holes_px = 4;         ///< px: close radius for depth holes in the floor; 0 = off
 
   std::string validate() const;
 };

@@ -1,12 +1,10 @@
 #include "warp/birdseye_warp.h"
 
-#include <opencv2/calib3d.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <Eigen/LU>
-
 #include <algorithm>
 #include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 namespace dirtflow::stages {
@@ -26,7 +24,9 @@ std::string fmt(double value, int precision = 3) {
   return out.str();
 }
 
-std::string size_text(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+std::string size_text(cv::Size s) {
+  return std::to_string(s.width) + "x" + std::to_string(s.height);
+}
 
 // Reuse `buffer` unless a previous result still shares it (its frame is still in flight).
 void reuse_or_create(cv::Mat& buffer, cv::Size size, int type) {
@@ -58,9 +58,12 @@ std::optional<HomographyMethod> parse_homography_method(std::string_view text) {
 
 std::string to_string(HomographyMethod value) {
   switch (value) {
-    case HomographyMethod::closed_form: return "closed_form";
-    case HomographyMethod::fitted: return "fitted";
-    case HomographyMethod::fitted_robust: return "fitted_robust";
+    case HomographyMethod::closed_form:
+      return "closed_form";
+    case HomographyMethod::fitted:
+      return "fitted";
+    case HomographyMethod::fitted_robust:
+      return "fitted_robust";
   }
   return "unknown";
 }
@@ -201,8 +204,10 @@ BirdseyeView warp_to_birdseye(const OrganizedCloud& cloud, const cv::Mat& floor_
                 size_text(in_size));
 
   const auto frame = plane_frame(plane);
-  if (!frame) return fail("degenerate floor plane (zero normal, camera on the plane, or normal "
-                          "along camera x)");
+  if (!frame)
+    return fail(
+        "degenerate floor plane (zero normal, camera on the plane, or normal "
+        "along camera x)");
   const Eigen::Vector3d normal = frame->rotation.col(2);
   if (normal.z() < 1e-3) return fail("floor plane is parallel to the optical axis");
 

@@ -48,7 +48,6 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
-
 #include <optional>
 #include <string>
 #include <string_view>
@@ -72,10 +71,10 @@ struct BirdseyeWarpParams {
   double max_distance = 3.0;        ///< m: floor pixels farther from the camera are not used
   cv::Size output_size{0, 0};       ///< px: bird's-eye image size; 0x0 = input size (reference)
   HomographyMethod method = HomographyMethod::closed_form;  ///< how H is computed
-  int min_floor_pixels = 100;       ///< floor pixels within max_distance needed
-  int fit_samples = 100;            ///< correspondences for the fitted methods
+  int min_floor_pixels = 100;           ///< floor pixels within max_distance needed
+  int fit_samples = 100;                ///< correspondences for the fitted methods
   double ransac_reprojection_px = 3.0;  ///< px: inlier threshold of fitted_robust
-  bool black_outside_floor = true;  ///< warp colour with non-floor pixels black (reference)
+  bool black_outside_floor = true;      ///< warp colour with non-floor pixels black (reference)
 
   /// Empty if valid, else a sentence naming the first bad field.
   std::string validate() const;
@@ -83,13 +82,13 @@ struct BirdseyeWarpParams {
 
 struct BirdseyeView {
   bool ok = false;
-  std::string reason;      ///< why no view was made (empty when ok)
-  cv::Mat image;           ///< CV_8UC3 bird's-eye colour
-  cv::Mat valid_mask;      ///< CV_8U 0/255: pixels fully inside the warped floor
-  BirdseyeMapping mapping; ///< bird's-eye pixel <-> plane <-> camera <-> world
+  std::string reason;       ///< why no view was made (empty when ok)
+  cv::Mat image;            ///< CV_8UC3 bird's-eye colour
+  cv::Mat valid_mask;       ///< CV_8U 0/255: pixels fully inside the warped floor
+  BirdseyeMapping mapping;  ///< bird's-eye pixel <-> plane <-> camera <-> world
   cv::Matx33d homography = cv::Matx33d::eye();  ///< camera pixel -> bird's-eye pixel
-  bool intrinsics_estimated = false;  ///< K came from the cloud (no intrinsics given)
-  int floor_pixels = 0;    ///< floor pixels within max_distance
+  bool intrinsics_estimated = false;            ///< K came from the cloud (no intrinsics given)
+  int floor_pixels = 0;                         ///< floor pixels within max_distance
 };
 
 /// Per-thread scratch and output buffers.
@@ -121,7 +120,8 @@ struct PlaneFrame {
 std::optional<PlaneFrame> plane_frame(const Eigen::Vector4d& plane);
 
 /// Closed-form homography camera pixel -> bird's-eye pixel for a mapping and intrinsics K.
-cv::Matx33d closed_form_homography(const BirdseyeMapping& mapping, const cv::Matx33d& camera_matrix);
+cv::Matx33d closed_form_homography(const BirdseyeMapping& mapping,
+                                   const cv::Matx33d& camera_matrix);
 
 /// Least-squares intrinsics from an organised cloud (u = fx x/z + cx, v = fy y/z + cy over the
 /// valid points, every `stride`-th pixel). nullopt if too few valid points or a degenerate fit.

@@ -7,14 +7,12 @@
 #include <dirtflow/rgbd.h>
 
 #include <Eigen/Geometry>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
-
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <vector>
 
@@ -28,7 +26,7 @@ inline Pose robot_camera_pose(double height, double tilt_deg, double x = 0.0, do
                               double yaw_deg = 0.0) {
   const double tilt = tilt_deg * kTestPi / 180.0;
   const Eigen::Vector3d z_c(std::cos(tilt), 0.0, -std::sin(tilt));  // forward, down by tilt
-  const Eigen::Vector3d x_c(0.0, -1.0, 0.0);                          // right = world -y
+  const Eigen::Vector3d x_c(0.0, -1.0, 0.0);                        // right = world -y
   const Eigen::Vector3d y_c = z_c.cross(x_c);
   Eigen::Matrix3d r;
   r.col(0) = x_c;
@@ -61,18 +59,18 @@ struct Scene {
   std::function<cv::Vec3b(double, double)> floor_texture = [](double, double) {
     return cv::Vec3b(128, 128, 128);
   };
-  int supersample = 3;            // floor texture samples per pixel and axis
-  double noise_per_z2 = 0.0;      // depth noise sigma = noise_per_z2 * z^2 (m)
-  double hole_fraction = 0.0;     // random NaN pixels
+  int supersample = 3;                // floor texture samples per pixel and axis
+  double noise_per_z2 = 0.0;          // depth noise sigma = noise_per_z2 * z^2 (m)
+  double hole_fraction = 0.0;         // random NaN pixels
   std::vector<cv::Vec3i> hole_discs;  // (u, v, radius px) NaN discs
-  double max_range = 8.0;         // no reading beyond this depth (m)
+  double max_range = 8.0;             // no reading beyond this depth (m)
   unsigned seed = 7;
 };
 
 struct RenderedScene {
   OrganizedCloud cloud;
-  cv::Mat label;        // CV_8U Label
-  cv::Mat world;        // CV_64FC3 true world point (NaN where nothing is hit)
+  cv::Mat label;  // CV_8U Label
+  cv::Mat world;  // CV_64FC3 true world point (NaN where nothing is hit)
 };
 
 /// A finite checkerboard of `cols` x `rows` squares of edge `square` (m) with its corner at
@@ -190,8 +188,8 @@ inline RenderedScene render_scene(const Scene& scene) {
     }
   }
   for (const cv::Vec3i& disc : scene.hole_discs)
-    cv::circle(out.cloud.points, cv::Point(disc[0], disc[1]), disc[2],
-               cv::Scalar(nan, nan, nan), cv::FILLED);
+    cv::circle(out.cloud.points, cv::Point(disc[0], disc[1]), disc[2], cv::Scalar(nan, nan, nan),
+               cv::FILLED);
   return out;
 }
 

@@ -1,16 +1,16 @@
-#include "segmentation/ground_segmentation.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <thread>
+#include <vector>
 
 #include "floor_scene_render.h"
+#include "segmentation/ground_segmentation.h"
 
 namespace dirtflow::stages {
 namespace {
 
-using ::testing::HasSubstr;
 using test::kBox;
 using test::kFloor;
 using test::plane_angle_deg;
@@ -18,6 +18,7 @@ using test::render_scene;
 using test::RenderedScene;
 using test::Scene;
 using test::true_floor_plane;
+using ::testing::HasSubstr;
 
 // The IPA robot camera: 1.26 m above the floor, 30 deg down, two boxes standing on the floor.
 Scene box_scene(double noise = 0.0025, double holes = 0.02) {
@@ -186,8 +187,8 @@ TEST(GroundSegmentation, PaperAngleLimitRejectsATiltedPlane) {
   // vertical in the world, accepted by the reference 60 deg test, rejected by the paper's 30.
   const RenderedScene& scene = clean_box_scene();
   Pose rolled = test::robot_camera_pose(1.26, 30.0);
-  rolled.linear() = Eigen::AngleAxisd(test::kTestPi / 4, Eigen::Vector3d::UnitX()) *
-                    rolled.linear();
+  rolled.linear() =
+      Eigen::AngleAxisd(test::kTestPi / 4, Eigen::Vector3d::UnitX()) * rolled.linear();
   GroundSegmentationWorkspace ws;
   GroundSegmentationParams params;
   params.max_floor_height = 5.0;
@@ -272,6 +273,29 @@ TEST(FixedFloorPlane, BadGeometryGivesReasons) {
   nan_pose.linear()(0, 0) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THAT(fixed_floor_plane(scene.cloud, nan_pose, {}).reason, HasSubstr("camera pose"));
   EXPECT_THAT(fixed_floor_plane({}, pose, {}).reason, HasSubstr("empty point cloud"));
+}
+
+TEST(GroundSegmentation, ReentrantWithOneWorkspacePerThread) {
+  const RenderedScene& scene = noisy_box_scene();
+  const Pose pose = test::robot_camera_pose(1.26, 30.0);
+  GroundSegmentationWorkspace ws;
+  const FloorSegmentation expected = segment_ground(scene.cloud, pose, {}, ws);
+  ASSERT_TRUE(expected.found);
+  std::vector<FloorSegmentation> results(6);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 3; ++t)
+    threads.emplace_back([&, t] {
+      GroundSegmentationWorkspace own;
+      for (int i = 0; i < 2; ++i) results[2 * t + i] = segment_ground(scene.cloud, pose, {}, own);
+    });
+  for (std::thread& t : threads) t.join();
+  for (const FloorSegmentation& r : results) {
+    ASSERT_TRUE(r.found) << r.reason;
+    EXPECT_EQ(r.plane, expected.plane);  // RANSAC is seeded: identical answers
+    EXPECT_EQ(cv::norm(r.floor_mask, expected.floor_mask, cv::NORM_INF), 0.0);
+  }
+  // Two results of the same thread do not share buffers.
+  EXPECT_NE(results[0].floor_mask.data, results[1].floor_mask.data);
 }
 
 TEST(GroundSegmentationParams, ValidateAndEnumStrings) {

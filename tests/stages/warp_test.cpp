@@ -1,22 +1,22 @@
-#include "warp/birdseye_warp.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <limits>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "floor_scene_render.h"
+#include "warp/birdseye_warp.h"
 
 namespace dirtflow::stages {
 namespace {
 
-using ::testing::HasSubstr;
 using test::render_scene;
 using test::RenderedScene;
 using test::Scene;
 using test::true_floor_plane;
+using ::testing::HasSubstr;
 
 // Checkerboard of 8 x 7 squares of 10 cm (7 x 6 inner corners) on the floor, 1.35 .. 2.15 m
 // ahead of the IPA camera (1.26 m, 30 deg down), centred left-right.
@@ -49,10 +49,6 @@ cv::Mat floor_mask_of(const RenderedScene& scene) {
   return mask;
 }
 
-struct WarpRun {
-  BirdseyeView view;
-};
-
 BirdseyeView warp(const RenderedScene& scene, const BirdseyeWarpParams& params,
                   std::optional<CameraIntrinsics> k = CameraIntrinsics{}) {
   BirdseyeWorkspace ws;
@@ -78,8 +74,8 @@ TEST(BirdseyeWarp, PlaneFrameFollowsTheSpecConventions) {
   EXPECT_GT(r.col(0).x(), 0.99);             // ...and pointing right
   EXPECT_LT((r.col(2) - true_floor_plane(pose).head<3>()).norm(), 1e-12);
   // t is on the floor.
-  EXPECT_NEAR(true_floor_plane(pose).head<3>().dot(m.plane_origin) + true_floor_plane(pose)[3],
-              0.0, 1e-12);
+  EXPECT_NEAR(true_floor_plane(pose).head<3>().dot(m.plane_origin) + true_floor_plane(pose)[3], 0.0,
+              1e-12);
   EXPECT_EQ(m.size, cv::Size(640, 480));
   EXPECT_EQ(m.pixels_per_metre, 300.0);
   // In the bird's-eye image, world +x (away from the robot) is up and world +y (left) is left.
@@ -116,8 +112,7 @@ TEST(BirdseyeWarp, CheckerboardSquaresHaveMetricSizeAndParallelEdges) {
     ASSERT_EQ(grey.type(), CV_8U);
     std::vector<cv::Point2f> corners;
     const cv::Size pattern(kBoardRows - 1, kBoardCols - 1);
-    ASSERT_TRUE(cv::findChessboardCorners(grey, pattern, corners,
-                                          cv::CALIB_CB_ADAPTIVE_THRESH));
+    ASSERT_TRUE(cv::findChessboardCorners(grey, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH));
     cv::cornerSubPix(grey, corners, {5, 5}, {-1, -1},
                      {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 0.01});
     ASSERT_EQ(corners.size(), static_cast<std::size_t>(pattern.area()));
@@ -139,8 +134,8 @@ TEST(BirdseyeWarp, CheckerboardSquaresHaveMetricSizeAndParallelEdges) {
       const Eigen::Vector3d w = view.mapping.pixel_to_world({c.x, c.y});
       worst_world = std::max(worst_world, (w - best_truth).norm());
     }
-    EXPECT_LT(worst_px, 1.0);        // px
-    EXPECT_LT(worst_world, 0.003);   // m: a detected corner lies within 3 mm of the true one
+    EXPECT_LT(worst_px, 1.0);       // px
+    EXPECT_LT(worst_world, 0.003);  // m: a detected corner lies within 3 mm of the true one
     // Neighbouring corners are rho * 0.1 = 30 px apart along image axes. Single spacings carry
     // the corner detector's error (the far board is upsampled ~2x, so its edges are soft); their
     // mean is the scale of the view.
@@ -165,12 +160,14 @@ TEST(BirdseyeWarp, CheckerboardSquaresHaveMetricSizeAndParallelEdges) {
     // Rows and columns of corners are straight and parallel: fit lines and compare directions.
     std::vector<double> angles;
     for (int r = 0; r < pattern.height; ++r) {
-      const cv::Point2f d = corners[r * pattern.width + pattern.width - 1] - corners[r * pattern.width];
+      const cv::Point2f d =
+          corners[r * pattern.width + pattern.width - 1] - corners[r * pattern.width];
       angles.push_back(std::atan2(d.y, d.x));
     }
     for (double a : angles)  // deg, directions compared modulo 180 deg
-      EXPECT_LT(std::fabs(std::remainder(a - angles.front(), test::kTestPi)) * 180.0 / test::kTestPi,
-                0.5);
+      EXPECT_LT(
+          std::fabs(std::remainder(a - angles.front(), test::kTestPi)) * 180.0 / test::kTestPi,
+          0.5);
   }
 }
 
@@ -230,8 +227,9 @@ TEST(BirdseyeWarp, ClosedFormAndFittedAgree) {
   EXPECT_LT(homography_disagreement(c, f), 0.05);  // clean data: both exact
   // Same mapping either way.
   EXPECT_LT((c.mapping.view_centre - f.mapping.view_centre).norm(), 1e-12);
-  EXPECT_EQ(cv::norm(c.valid_mask, f.valid_mask, cv::NORM_L1) / 255.0 < 0.001 * c.valid_mask.total(),
-            true);
+  EXPECT_EQ(
+      cv::norm(c.valid_mask, f.valid_mask, cv::NORM_L1) / 255.0 < 0.001 * c.valid_mask.total(),
+      true);
 
   // Noisy depth: the fit moves, but stays within about a pixel.
   const BirdseyeView cn = warp(noisy_board(), closed);
@@ -264,8 +262,8 @@ TEST(BirdseyeWarp, ValidMaskIsOnlyFullyInsideFloor) {
   cv::rectangle(mask, cv::Rect(300, 380, 40, 30), cv::Scalar(0), cv::FILLED);
   BirdseyeWorkspace ws;
   const Pose pose = test::robot_camera_pose(1.26, 30.0);
-  const BirdseyeView view = warp_to_birdseye(scene.cloud, mask, true_floor_plane(pose),
-                                             CameraIntrinsics{}, pose, {}, ws);
+  const BirdseyeView view =
+      warp_to_birdseye(scene.cloud, mask, true_floor_plane(pose), CameraIntrinsics{}, pose, {}, ws);
   ASSERT_TRUE(view.ok) << view.reason;
   ASSERT_EQ(view.valid_mask.type(), CV_8U);
   ASSERT_EQ(view.image.type(), CV_8UC3);
@@ -325,17 +323,40 @@ TEST(BirdseyeWarp, ReusesBuffersOnlyWhenFree) {
   const RenderedScene& scene = clean_board();
   const Pose pose = test::robot_camera_pose(1.26, 30.0);
   const cv::Mat mask = floor_mask_of(scene);
-  BirdseyeView first = warp_to_birdseye(scene.cloud, mask, true_floor_plane(pose),
-                                        CameraIntrinsics{}, pose, {}, ws);
+  BirdseyeView first =
+      warp_to_birdseye(scene.cloud, mask, true_floor_plane(pose), CameraIntrinsics{}, pose, {}, ws);
   const uchar* first_data = first.image.data;
-  BirdseyeView second = warp_to_birdseye(scene.cloud, mask, true_floor_plane(pose),
-                                         CameraIntrinsics{}, pose, {}, ws);
+  BirdseyeView second =
+      warp_to_birdseye(scene.cloud, mask, true_floor_plane(pose), CameraIntrinsics{}, pose, {}, ws);
   EXPECT_NE(second.image.data, first_data);  // `first` still holds its buffer
   first = BirdseyeView{};
   second = BirdseyeView{};
-  const BirdseyeView third = warp_to_birdseye(scene.cloud, mask, true_floor_plane(pose),
-                                              CameraIntrinsics{}, pose, {}, ws);
+  const BirdseyeView third =
+      warp_to_birdseye(scene.cloud, mask, true_floor_plane(pose), CameraIntrinsics{}, pose, {}, ws);
   EXPECT_EQ(third.image.data, ws.image.data);  // free again: reused
+}
+
+TEST(BirdseyeWarp, ReentrantWithOneWorkspacePerThread) {
+  const RenderedScene& scene = noisy_board();
+  const Pose pose = test::robot_camera_pose(1.26, 30.0);
+  const cv::Mat mask = floor_mask_of(scene);
+  const BirdseyeView expected = warp(scene, {});
+  ASSERT_TRUE(expected.ok);
+  std::vector<BirdseyeView> results(6);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 3; ++t)
+    threads.emplace_back([&, t] {
+      BirdseyeWorkspace own;
+      for (int i = 0; i < 2; ++i)
+        results[2 * t + i] = warp_to_birdseye(scene.cloud, mask, true_floor_plane(pose),
+                                              CameraIntrinsics{}, pose, {}, own);
+    });
+  for (std::thread& t : threads) t.join();
+  for (const BirdseyeView& r : results) {
+    ASSERT_TRUE(r.ok) << r.reason;
+    EXPECT_EQ(cv::norm(r.image, expected.image, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(r.valid_mask, expected.valid_mask, cv::NORM_INF), 0.0);
+  }
 }
 
 TEST(BirdseyeWarp, BadInputGivesReasons) {
@@ -394,8 +415,8 @@ TEST(BirdseyeWarpParams, ValidateAndEnumStrings) {
   p = {};
   p.fit_samples = 2;
   EXPECT_THAT(p.validate(), HasSubstr("fit_samples"));
-  for (HomographyMethod m : {HomographyMethod::closed_form, HomographyMethod::fitted,
-                             HomographyMethod::fitted_robust})
+  for (HomographyMethod m :
+       {HomographyMethod::closed_form, HomographyMethod::fitted, HomographyMethod::fitted_robust})
     EXPECT_EQ(parse_homography_method(to_string(m)), m);
   EXPECT_FALSE(parse_homography_method("closed").has_value());
 }

@@ -90,8 +90,11 @@ class BagWriter {
   void write_cloud(const std::string& topic, double stamp, const RawPointCloud& cloud);
   void write_cloud(const std::string& topic, double stamp, const OrganizedCloud& cloud,
                    const std::string& frame_id);
-  /// One tf2_msgs/TFMessage with these transforms (bag time = stamp).
-  void write_tf(const std::string& topic, double stamp, const std::vector<TransformRecord>& tf);
+  /// One TFMessage with these transforms (bag time = stamp). legacy_datatype: record
+  /// the connection as "tf/tfMessage" (ROS 1 tf, as in the IPA database) instead of
+  /// "tf2_msgs/TFMessage"; the wire format and MD5 are the same.
+  void write_tf(const std::string& topic, double stamp, const std::vector<TransformRecord>& tf,
+                bool legacy_datatype = false);
   /// Closes the bag and renames it into place. Throws OutputError.
   void close();
 

@@ -19,6 +19,51 @@
 #include <set>
 #include <sstream>
 
+// tf/tfMessage (ROS 1 tf, what the IPA database recorded): the same message as
+// tf2_msgs/TFMessage under another datatype name, for BagWriter's legacy_datatype.
+namespace dirtflow::stages::detail {
+struct LegacyTfMessage {
+  tf2_msgs::TFMessage msg;
+};
+}  // namespace dirtflow::stages::detail
+
+namespace ros {
+namespace message_traits {
+using LegacyTf = dirtflow::stages::detail::LegacyTfMessage;
+template <>
+struct MD5Sum<LegacyTf> {
+  static const char* value() { return MD5Sum<tf2_msgs::TFMessage>::value(); }
+  static const char* value(const LegacyTf&) { return value(); }
+};
+template <>
+struct DataType<LegacyTf> {
+  static const char* value() { return "tf/tfMessage"; }
+  static const char* value(const LegacyTf&) { return value(); }
+};
+template <>
+struct Definition<LegacyTf> {
+  static const char* value() { return Definition<tf2_msgs::TFMessage>::value(); }
+  static const char* value(const LegacyTf&) { return value(); }
+};
+}  // namespace message_traits
+namespace serialization {
+template <>
+struct Serializer<dirtflow::stages::detail::LegacyTfMessage> {
+  template <typename Stream>
+  static void write(Stream& s, const dirtflow::stages::detail::LegacyTfMessage& m) {
+    serialize(s, m.msg);
+  }
+  template <typename Stream>
+  static void read(Stream& s, dirtflow::stages::detail::LegacyTfMessage& m) {
+    deserialize(s, m.msg);
+  }
+  static uint32_t serializedLength(const dirtflow::stages::detail::LegacyTfMessage& m) {
+    return serializationLength(m.msg);
+  }
+};
+}  // namespace serialization
+}  // namespace ros
+
 namespace dirtflow::stages {
 namespace fs = std::filesystem;
 
@@ -357,7 +402,8 @@ void BagWriter::write_cloud(const std::string& topic, double stamp, const Organi
   write_cloud(topic, stamp, make_point_cloud(cloud, frame_id));
 }
 
-void BagWriter::write_tf(const std::string& topic, double stamp, const std::vector<TransformRecord>& tf) {
+void BagWriter::write_tf(const std::string& topic, double stamp, const std::vector<TransformRecord>& tf,
+                         bool legacy_datatype) {
   if (!impl_->open) throw OutputError(impl_->path, "write after close()");
   tf2_msgs::TFMessage msg;
   for (const TransformRecord& r : tf) {
@@ -376,7 +422,10 @@ void BagWriter::write_tf(const std::string& topic, double stamp, const std::vect
     t.transform.rotation.w = q.w();
     msg.transforms.push_back(t);
   }
-  impl_->bag.write(topic, to_ros_time(stamp), msg);
+  if (legacy_datatype)
+    impl_->bag.write(topic, to_ros_time(stamp), detail::LegacyTfMessage{std::move(msg)});
+  else
+    impl_->bag.write(topic, to_ros_time(stamp), msg);
 }
 
 void BagWriter::close() {

@@ -48,14 +48,15 @@ const Pose kBaseCam = make_pose(0.1, 0.0, 1.26,
 Pose expected_pose(double t) { return kMapOdom * odom_base(t) * kBaseCam; }
 
 // tf at 10.0, 10.1, ..., 11.0; the map spelled "/map" and "map" alternately.
-void write_tf(BagWriter& w, bool connected = true, bool with_map = true) {
+// legacy: record /tf as tf/tfMessage (as the database does) rather than tf2_msgs/TFMessage.
+void write_tf(BagWriter& w, bool connected = true, bool with_map = true, bool legacy = true) {
   for (int i = 0; i <= 10; ++i) {
     const double t = 10.0 + 0.1 * i;
     std::vector<TransformRecord> tf;
     if (with_map) tf.push_back({i % 2 ? "/map" : "map", "/odom", t, kMapOdom});
     if (connected) tf.push_back({"odom", "base_link", t, odom_base(t)});
     tf.push_back({"/base_link", "cam3d_link", t, kBaseCam});
-    w.write_tf("/tf", t, tf);
+    w.write_tf("/tf", t, tf, legacy);
   }
 }
 
@@ -89,6 +90,8 @@ class IoBagCompression : public ::testing::TestWithParam<BagCompression> {};
 TEST_P(IoBagCompression, RoundTripPosesAtInterpolatedStamps) {
   TempDir dir;
   const fs::path path = write_good_bag(dir, GetParam());
+  // /tf recorded as tf/tfMessage, like the database (ConfigurableTopicAndNames: tf2_msgs).
+  EXPECT_NE(testing::read_text(path).find("type=tf/tfMessage"), std::string::npos);
   auto reader = open_reader(path);
   EXPECT_EQ(reader->size(), std::optional<std::size_t>(4));
   RgbdSample s;
@@ -119,10 +122,11 @@ TEST(IoBag, ConfigurableTopicAndNames) {
   const fs::path path = dir / "other.bag";
   {
     BagWriter w(path, BagCompression::lz4);
-    write_tf(w);
+    write_tf(w, true, true, /*legacy=*/false);
     w.write_cloud("/camera/points", 10.5, make_cloud(0), "cam3d_link");
     w.close();
   }
+  EXPECT_NE(testing::read_text(path).find("type=tf2_msgs/TFMessage"), std::string::npos);
   ReaderOptions o;
   o.cloud_topic = "/camera/points";
   o.map_frame = "/map";

@@ -86,6 +86,16 @@ struct GroundSegmentationParams {
 
   /// Empty if valid, else a sentence naming the first bad field.
   std::string validate() const;
+
+  /// The reference implementation's behaviour: RANSAC on every valid point, one refinement on
+  /// the 5 cm inliers, depth holes left out of the floor.
+  static GroundSegmentationParams reference() {
+    GroundSegmentationParams p;
+    p.fit_subsample = FitSubsample::full;
+    p.refine_distance = 0.0;
+    p.close_holes_px = 0;
+    return p;
+  }
 };
 
 struct FixedPlaneParams {

@@ -78,6 +78,13 @@ struct BirdseyeWarpParams {
 
   /// Empty if valid, else a sentence naming the first bad field.
   std::string validate() const;
+
+  /// The reference implementation's behaviour: least-squares fit over ~100 floor samples.
+  static BirdseyeWarpParams reference() {
+    BirdseyeWarpParams p;
+    p.method = HomographyMethod::fitted;
+    return p;
+  }
 };
 
 struct BirdseyeView {

@@ -101,14 +101,17 @@ TEST(GroundSegmentation, FindsNoisyFloorWithBoxes) {
 TEST(GroundSegmentation, EverySubsampleModeFindsTheFloor) {
   const RenderedScene& scene = noisy_box_scene();
   const Pose pose = test::robot_camera_pose(1.26, 30.0);
-  for (FitSubsample mode : {FitSubsample::full, FitSubsample::stride, FitSubsample::voxel}) {
-    SCOPED_TRACE(to_string(mode));
-    GroundSegmentationParams params;
-    params.fit_subsample = mode;
-    GroundSegmentationWorkspace ws;
-    const FloorSegmentation seg = segment_ground(scene.cloud, pose, params, ws);
-    expect_floor_plane(seg, pose, 1.0, 0.01);
-    expect_mask_matches_labels(seg, scene);
+  for (bool reference : {true, false}) {
+    for (FitSubsample mode : {FitSubsample::full, FitSubsample::stride, FitSubsample::voxel}) {
+      SCOPED_TRACE(to_string(mode) + (reference ? " reference" : " default"));
+      GroundSegmentationParams params =
+          reference ? GroundSegmentationParams::reference() : GroundSegmentationParams{};
+      params.fit_subsample = mode;
+      GroundSegmentationWorkspace ws;
+      const FloorSegmentation seg = segment_ground(scene.cloud, pose, params, ws);
+      expect_floor_plane(seg, pose, 1.0, 0.01);
+      expect_mask_matches_labels(seg, scene);
+    }
   }
 }
 
@@ -300,6 +303,8 @@ TEST(GroundSegmentation, ReentrantWithOneWorkspacePerThread) {
 
 TEST(GroundSegmentationParams, ValidateAndEnumStrings) {
   EXPECT_EQ(GroundSegmentationParams{}.validate(), "");
+  EXPECT_EQ(GroundSegmentationParams::reference().validate(), "");
+  EXPECT_EQ(GroundSegmentationParams::reference().fit_subsample, FitSubsample::full);
   EXPECT_EQ(FixedPlaneParams{}.validate(), "");
   GroundSegmentationParams p;
   p.max_normal_angle_deg = 120;

@@ -409,6 +409,7 @@ TEST(BirdseyeWarp, BadInputGivesReasons) {
 
 TEST(BirdseyeWarpParams, ValidateAndEnumStrings) {
   EXPECT_EQ(BirdseyeWarpParams{}.validate(), "");
+  EXPECT_EQ(BirdseyeWarpParams::reference().method, HomographyMethod::fitted);
   BirdseyeWarpParams p;
   p.pixels_per_metre = 0;
   EXPECT_THAT(p.validate(), HasSubstr("pixels_per_metre"));

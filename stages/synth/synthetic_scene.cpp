@@ -67,7 +67,8 @@ struct SceneData {
   double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
   // texture pyramid
   std::vector<cv::Mat> tex;  // CV_8UC3 per level
-  cv::Mat ids;               // CV_8U, level 0
+  cv::Mat ids;               // CV_8U, level 0 (construction only)
+  cv::Mat floor_bgr;         // level 0 without the id channel, for floor_texture()
   cv::Point2d origin;
   double res = 0.002;
   cv::Mat wall_noise;        // CV_32F 256x256 tile
@@ -445,18 +446,20 @@ inline float reflect_coord(float x, int n) {
   return std::clamp(m, 0.0f, static_cast<float>(n - 1));
 }
 
-// Bilinear BGR sample of an 8-bit texture at texel coordinates (x, y).
-inline __attribute__((always_inline)) void sample(const cv::Mat& t, float x, float y, float out[3]) {
+// Bilinear BGR sample of a BGRA texture (A = dirt id) at texel coordinates (x, y); returns
+// the id of the nearest texel. Colour and id share a 32-bit texel: one cache line.
+inline __attribute__((always_inline)) unsigned char sample(const cv::Mat& t, float x, float y, float out[3]) {
   x = reflect_coord(x, t.cols);
   y = reflect_coord(y, t.rows);
   const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
   const int x1 = std::min(x0 + 1, t.cols - 1), y1 = std::min(y0 + 1, t.rows - 1);
   const float fx = x - x0, fy = y - y0;
-  const unsigned char* r0 = t.ptr<unsigned char>(y0);
-  const unsigned char* r1 = t.ptr<unsigned char>(y1);
+  const cv::Vec4b* r0 = t.ptr<cv::Vec4b>(y0);
+  const cv::Vec4b* r1 = t.ptr<cv::Vec4b>(y1);
+  const cv::Vec4b a = r0[x0], b = r0[x1], c = r1[x0], d = r1[x1];
   const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
-  for (int k = 0; k < 3; ++k)
-    out[k] = w00 * r0[3 * x0 + k] + w01 * r0[3 * x1 + k] + w10 * r1[3 * x0 + k] + w11 * r1[3 * x1 + k];
+  for (int k = 0; k < 3; ++k) out[k] = w00 * a[k] + w01 * b[k] + w10 * c[k] + w11 * d[k];
+  return fy < 0.5f ? (fx < 0.5f ? a[3] : b[3]) : (fx < 0.5f ? c[3] : d[3]);
 }
 
 }  // namespace
@@ -525,17 +528,34 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
   // Stored transposed (row = world x, col = world y): the camera's image rows run across the
   // robot's heading, so consecutive pixels of a row then read neighbouring texels in memory
   // instead of one texture row (and one page) each.
-  cv::Mat lit_t, ids_t;
-  cv::transpose(lit, lit_t);
-  cv::transpose(s.ids, ids_t);
+  // The dirt id rides in the alpha channel; coarser levels keep the largest id of their 2x2
+  // block, so a pixel whose footprint covers dirt reports it.
+  cv::Mat bgr, ids = s.ids;
+  cv::transpose(lit, bgr);
+  cv::transpose(s.ids, ids);
   lit.release();
-  s.ids = ids_t;
-  s.tex.push_back(lit_t);
-  for (int l = 1; l < kMipLevels; ++l) {
-    cv::Mat next;
-    cv::resize(s.tex.back(), next, cv::Size(s.tex.back().cols / 2, s.tex.back().rows / 2), 0, 0, cv::INTER_AREA);
-    s.tex.push_back(next);
+  for (int l = 0; l < kMipLevels; ++l) {
+    if (l > 0) {
+      cv::Mat nb, ni(ids.rows / 2, ids.cols / 2, CV_8U);
+      cv::resize(bgr, nb, cv::Size(bgr.cols / 2, bgr.rows / 2), 0, 0, cv::INTER_AREA);
+      for (int r = 0; r < ni.rows; ++r) {
+        const unsigned char* a = ids.ptr<unsigned char>(2 * r);
+        const unsigned char* b = ids.ptr<unsigned char>(2 * r + 1);
+        unsigned char* o = ni.ptr<unsigned char>(r);
+        for (int c = 0; c < ni.cols; ++c) o[c] = std::max({a[2 * c], a[2 * c + 1], b[2 * c], b[2 * c + 1]});
+      }
+      bgr = nb;
+      ids = ni;
+    }
+    cv::Mat bgra;
+    const cv::Mat planes[2] = {bgr, ids};
+    const int from_to[] = {0, 0, 1, 1, 2, 2, 3, 3};
+    bgra.create(bgr.size(), CV_8UC4);
+    cv::mixChannels(planes, 2, &bgra, 1, from_to, 4);
+    s.tex.push_back(bgra);
   }
+  cv::cvtColor(s.tex[0], s.floor_bgr, cv::COLOR_BGRA2BGR);
+  s.ids.release();
   {
     cv::RNG wr(rng());
     cv::Mat coarse(16, 16, CV_32F);
@@ -570,7 +590,7 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
       Eigen::Vector2d a, b, c;
       float level = kMipLevels - 1;
       if (floor_hit(u, v, a) && floor_hit(u + 1, v, b) && floor_hit(u, v + 1, c)) {
-        const double fp = std::max((b - a).norm(), (c - a).norm()) * 0.6;
+        const double fp = std::max((b - a).norm(), (c - a).norm()) * 0.7;
         level = static_cast<float>(std::clamp(std::log2(std::max(fp / s.res, 1e-6)), 0.0, kMipLevels - 1.001));
       }
       lp[u] = level;
@@ -592,7 +612,7 @@ GridSpec SyntheticScene::grid() const { return data_->grid; }
 std::string SyntheticScene::floor_name() const { return to_string(data_->p.floor); }
 std::string SyntheticScene::dirt_group() const { return to_string(data_->p.dirt); }
 std::string SyntheticScene::scene_name() const { return data_->p.scene_name(); }
-const cv::Mat& SyntheticScene::floor_texture() const { return data_->tex.front(); }
+const cv::Mat& SyntheticScene::floor_texture() const { return data_->floor_bgr; }
 cv::Point2d SyntheticScene::floor_texture_origin() const { return data_->origin; }
 double SyntheticScene::floor_texture_resolution() const { return data_->res; }
 
@@ -784,6 +804,10 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
   const float gain = static_cast<float>(fr.gain);
   const float read2 = static_cast<float>(p.colour_noise * p.colour_noise), shot = static_cast<float>(p.shot_noise);
   const cv::Mat& base = s.tex[0];
+  const double inv_res = 1.0 / s.res;
+  // noise std dev by intensity: sqrt(read^2 + shot * I), tabulated once per frame
+  std::array<float, 512> sigma_of;
+  for (int i = 0; i < 512; ++i) sigma_of[i] = std::sqrt(read2 + shot * static_cast<float>(i));
   for (int v = 0; v < H; ++v) {
     const float* zp = out.true_depth.ptr<float>(v);
     const unsigned char* kp = out.surface.ptr<unsigned char>(v);
@@ -804,19 +828,21 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
       const unsigned char kind = kp[u];
       const Eigen::Vector3d hit = o + d * static_cast<double>(zp[u]);
       if (kind == kSurfaceFloor) {
-        const float level = lp[u];
-        const int l0 = static_cast<int>(level);
-        const float fl = level - l0;
-        const float tx = static_cast<float>((hit.x() - s.origin.x) / s.res), ty = static_cast<float>((hit.y() - s.origin.y) / s.res);
+        // trilinear only between levels; near a level, that level alone (half the lookups)
+        float level = lp[u];
+        int l0 = static_cast<int>(level);
+        float fl = level - l0;
+        if (fl < 0.2f) fl = 0.0f;
+        else if (fl > 0.8f && l0 + 1 < kMipLevels) { ++l0; fl = 0.0f; }
+        const float tx = static_cast<float>((hit.x() - s.origin.x) * inv_res), ty = static_cast<float>((hit.y() - s.origin.y) * inv_res);
         const float k0 = 1.0f / static_cast<float>(1 << l0);
-        sample(s.tex[l0], ty * k0 - 0.5f, tx * k0 - 0.5f, c);  // transposed texture
-        if (fl > 0.01f && l0 + 1 < static_cast<int>(s.tex.size())) {
+        id = sample(s.tex[l0], ty * k0 - 0.5f, tx * k0 - 0.5f, c);  // transposed texture
+        if (fl > 0.0f && l0 + 1 < static_cast<int>(s.tex.size())) {
           float c1[3];
           sample(s.tex[l0 + 1], ty * k0 * 0.5f - 0.5f, tx * k0 * 0.5f - 0.5f, c1);
           for (int k = 0; k < 3; ++k) c[k] += fl * (c1[k] - c[k]);
         }
-        const int ix = static_cast<int>(tx), iy = static_cast<int>(ty);
-        if (tx >= 0 && ty >= 0 && ix < base.rows && iy < base.cols) id = s.ids.ptr<unsigned char>(ix)[iy];
+        if (tx < 0 || ty < 0 || tx >= base.rows || ty >= base.cols) id = 0;  // mirrored outside the room
         const float sx = u * 0.25f;
         const int si = std::min(static_cast<int>(sx), sw - 2);
         const float fx = sx - si;
@@ -867,7 +893,7 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
       const float k = gain * vg[u];  // exposure x auto exposure x vignetting x per-frame jitter
       const std::uint64_t r1 = prng.next(), r2 = prng.next();
       const float y = 0.114f * c[0] + 0.587f * c[1] + 0.299f * c[2];
-      const float sigma = std::sqrt(read2 + shot * std::max(0.0f, y * k));
+      const float sigma = sigma_of[std::clamp(static_cast<int>(y * k), 0, 511)];
       const float n0 = gauss4(static_cast<std::uint32_t>(r1)), n1 = gauss4(static_cast<std::uint32_t>(r1 >> 32)),
                   n2 = gauss4(static_cast<std::uint32_t>(r2));
       col[3 * u + 0] = cv::saturate_cast<unsigned char>(c[0] * k + sigma * n0);
@@ -894,6 +920,10 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
   const std::uint32_t edge_p = static_cast<std::uint32_t>(p.edge_dropout * 65536.0);
   const std::uint32_t rand_p = static_cast<std::uint32_t>(p.random_dropout * 65536.0);
   std::vector<unsigned char> shadow(W);
+  std::vector<float> xn(W);
+  for (int u = 0; u < W; ++u) xn[u] = static_cast<float>((u - p.cx) / p.fx);
+  const float noise_coeff = static_cast<float>(p.depth_noise_coeff), quant = static_cast<float>(p.depth_quantisation);
+  const float inv_quant = quant > 0 ? 1.0f / quant : 0.0f, inv_scale = static_cast<float>(1.0 / kTumDepthScale);
   for (int v = 0; v < H; ++v) {
     const float* zp = out.true_depth.ptr<float>(v);
     const float* zu = out.true_depth.ptr<float>(std::max(0, v - 1));
@@ -912,7 +942,7 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
         min_col = std::min(min_col, col);
       }
     }
-    const double yv = (v - p.cy) / p.fy;
+    const float yv = static_cast<float>((v - p.cy) / p.fy);
     for (int u = 0; u < W; ++u) {
       const std::uint64_t r = prng.next();
       const float z = zp[u];
@@ -929,13 +959,14 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
         pp[u] = cv::Vec3f(nan, nan, nan);
         continue;
       }
-      double inv = 1.0 / z + p.depth_noise_coeff * gauss4(static_cast<std::uint32_t>(r));
-      if (p.depth_quantisation > 0) inv = std::round(inv / p.depth_quantisation) * p.depth_quantisation;
-      const double zn = inv > 1e-6 ? 1.0 / inv : 13.0;
-      const unsigned short raw = static_cast<unsigned short>(std::clamp(std::lround(zn * kTumDepthScale), 1L, 65535L));
+      // Kinect: noise and quantisation live in disparity, i.e. inverse depth
+      float inv = 1.0f / z + noise_coeff * gauss4(static_cast<std::uint32_t>(r));
+      if (quant > 0) inv = static_cast<float>(cvRound(inv * inv_quant)) * quant;
+      const float zn = inv > 1e-4f ? 1.0f / inv : 13.0f;
+      const unsigned short raw = static_cast<unsigned short>(std::clamp(cvRound(zn * static_cast<float>(kTumDepthScale)), 1, 65535));
       dp[u] = raw;
-      const float zq = static_cast<float>(raw / kTumDepthScale);
-      pp[u] = cv::Vec3f(static_cast<float>((u - p.cx) / p.fx) * zq, static_cast<float>(yv) * zq, zq);
+      const float zq = static_cast<float>(raw) * inv_scale;
+      pp[u] = cv::Vec3f(xn[u] * zq, yv * zq, zq);
     }
   }
 }

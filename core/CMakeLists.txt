@@ -13,15 +13,16 @@ set(core_sources
   src/plugin.cpp
   src/plugin_loader.cpp
   src/log.cpp
-  src/stats.cpp)
-foreach(optional src/graph.cpp src/runner.cpp)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${optional})
-    list(APPEND core_sources ${optional})
-  endif()
-endforeach()
+  src/stats.cpp
+  src/graph.cpp
+  src/runner.cpp)
 add_library(dirtflow_core SHARED ${core_sources})
 add_library(dirtflow::core ALIAS dirtflow_core)
 set_target_properties(dirtflow_core PROPERTIES OUTPUT_NAME dirtflow_core)
 target_link_libraries(dirtflow_core
   PUBLIC dirtflow_types spdlog::spdlog
   PRIVATE TBB::tbb yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} Threads::Threads)
+
+# The command line.
+add_executable(dirtflow cli/main.cpp)
+target_link_libraries(dirtflow PRIVATE dirtflow::core CLI11::CLI11 spdlog::spdlog)

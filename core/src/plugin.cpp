@@ -77,6 +77,39 @@ std::vector<const PluginSpec*> Registry::all() const {
 
 void Registry::truncate(std::size_t count) {
   if (count < specs_.size()) specs_.resize(count);
+  // Commands of a library whose register function threw go with it.
+  commands_.erase(std::remove_if(commands_.begin(), commands_.end(),
+                                 [&](const auto& c) {
+                                   return !current_library_.empty() && c->library == current_library_;
+                                 }),
+                  commands_.end());
+}
+
+void Registry::add_command(CommandSpec command) {
+  static const char* const kBuiltIn[] = {"run", "validate", "plugins", "describe", "help"};
+  for (const char* b : kBuiltIn)
+    if (command.name == b) throw PluginError("command '" + command.name + "' is built in");
+  if (!is_snake_case(command.name) || !command.run)
+    throw PluginError("command '" + command.name + "' needs a snake_case name and a run function");
+  if (const CommandSpec* existing = find_command(command.name))
+    throw PluginError("duplicate command '" + command.name + "'" +
+                      (current_library_.empty() ? "" : " (from " + current_library_ + ")") +
+                      ": already registered by " + existing->library);
+  if (command.library.empty()) command.library = current_library_;
+  commands_.push_back(std::make_unique<CommandSpec>(std::move(command)));
+}
+
+const CommandSpec* Registry::find_command(const std::string& name) const {
+  for (const auto& c : commands_)
+    if (c->name == name) return c.get();
+  return nullptr;
+}
+
+std::vector<const CommandSpec*> Registry::commands() const {
+  std::vector<const CommandSpec*> out;
+  for (const auto& c : commands_) out.push_back(c.get());
+  std::sort(out.begin(), out.end(), [](auto* a, auto* b) { return a->name < b->name; });
+  return out;
 }
 
 std::vector<std::string> Registry::names() const {

@@ -4,6 +4,7 @@
 #include <oneapi/tbb/flow_graph.h>
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/task_arena.h>
+#include <opencv2/core/utility.hpp>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -307,6 +308,10 @@ RunStats GraphRunner::run() {
 
   m.create_nodes();
 
+  // The flow graph owns the cores: OpenCV's own thread pool inside a node would
+  // oversubscribe them and make stage times depend on what runs beside.
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(0);
   const auto start = Clock::now();
   {
     // Allow more workers than cores when asked (the flow graph's arena is
@@ -317,6 +322,7 @@ RunStats GraphRunner::run() {
     arena.execute([&] { m.run_flow_graph(threads, max_in_flight, start); });
   }
   const double wall = seconds_since(start);
+  cv::setNumThreads(opencv_threads);
 
   // finish(): nodes in topological order, so a sink sees its upstream finished.
   std::vector<std::string> finish_errors;

@@ -103,10 +103,13 @@ TEST(PluginLoader, DirectoryScanRecordsBrokenLibrariesAndLoadsTheRest) {
   PluginLoader loader(registry);
   loader.load_directory(DIRTFLOW_TEST_PLUGIN_DIR);
   EXPECT_NE(registry.find("test_work"), nullptr);
-  // bad_abi, newer_minor, no_entry, throwing_register, and (loaded after
-  // test_nodes in sorted order) duplicate_plugin and same_library_name.
-  EXPECT_GE(loader.errors().size(), 5u);
-  EXPECT_THAT(loader.errors().front(), HasSubstr("libdirtflow_test_"));
+  EXPECT_TRUE(loader.errors().empty());
+  // The broken folder: bad_abi, newer_minor, no_entry and throwing_register are
+  // refused; duplicate_plugin and same_library_name clash with test_nodes.
+  loader.load_directory(std::filesystem::path(DIRTFLOW_TEST_PLUGIN_DIR) / "broken");
+  EXPECT_EQ(loader.errors().size(), 6u);
+  for (const auto& e : loader.errors()) EXPECT_THAT(e, HasSubstr("/broken/libdirtflow_test_"));
+  EXPECT_NE(registry.find("test_work"), nullptr);  // still the good one
 }
 
 TEST(PluginLoader, MissingDirectoryIsRecorded) {

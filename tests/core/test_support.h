@@ -11,8 +11,10 @@
 
 namespace dirtflow::testing {
 
+/// A test plugin library: the good one (test_nodes) or a broken one.
 inline std::filesystem::path test_plugin(const std::string& name) {
-  return std::filesystem::path(DIRTFLOW_TEST_PLUGIN_DIR) / ("libdirtflow_" + name + ".so");
+  const std::filesystem::path dir(DIRTFLOW_TEST_PLUGIN_DIR);
+  return (name == "test_nodes" ? dir : dir / "broken") / ("libdirtflow_" + name + ".so");
 }
 
 /// Builds a GraphConfig from (name, plugin, params, after) entries, resolving

@@ -126,6 +126,26 @@ struct PluginSpec {
   SlotContract contract_for(const Params& p) const { return contract ? contract(p) : slots; }
 };
 
+class PluginLoader;
+
+/// What a plugin command gets: its arguments (after the command name) and the
+/// loader, through which it can load and run graphs like `dirtflow run` does.
+struct CommandContext {
+  std::vector<std::string> args;
+  PluginLoader& loader;
+  std::string program;  ///< "dirtflow", for usage lines
+};
+
+/// A subcommand of `dirtflow` that a plugin adds (`synth`, `eval`), so that the
+/// engine's command line stays free of domain knowledge. Returns the exit code
+/// (0 ok, 1 runtime failure, 2 usage or configuration error).
+struct CommandSpec {
+  std::string name;     ///< snake_case, must not clash with the built-in commands
+  std::string summary;  ///< one line for `dirtflow --help`
+  std::function<int(CommandContext&)> run;
+  std::string library;  ///< filled by the loader
+};
+
 /// Thrown on plugin registration and loading errors.
 class PluginError : public std::runtime_error {
  public:
@@ -146,6 +166,11 @@ class Registry {
   std::vector<const PluginSpec*> all() const;  ///< sorted by name
   std::vector<std::string> names() const;
 
+  /// Adds a subcommand; throws PluginError on a duplicate or a built-in name.
+  void add_command(CommandSpec command);
+  const CommandSpec* find_command(const std::string& name) const;
+  std::vector<const CommandSpec*> commands() const;  ///< sorted by name
+
   /// The library whose register function is running (set by the loader, used to
   /// fill PluginSpec::library and name both files in duplicate errors).
   void set_current_library(std::string library) { current_library_ = std::move(library); }
@@ -156,6 +181,7 @@ class Registry {
 
  private:
   std::vector<std::unique_ptr<PluginSpec>> specs_;
+  std::vector<std::unique_ptr<CommandSpec>> commands_;
   std::string current_library_;
 };
 

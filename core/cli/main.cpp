@@ -1,0 +1,347 @@
+// `dirtflow`: the engine's command line.
+//
+//   dirtflow run GRAPH [--input PATH] [--out DIR] [--set node.param=value]...
+//   dirtflow validate GRAPH [--set ...]
+//   dirtflow plugins
+//   dirtflow describe PLUGIN
+//   dirtflow <plugin command> ...      (synth, eval: added by plugins)
+//
+// Exit codes: 0 success, 1 runtime failure, 2 usage or configuration error.
+#include <dirtflow/graph.h>
+#include <dirtflow/log.h>
+#include <dirtflow/plugin_loader.h>
+#include <dirtflow/runner.h>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+namespace {
+
+using namespace dirtflow;
+namespace fs = std::filesystem;
+
+constexpr int kOk = 0;
+constexpr int kRuntimeFailure = 1;
+constexpr int kUsageError = 2;
+
+// ---- signals: stop taking frames, finish those in flight, write outputs ----
+std::atomic<bool>* g_stop_flag = nullptr;
+std::atomic<int> g_signal{0};
+extern "C" void on_signal(int sig) {
+  g_signal = sig;
+  if (g_stop_flag) g_stop_flag->store(true);
+}
+
+struct CommonOptions {
+  std::vector<std::string> plugin_paths;
+  std::string log_level;
+};
+
+void load_plugins(PluginLoader& loader, const CommonOptions& common) {
+  loader.load_default_path();
+  for (const auto& p : common.plugin_paths) loader.load_directory(p);
+  for (const auto& e : loader.errors()) engine_logger()->warn("plugin not loaded: {}", e);
+}
+
+std::vector<ParamOverride> parse_overrides(const std::vector<std::string>& sets) {
+  std::vector<ParamOverride> out;
+  std::vector<Diagnostic> errors;
+  for (const auto& s : sets) {
+    try {
+      out.push_back(parse_override(s));
+    } catch (const ConfigError& e) {
+      errors.insert(errors.end(), e.diagnostics().begin(), e.diagnostics().end());
+    }
+  }
+  if (!errors.empty()) throw ConfigError(errors);
+  return out;
+}
+
+void print_config_error(const ConfigError& e) {
+  for (const auto& d : e.diagnostics()) std::cerr << d.str() << "\n";
+  std::cerr << e.diagnostics().size() << (e.diagnostics().size() == 1 ? " error" : " errors")
+            << "\n";
+}
+
+// A progress line on a terminal (frames, fps, ETA), nothing when stderr is a
+// file or pipe (logs, CI).
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool enabled) : enabled_(enabled) {}
+  void update(const RunProgress& p) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ < std::chrono::milliseconds(100) &&
+        !(p.frames_total && p.frames_done == *p.frames_total))
+      return;
+    last_ = now;
+    const double fps = p.elapsed_seconds > 0 ? double(p.frames_done) / p.elapsed_seconds : 0;
+    char line[160];
+    if (p.frames_total && *p.frames_total > 0) {
+      const double left = fps > 0 ? double(*p.frames_total - std::min<std::uint64_t>(p.frames_done, *p.frames_total)) / fps : 0;
+      std::snprintf(line, sizeof line, "\r%llu/%zu frames | %.1f frames/s | ETA %.0f s   ",
+                    (unsigned long long)p.frames_done, *p.frames_total, fps, left);
+    } else {
+      std::snprintf(line, sizeof line, "\r%llu frames | %.1f frames/s   ",
+                    (unsigned long long)p.frames_done, fps);
+    }
+    std::fputs(line, stderr);
+    dirty_ = true;
+  }
+  void done() {
+    if (dirty_) std::fputs("\n", stderr);
+  }
+
+ private:
+  bool enabled_;
+  bool dirty_ = false;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+GraphConfig load_for_cli(const std::string& graph_file, PluginLoader& loader,
+                         const std::vector<std::string>& sets, const std::string& input) {
+  GraphConfig graph = load_graph_file(graph_file, loader, parse_overrides(sets));
+  if (!input.empty()) replace_source_for_input(graph, loader.registry(), input);
+  return graph;
+}
+
+// ---------------------------------------------------------------------------
+int cmd_run(const std::string& graph_file, const std::string& input, const std::string& out_dir,
+            const std::vector<std::string>& sets, int threads, int max_in_flight, bool fail_fast,
+            const std::string& stats_file, long long max_frames, bool quiet, PluginLoader& loader) {
+  GraphConfig graph;
+  try {
+    graph = load_for_cli(graph_file, loader, sets, input);
+  } catch (const ConfigError& e) {
+    print_config_error(e);
+    return kUsageError;
+  }
+  RunOptions options;
+  options.threads = threads;
+  options.max_in_flight = max_in_flight;
+  options.fail_fast = fail_fast;
+  options.output_dir = out_dir.empty() ? fs::path("out") / graph.name : fs::path(out_dir);
+  if (max_frames > 0) options.max_frames = std::uint64_t(max_frames);
+  ProgressLine progress(!quiet && isatty(STDERR_FILENO));
+  options.progress = [&](const RunProgress& p) { progress.update(p); };
+
+  GraphRunner runner(graph, options);
+  g_stop_flag = &runner.context().stop_requested;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  RunStats stats;
+  try {
+    stats = runner.run();
+  } catch (const RunError& e) {
+    progress.done();
+    std::cerr << "dirtflow: " << graph_file << ": " << e.what() << "\n";
+    return kRuntimeFailure;
+  }
+  progress.done();
+  g_stop_flag = nullptr;
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+
+  if (!quiet) std::cout << stats.table();
+  if (!stats_file.empty()) {
+    std::ofstream f(stats_file);
+    f << stats.json();
+    if (!f) {
+      std::cerr << "dirtflow: cannot write statistics to " << stats_file << "\n";
+      return kRuntimeFailure;
+    }
+  }
+  if (!quiet) std::cout << "outputs in " << options.output_dir.string() << "\n";
+  if (g_signal) {
+    std::cerr << "dirtflow: interrupted by signal " << g_signal << " after " << stats.frames_in
+              << " frames; outputs written\n";
+    return 128 + g_signal;
+  }
+  if (!stats.errors.empty() || stats.frames_failed > 0 || stats.aborted) return kRuntimeFailure;
+  return kOk;
+}
+
+int cmd_validate(const std::string& graph_file, const std::vector<std::string>& sets,
+                 const std::string& input, PluginLoader& loader) {
+  try {
+    const GraphConfig graph = load_for_cli(graph_file, loader, sets, input);
+    std::cout << graph_file << ": ok (graph '" << graph.name << "', source " << graph.source.plugin
+              << ", " << graph.nodes.size() << " nodes)\n";
+    return kOk;
+  } catch (const ConfigError& e) {
+    print_config_error(e);
+    return kUsageError;
+  }
+}
+
+int cmd_plugins(PluginLoader& loader) {
+  std::cout << "plugin libraries:\n";
+  for (const auto& [name, file] : loader.libraries()) std::cout << "  " << name << "  " << file.string() << "\n";
+  std::cout << "\nplugins:\n";
+  for (const PluginSpec* s : loader.registry().all()) {
+    char line[256];
+    std::snprintf(line, sizeof line, "  %-30s %-7s %s%s\n", s->name.c_str(), to_string(s->kind),
+                  s->description.c_str(), s->stateful ? " [stateful]" : "");
+    std::cout << line;
+  }
+  if (!loader.registry().commands().empty()) {
+    std::cout << "\ncommands:\n";
+    for (const CommandSpec* c : loader.registry().commands())
+      std::cout << "  " << c->name << "  " << c->summary << "\n";
+  }
+  if (!loader.errors().empty()) {
+    std::cout << "\nnot loaded:\n";
+    for (const auto& e : loader.errors()) std::cout << "  " << e << "\n";
+  }
+  return kOk;
+}
+
+int cmd_describe(const std::string& name, PluginLoader& loader) {
+  const PluginSpec* s = loader.registry().find(name);
+  if (!s) {
+    std::cerr << "dirtflow: unknown plugin '" << name << "'";
+    const std::string guess = did_you_mean(name, loader.registry().names());
+    if (!guess.empty()) std::cerr << " (did you mean '" << guess << "'?)";
+    std::cerr << "; available:";
+    for (const auto& n : loader.registry().names()) std::cerr << " " << n;
+    std::cerr << "\n";
+    return kUsageError;
+  }
+  std::cout << s->name << " (" << to_string(s->kind) << (s->stateful ? ", stateful" : "") << ")\n  "
+            << s->description << "\n  from " << s->library << "\n\nparameters:\n";
+  for (const auto& p : s->params) {
+    std::cout << "  " << p.name << ": " << p.type_description();
+    if (!p.unit.empty()) std::cout << " [" << p.unit << "]";
+    std::cout << ", default " << (p.default_value ? format_value(*p.default_value) : "(required)") << "\n";
+    if (!p.description.empty()) std::cout << "      " << p.description << "\n";
+  }
+  if (s->params.empty()) std::cout << "  (none)\n";
+  const SlotContract c = s->contract_for(Params::defaults(s->params));
+  std::cout << "\nslots read:\n";
+  for (const auto& r : c.reads) std::cout << "  " << r.name << " (" << r.type << ")\n";
+  if (c.reads.empty()) std::cout << "  (none)\n";
+  std::cout << "slots written:\n";
+  for (const auto& w : c.writes) std::cout << "  " << w.name << " (" << w.type << ")\n";
+  if (c.writes.empty()) std::cout << "  (none)\n";
+  if (s->contract) std::cout << "  (slots depend on the parameters; shown for the defaults)\n";
+  if (!s->example.empty()) std::cout << "\nexample:\n" << s->example << (s->example.back() == '\n' ? "" : "\n");
+  return kOk;
+}
+
+// Global flags that apply before the command: --plugin-path, --log-level.
+void apply_log_level(const std::string& level) {
+  if (!level.empty() && !set_log_level(level)) {
+    std::cerr << "dirtflow: unknown log level '" << level
+              << "' (trace, debug, info, warn, error, critical, off)\n";
+    std::exit(kUsageError);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  init_logging_from_env();
+  // Plugin commands are dispatched before CLI11 sees the arguments: their
+  // options are theirs. Global options must then come after the command.
+  CommonOptions common;
+  Registry registry;
+  PluginLoader loader(registry);
+
+  CLI::App app{"dirtflow: finds dirt on floors in RGB-D streams, as a dataflow graph of plugins"};
+  app.require_subcommand(1);
+  app.add_option("--plugin-path", common.plugin_paths, "extra plugin folder (repeatable)");
+  app.add_option("--log-level", common.log_level, "trace, debug, info, warn, error, off");
+
+  std::string graph_file, input, out_dir, stats_file, plugin_name;
+  std::vector<std::string> sets;
+  int threads = 0, max_in_flight = 0;
+  long long max_frames = 0;
+  bool fail_fast = false, quiet = false;
+
+  auto* run = app.add_subcommand("run", "run a graph over its source or --input");
+  run->add_option("graph", graph_file, "YAML graph file")->required();
+  run->add_option("--input,-i", input, "sequence folder, ROS bag or database index (replaces the graph's source)");
+  run->add_option("--out,-o", out_dir, "output folder (default out/<graph name>)");
+  run->add_option("--set", sets, "override a parameter: node.param=value (repeatable)");
+  run->add_option("--threads,-j", threads, "worker threads (default: the graph's, else all cores)");
+  run->add_option("--max-in-flight", max_in_flight, "frames in the pipeline at once");
+  run->add_option("--max-frames", max_frames, "stop after this many frames");
+  run->add_flag("--fail-fast", fail_fast, "stop at the first failed frame");
+  run->add_option("--stats", stats_file, "write run statistics as JSON to this file");
+  run->add_flag("--quiet,-q", quiet, "no table, no progress");
+
+  auto* validate = app.add_subcommand("validate", "check a graph file and report every error");
+  validate->add_option("graph", graph_file, "YAML graph file")->required();
+  validate->add_option("--set", sets, "override a parameter: node.param=value (repeatable)");
+  validate->add_option("--input,-i", input, "input to check the source choice for");
+
+  app.add_subcommand("plugins", "list plugin libraries, plugins and plugin commands");
+  auto* describe = app.add_subcommand("describe", "parameters, slots and an example of a plugin");
+  describe->add_option("plugin", plugin_name, "plugin name")->required();
+
+  // Plugin commands: `dirtflow synth ...`. Look for the first non-option word.
+  {
+    int first = 1;
+    while (first < argc && argv[first][0] == '-') {
+      const std::string a = argv[first];
+      first += (a == "--plugin-path" || a == "--log-level") ? 2 : 1;
+    }
+    if (first < argc) {
+      const std::string word = argv[first];
+      if (word != "run" && word != "validate" && word != "plugins" && word != "describe") {
+        // Parse the global options in front of it, then hand over.
+        std::vector<std::string> front(argv + 1, argv + first);
+        for (std::size_t i = 0; i + 1 < front.size(); i += 2) {
+          if (front[i] == "--plugin-path") common.plugin_paths.push_back(front[i + 1]);
+          if (front[i] == "--log-level") common.log_level = front[i + 1];
+        }
+        apply_log_level(common.log_level);
+        load_plugins(loader, common);
+        if (const CommandSpec* cmd = registry.find_command(word)) {
+          CommandContext ctx{std::vector<std::string>(argv + first + 1, argv + argc), loader, "dirtflow"};
+          try {
+            return cmd->run(ctx);
+          } catch (const ConfigError& e) {
+            print_config_error(e);
+            return kUsageError;
+          } catch (const std::exception& e) {
+            std::cerr << "dirtflow " << word << ": " << e.what() << "\n";
+            return kRuntimeFailure;
+          }
+        }
+      }
+    }
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    if (code == 0) {
+      if (loader.libraries().empty()) load_plugins(loader, common);
+      if (!registry.commands().empty()) {
+        std::cout << "\nPlugin commands (dirtflow <command> --help):\n";
+        for (const CommandSpec* c : registry.commands()) std::cout << "  " << c->name << "  " << c->summary << "\n";
+      }
+    }
+    return code == 0 ? kOk : kUsageError;
+  }
+  apply_log_level(common.log_level);
+  if (loader.libraries().empty()) load_plugins(loader, common);
+
+  if (*run)
+    return cmd_run(graph_file, input, out_dir, sets, threads, max_in_flight, fail_fast, stats_file,
+                   max_frames, quiet, loader);
+  if (*validate) return cmd_validate(graph_file, sets, input, loader);
+  if (app.got_subcommand("plugins")) return cmd_plugins(loader);
+  if (*describe) return cmd_describe(plugin_name, loader);
+  return kUsageError;
+}

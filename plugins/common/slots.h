@@ -1,0 +1,80 @@
+// The frame slots and scene entries the dirt-detection plugins exchange,
+// declared once with their types. The graph validator checks, before any frame
+// flows, that every slot a node reads is written upstream with the same type.
+//
+//   slot            type                      written by            read by
+//   floor           stages::FloorSegmentation ground_segmentation   birdseye_warp, dirt_map
+//                                             fixed_floor_plane
+//   birdseye        stages::BirdseyeView      birdseye_warp,        saliency, normalise, hough,
+//                                             camera_view           threshold, dirt_map, mosaic
+//   saliency        SaliencyOutput            *_saliency            artificial_dirt_normalise
+//   dirt_saliency   cv::Mat CV_32F [0, 1]     artificial_dirt_normalise  dirt_threshold
+//   line_mask       cv::Mat CV_8U 0/255       hough_line_mask       dirt_threshold
+//   dirt_blobs      vector<stages::DirtBlob>  dirt_threshold        (debugging)
+//   detections      stages::WorldDetections   dirt_threshold        dirt_map, detections_writer
+#pragma once
+
+#include <dirtflow/slot_map.h>
+
+#include <opencv2/core.hpp>
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/dirt_label.h"
+#include "common/grid_spec.h"
+#include "common/world_detection.h"
+
+namespace dirtflow::stages {
+struct FloorSegmentation;
+struct BirdseyeView;
+struct DirtBlob;
+class DirtMap;
+class FloorMosaic;
+}  // namespace dirtflow::stages
+
+namespace dirtflow::slots {
+
+/// A saliency map with what normalisation needs to repeat the computation on
+/// the image with artificial dirt, whatever the saliency implementation.
+struct SaliencyOutput {
+  cv::Mat map;          ///< D: CV_32F, bird's-eye size, zero outside `restriction`
+  cv::Mat restriction;  ///< CV_8U 0/255: where the map is defined (eroded floor, no border)
+  /// Unrestricted raw saliency of another image of the same size, with the same
+  /// settings. Thread-safe; valid while the graph runs.
+  std::function<void(const cv::Mat& bgr, cv::Mat& raw)> raw_saliency;
+  double max_expected_response = 0;  ///< M for this implementation's raw scale
+  std::string variant;               ///< "reference", "paper", "phase_only", "opencv"
+};
+
+// ---- per frame ----
+inline constexpr Slot<stages::FloorSegmentation> kFloor{"floor"};
+inline constexpr Slot<stages::BirdseyeView> kBirdseye{"birdseye"};
+inline constexpr Slot<SaliencyOutput> kSaliency{"saliency"};
+inline constexpr Slot<cv::Mat> kDirtSaliency{"dirt_saliency"};
+inline constexpr Slot<cv::Mat> kLineMask{"line_mask"};
+inline constexpr Slot<std::vector<stages::DirtBlob>> kDirtBlobs{"dirt_blobs"};
+inline constexpr Slot<stages::WorldDetections> kDetections{"detections"};
+
+// ---- per run (RunContext::scene) ----
+
+/// What a source knows about the scene it plays: name, floor and dirt group,
+/// ground truth and the grid the evaluation uses.
+struct SceneInfo {
+  std::string name;                 ///< "office-paper1", the sequence folder name...
+  std::string floor;                ///< floor type, "" if unknown
+  std::string dirt;                 ///< dirt group, "clean" for none, "" if unknown
+  std::optional<stages::GridSpec> grid;  ///< from scene.yaml or the generator
+  stages::DirtLabels labels;        ///< ground truth (may be empty)
+  bool has_labels = false;          ///< labels were given (an empty list means clean)
+};
+inline constexpr Slot<SceneInfo> kScene{"scene"};
+/// Published by dirt_map at finish(), read by the map writers.
+inline constexpr Slot<std::shared_ptr<const stages::DirtMap>> kDirtMap{"dirt_map"};
+/// Published by floor_mosaic at finish(), read by the map picture writer.
+inline constexpr Slot<std::shared_ptr<const stages::FloorMosaic>> kFloorMosaic{"floor_mosaic"};
+
+}  // namespace dirtflow::slots

@@ -1,0 +1,123 @@
+// Plugin `dirt_map`: accumulates each frame's detections and the floor it saw
+// into a world grid of detection and observation counters (stateful: frames
+// arrive in capture order). Publishes the map to the run's scene at the end for
+// the writers. Adapter over stages/dirt_map.
+#include <dirtflow/plugin.h>
+
+#include <spdlog/spdlog.h>
+
+#include "common/plugin_support.h"
+#include "common/slots.h"
+#include "dirt_map/dirt_map.h"
+#include "segmentation/ground_segmentation.h"
+#include "warp/birdseye_warp.h"
+
+namespace dirtflow::plugins {
+namespace {
+
+using stages::DirtMapParams;
+
+class DirtMapNode : public Node {
+ public:
+  explicit DirtMapNode(const NodeContext& ctx) : name_(ctx.node_name), run_(ctx.run), log_(ctx.log) {
+    const Params& p = ctx.params;
+    DirtMapParams params;
+    params.cell = p.get_double("cell");
+    params.grow_to_fit = p.get_bool("grow_to_fit");
+    params.grow_margin_m = p.get_double("grow_margin");
+    params.max_extent_m = p.get_double("max_extent");
+    params.footprint = parse_enum(p, "footprint", stages::parse_footprint);
+    params.observations = parse_enum(p, "observations", stages::parse_observation_rule);
+    params.dirty_ratio = p.get_double("dirty_ratio");
+    params.history_frames = int(p.get_int("history_frames"));
+    params.history_dirty_fraction = p.get_double("history_dirty_fraction");
+    const auto& size = p.get_ints("grid_size");
+    if (size[0] > 0 && size[1] > 0) {
+      const auto& origin = p.get_doubles("grid_origin");
+      params.grid.origin = {origin[0], origin[1]};
+      params.grid.cols = int(size[0]);
+      params.grid.rows = int(size[1]);
+      params.grid.cell = params.cell;
+    } else if (const auto* scene = run_.scene.find(slots::kScene); scene && scene->grid) {
+      // The scene's own grid (scene.yaml, the generator): comparable with its ground truth.
+      params.grid = *scene->grid;
+      params.cell = scene->grid->cell;
+    }
+    require_valid(params.validate(), name_);
+    map_ = std::make_shared<stages::DirtMap>(params);
+    reference_rule_ = params.observations == stages::ObservationRule::floor_inliers;
+  }
+
+  void process(Frame& frame) override {
+    const auto& view = frame.get(slots::kBirdseye);
+    const auto& detections = frame.get(slots::kDetections);
+    stages::DirtMapUpdate update;
+    if (reference_rule_) {
+      const auto& floor = frame.get(slots::kFloor);
+      update = map_->add_frame(detections, view.mapping, view.valid_mask, frame.cloud.points, floor.floor_mask);
+    } else {
+      update = map_->add_frame(detections, view.mapping, view.valid_mask);
+    }
+    if (!update.ok) return frame.skip(name_, update.reason);
+    if (!update.reason.empty()) log_->debug("frame {}: {}", frame.index, update.reason);
+  }
+
+  void finish() override {
+    log_->info("{} frames mapped into {}x{} cells of {} m", map_->frames(), map_->grid().cols,
+               map_->grid().rows, map_->grid().cell);
+    run_.scene.set(slots::kDirtMap, std::shared_ptr<const stages::DirtMap>(map_));
+  }
+
+ private:
+  std::string name_;
+  RunContext& run_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::shared_ptr<stages::DirtMap> map_;
+  bool reference_rule_ = false;
+};
+
+void register_plugins(Registry& registry) {
+  const DirtMapParams d;
+  PluginSpec spec;
+  spec.name = "dirt_map";
+  spec.kind = PluginKind::kStage;
+  spec.stateful = true;
+  spec.description = "World grid of detection and observation counters; dirty where their ratio >= T_c.";
+  spec.params = {
+      ParamSpec::real("cell", d.cell).range(0.005, 10).unit_of("m").doc("cell edge (reference 0.05)"),
+      ParamSpec::reals("grid_origin", {0.0, 0.0}).size(2).unit_of("m")
+          .doc("world x, y of cell (0, 0)'s corner, with grid_size"),
+      ParamSpec::integers("grid_size", {0, 0}).size(2).range(0, 100000)
+          .doc("[cols, rows] of a fixed grid; [0, 0] = the scene's grid if it has one, else grow"),
+      ParamSpec::boolean("grow_to_fit", d.grow_to_fit).doc("grow the grid to cover what each frame sees"),
+      ParamSpec::real("grow_margin", d.grow_margin_m).range(0, 100).unit_of("m").doc("extent added when growing"),
+      ParamSpec::real("max_extent", d.max_extent_m).range(1, 10000).unit_of("m")
+          .doc("refuse to grow beyond this per axis (a bad pose, usually)"),
+      ParamSpec::enumeration("footprint", stages::to_string(d.footprint), {"filled", "cross"})
+          .doc("cells a detection counts in: its filled rectangle, or the '+' of its axes (reference)"),
+      ParamSpec::enumeration("observations", stages::to_string(d.observations), {"visible_view", "floor_inliers"})
+          .doc("cells observed: inside the warped valid view, or every floor inlier (reference)"),
+      ParamSpec::real("dirty_ratio", d.dirty_ratio).range(0, 1).doc("T_c: dirty when detections/observations >= it"),
+      ParamSpec::integer("history_frames", d.history_frames).range(0, 64)
+          .doc("sliding window per cell, so cleaned spots disappear; 0 = off"),
+      ParamSpec::real("history_dirty_fraction", d.history_dirty_fraction).range(0, 1)
+          .doc("with history: dirty when more than this fraction of the window saw dirt"),
+  };
+  spec.contract = [](const Params& p) {
+    SlotContract c;
+    c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDetections)};
+    if (p.get_string("observations") == "floor_inliers") c.reads.push_back(SlotUse::of(slots::kFloor));
+    return c;
+  };
+  spec.example =
+      "- name: map\n"
+      "  plugin: dirt_map\n"
+      "  params: {cell: 0.05, footprint: filled, observations: visible_view, dirty_ratio: 0.25}\n";
+  spec.create_node = [](const NodeContext& ctx) { return std::make_unique<DirtMapNode>(ctx); };
+  registry.add(std::move(spec));
+}
+
+}  // namespace
+}  // namespace dirtflow::plugins
+
+DIRTFLOW_PLUGIN("dirt_map", "Dirt mapping in a world grid", dirtflow::plugins::register_plugins)

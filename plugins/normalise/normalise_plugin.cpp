@@ -1,0 +1,79 @@
+// Plugin `artificial_dirt_normalise`: calibrates the saliency map against the
+// response to four artificial dirt dots drawn on the same image, so that one
+// dirt threshold works on clean and dirty floors alike. Adapter over
+// stages/normalise; works with any saliency plugin (it re-runs the upstream
+// saliency through SaliencyOutput::raw_saliency).
+#include <dirtflow/plugin.h>
+
+#include <spdlog/spdlog.h>
+
+#include "common/plugin_support.h"
+#include "common/slots.h"
+#include "normalise/artificial_dirt.h"
+#include "warp/birdseye_warp.h"
+
+namespace dirtflow::plugins {
+namespace {
+
+class NormaliseNode : public Node {
+ public:
+  explicit NormaliseNode(const NodeContext& ctx) : name_(ctx.node_name) {
+    const Params& p = ctx.params;
+    params_.mode = parse_enum(p, "mode", stages::parse_normalisation_mode);
+    params_.max_expected_response = p.get_double("max_expected_response");
+    params_.dot_radius_px = p.get_double("dot_radius_px");
+    params_.scale_dots_with_width = p.get_bool("scale_dots_with_width");
+    params_.dot_shape = parse_enum(p, "dot_shape", stages::parse_dot_shape);
+    require_valid(params_.validate(), name_);
+  }
+
+  void process(Frame& frame) override {
+    const auto& view = frame.get(slots::kBirdseye);
+    const auto& saliency = frame.get(slots::kSaliency);
+    // M: this node's setting if given, else the saliency implementation's.
+    const double m = params_.max_expected_response > 0 ? params_.max_expected_response
+                                                       : saliency.max_expected_response;
+    stages::NormaliseInfo info;
+    cv::Mat normalised = stages::normalise_saliency_with(
+        view.image, view.valid_mask, saliency.map, saliency.restriction, saliency.raw_saliency, m,
+        params_, workspaces_.local(), &info);
+    if (!info.reason.empty()) return frame.skip(name_, info.reason);
+    frame.set(slots::kDirtSaliency, std::move(normalised));
+  }
+
+ private:
+  std::string name_;
+  stages::ArtificialDirtParams params_;
+  PerThread<stages::NormaliseWorkspace> workspaces_;
+};
+
+void register_plugins(Registry& registry) {
+  const stages::ArtificialDirtParams d;
+  PluginSpec spec;
+  spec.name = "artificial_dirt_normalise";
+  spec.description = "Normalises saliency against the response to artificial dirt dots (paper eq. 15-17).";
+  spec.params = {
+      ParamSpec::enumeration("mode", stages::to_string(d.mode), {"reference", "paper"})
+          .doc("reference: D / max(max D_a, M); paper: min(s (D - min D), r), eq. 15-17"),
+      ParamSpec::real("max_expected_response", d.max_expected_response).range(0, 1e15)
+          .doc("M in the saliency's raw units; 0 = the saliency plugin's value for its variant"),
+      ParamSpec::real("dot_radius_px", d.dot_radius_px).range(0.5, 100).unit_of("px")
+          .doc("radius of the dots per 640 px of width (reference ~3; the paper's 7x7 squares)"),
+      ParamSpec::boolean("scale_dots_with_width", d.scale_dots_with_width).doc("scale the radius by width/640"),
+      ParamSpec::enumeration("dot_shape", stages::to_string(d.dot_shape), {"disc", "square"})
+          .doc("disc (reference) or square (paper)"),
+  };
+  spec.slots.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kSaliency)};
+  spec.slots.writes = {SlotUse::of(slots::kDirtSaliency)};
+  spec.example =
+      "- name: normalise\n"
+      "  plugin: artificial_dirt_normalise\n"
+      "  params: {mode: reference}\n";
+  spec.create_node = [](const NodeContext& ctx) { return std::make_unique<NormaliseNode>(ctx); };
+  registry.add(std::move(spec));
+}
+
+}  // namespace
+}  // namespace dirtflow::plugins
+
+DIRTFLOW_PLUGIN("normalise", "Normalisation against artificial dirt", dirtflow::plugins::register_plugins)

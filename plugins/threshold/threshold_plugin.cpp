@@ -1,0 +1,80 @@
+// Plugin `dirt_threshold`: thresholds the normalised dirt saliency (optionally
+// without the Hough line band) into blobs, and maps them to world detections.
+// Adapter over stages/threshold.
+#include <dirtflow/plugin.h>
+
+#include "common/plugin_support.h"
+#include "common/slots.h"
+#include "threshold/dirt_blobs.h"
+#include "warp/birdseye_warp.h"
+
+namespace dirtflow::plugins {
+namespace {
+
+class DirtThresholdNode : public Node {
+ public:
+  explicit DirtThresholdNode(const NodeContext& ctx) : name_(ctx.node_name) {
+    const Params& p = ctx.params;
+    params_.dirt_threshold = p.get_double("dirt_threshold");
+    params_.min_area_px = p.get_double("min_area_px");
+    params_.include_holes = p.get_bool("include_holes");
+    params_.pixel_area_rect = p.get_bool("pixel_area_rect");
+    remove_lines_ = p.get_bool("remove_lines");
+    require_valid(params_.validate(), name_);
+  }
+
+  void process(Frame& frame) override {
+    const auto& view = frame.get(slots::kBirdseye);
+    cv::Mat saliency = frame.get(slots::kDirtSaliency);
+    if (remove_lines_) {
+      // Paint the lines out of a copy: the slot's map stays as it was for others.
+      saliency = saliency.clone();
+      saliency.setTo(0.0f, frame.get(slots::kLineMask));
+    }
+    auto blobs = stages::find_dirt_blobs(saliency, view.valid_mask, params_, workspaces_.local());
+    frame.set(slots::kDetections, stages::to_world(blobs, view.mapping));
+    frame.set(slots::kDirtBlobs, std::move(blobs));
+  }
+
+ private:
+  std::string name_;
+  stages::DirtThresholdParams params_;
+  bool remove_lines_ = true;
+  PerThread<stages::DirtThresholdWorkspace> workspaces_;
+};
+
+void register_plugins(Registry& registry) {
+  const stages::DirtThresholdParams d;
+  PluginSpec spec;
+  spec.name = "dirt_threshold";
+  spec.description = "Dirt blobs where the normalised saliency exceeds T_d, as world rectangles with scores.";
+  spec.params = {
+      ParamSpec::real("dirt_threshold", d.dirt_threshold).range(0, 1)
+          .doc("T_d: normalised saliency above it is dirt (paper 0.15)"),
+      ParamSpec::real("min_area_px", d.min_area_px).range(0, 1e7).unit_of("px")
+          .doc("smallest blob kept; 0 = every pixel (reference)"),
+      ParamSpec::boolean("include_holes", d.include_holes).doc("also report hole contours (reference)"),
+      ParamSpec::boolean("pixel_area_rect", d.pixel_area_rect)
+          .doc("rectangles cover whole pixels (reference: through pixel centres)"),
+      ParamSpec::boolean("remove_lines", true).doc("zero the Hough line mask (slot line_mask) first"),
+  };
+  spec.contract = [](const Params& p) {
+    SlotContract c;
+    c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDirtSaliency)};
+    if (p.get_bool("remove_lines")) c.reads.push_back(SlotUse::of(slots::kLineMask));
+    c.writes = {SlotUse::of(slots::kDirtBlobs), SlotUse::of(slots::kDetections)};
+    return c;
+  };
+  spec.example =
+      "- name: threshold\n"
+      "  plugin: dirt_threshold\n"
+      "  after: [normalise, lines]\n"
+      "  params: {dirt_threshold: 0.15, min_area_px: 4, remove_lines: true}\n";
+  spec.create_node = [](const NodeContext& ctx) { return std::make_unique<DirtThresholdNode>(ctx); };
+  registry.add(std::move(spec));
+}
+
+}  // namespace
+}  // namespace dirtflow::plugins
+
+DIRTFLOW_PLUGIN("threshold", "Dirt threshold and blobs", dirtflow::plugins::register_plugins)

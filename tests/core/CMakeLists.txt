@@ -1,0 +1,14 @@
+# Engine tests. Test plugin libraries are built into DIRTFLOW_TEST_PLUGIN_DIR.
+function(dirtflow_engine_test name)
+  dirtflow_gtest(${name} SOURCES ${name}.cpp ${ARGN} LIBS dirtflow::core)
+  target_compile_definitions(${name} PRIVATE DIRTFLOW_TEST_PLUGIN_DIR="${DIRTFLOW_TEST_PLUGIN_DIR}")
+  add_dependencies(${name} dirtflow_test_plugins)
+endfunction()
+
+dirtflow_engine_test(params_test)
+dirtflow_engine_test(plugin_loader_test)
+dirtflow_engine_test(runner_test)
+target_link_libraries(runner_test PRIVATE TBB::tbb)
+
+# Graph loading and validation (test plugins registered in-process, no dlopen).
+dirtflow_gtest(graph_test SOURCES graph_test.cpp LIBS dirtflow::core)

@@ -1,0 +1,5 @@
+dirtflow_benchmark(engine_benchmark SOURCES engine_benchmark.cpp LIBS dirtflow::core)
+target_compile_definitions(engine_benchmark PRIVATE DIRTFLOW_TEST_PLUGIN_DIR="${DIRTFLOW_TEST_PLUGIN_DIR}")
+if(TARGET dirtflow_test_plugins)
+  add_dependencies(engine_benchmark dirtflow_test_plugins)
+endif()

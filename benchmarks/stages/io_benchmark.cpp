@@ -91,19 +91,20 @@ void BM_Io_BagRead(benchmark::State& state) {
   try {
     BagWriter writer(path, compression);
     const CameraIntrinsics k{w, h, 525.0, 525.0, (w - 1) / 2.0, (h - 1) / 2.0};
+    // Interleaved like a recording: tf at 30 Hz, a cloud every 10th tf (3 Hz).
     cv::Mat colour, depth;
     for (int i = 0; i <= 10 * kFrames; ++i) {
+      const double t = 10.0 + i / 30.0;
       Pose p = Pose::Identity();
       p.translation().x() = 0.01 * i;
-      writer.write_tf("/tf", 10.0 + i / 30.0, {{"/map", "base_link", 10.0 + i / 30.0, p},
-                                               {"base_link", "cam3d_link", 10.0 + i / 30.0, Pose::Identity()}});
-    }
-    for (int i = 0; i < kFrames; ++i) {
-      make_frame(w, h, i, colour, depth);
-      OrganizedCloud cloud;
-      cloud.colour = colour;
-      backproject_depth(depth, k, 5000.0, cloud.points);
-      writer.write_cloud("/cam3d/rgb/points", 10.05 + i / 3.0, cloud, "/cam3d_link");
+      writer.write_tf("/tf", t, {{"/map", "base_link", t, p}, {"base_link", "cam3d_link", t, Pose::Identity()}});
+      if (i % 10 == 5) {
+        make_frame(w, h, i, colour, depth);
+        OrganizedCloud cloud;
+        cloud.colour = colour;
+        backproject_depth(depth, k, 5000.0, cloud.points);
+        writer.write_cloud("/cam3d/rgb/points", t, cloud, "/cam3d_link");
+      }
     }
     writer.close();
   } catch (const std::exception& e) {

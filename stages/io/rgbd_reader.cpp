@@ -40,6 +40,7 @@ std::string ReaderOptions::validate() const {
   if (!(max_time_difference_s > 0) || !std::isfinite(max_time_difference_s))
     return "max_time_difference_s must be finite and > 0";
   if (cloud_topic.empty()) return "cloud_topic must not be empty";
+  if (!(tf_wait_s >= 0) || !std::isfinite(tf_wait_s)) return "tf_wait_s must be finite and >= 0";
   if (tf_topics.empty()) return "tf_topics must name at least one topic";
   for (const auto& t : tf_topics)
     if (t.empty()) return "tf_topics must not contain an empty topic";

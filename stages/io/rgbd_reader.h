@@ -70,6 +70,9 @@ struct ReaderOptions {
   std::vector<std::string> tf_topics = {"/tf"};   ///< bag: tf/tfMessage topics ("/tf_static" = static)
   std::string map_frame = "map";              ///< bag: world frame ("/map" and "map" alike)
   bool strict_transforms = false;             ///< bag: a cloud without a transform throws
+  /// bag: how far (s, in tf stamps) tf may run past a cloud's stamp before a missing
+  /// transform counts as unavailable (covers slow tf edges; clouds wait in memory).
+  double tf_wait_s = 1.0;
 
   /// Empty when valid, else the first problem ("max_time_difference_s must be > 0").
   std::string validate() const;

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -118,14 +119,25 @@ std::string to_string(BagCompression c) {
 // ---------------------------------------------------------------------------
 
 struct BagReader::Impl {
+  struct Pending {
+    boost::shared_ptr<sensor_msgs::PointCloud2> cloud;
+    std::string where;  // "message N on topic"
+    std::string frame;  // without leading '/'
+    double stamp = 0.0;
+  };
+
   fs::path path;
   ReaderOptions options;
   std::string map_frame;
+  std::set<std::string> tf_topics, static_topics;
   rosbag::Bag bag;
-  std::unique_ptr<rosbag::View> clouds;
+  std::unique_ptr<rosbag::View> view;  // clouds and tf together, in bag-time order
   rosbag::View::iterator it;
+  bool end_reached = false;
   std::size_t cloud_count = 0;
   std::unique_ptr<tf2::BufferCore> buffer;
+  double latest_tf = -std::numeric_limits<double>::infinity();  // newest tf stamp seen
+  std::deque<Pending> pending;  // clouds waiting for tf past their stamp
   ReaderReport report;
 
   [[noreturn]] void fail(const std::string& what) const { throw InputError(path, what); }
@@ -140,43 +152,56 @@ struct BagReader::Impl {
     return s.empty() ? "none" : s;
   }
 
-  void load_tf() {
-    rosbag::View all(bag);
-    const double span = (all.size() ? (all.getEndTime() - all.getBeginTime()).toSec() : 0.0);
-    buffer = std::make_unique<tf2::BufferCore>(ros::Duration(span + 3600.0));
-    std::size_t messages = 0;
-    for (const std::string& topic : options.tf_topics) {
-      const bool is_static = strip_slash(topic) == "tf_static";
-      rosbag::View view(bag, rosbag::TopicQuery(topic));
-      for (const rosbag::MessageInstance& m : view) {
-        const auto msg = m.instantiate<tf2_msgs::TFMessage>();
-        if (!msg)
-          fail("topic " + topic + " holds " + m.getDataType() +
-               ", expected tf/tfMessage or tf2_msgs/TFMessage");
-        ++messages;
-        for (geometry_msgs::TransformStamped t : msg->transforms) {
-          t.header.frame_id = strip_slash(t.header.frame_id);
-          t.child_frame_id = strip_slash(t.child_frame_id);
-          if (t.header.frame_id.empty() || t.child_frame_id.empty()) continue;
-          buffer->setTransform(t, "bag", is_static);
-        }
-      }
-    }
-    if (messages == 0) {
-      std::string names;
-      for (const auto& t : options.tf_topics) names += (names.empty() ? "" : ", ") + t;
-      fail("no tf messages on " + names + " (topics in bag: " + topics_in_bag() + ")");
-    }
-    if (!buffer->_frameExists(map_frame))
-      fail("tf tree has no frame '" + map_frame + "' (frames: " + frames_text() + ")");
-  }
-
   std::string frames_text() const {
     std::vector<std::string> names;
     buffer->_getFrameStrings(names);
     std::string s;
     for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
     return s.empty() ? "none" : s;
+  }
+
+  void add_tf(const rosbag::MessageInstance& m) {
+    const auto msg = m.instantiate<tf2_msgs::TFMessage>();
+    if (!msg)
+      fail("topic " + m.getTopic() + " holds " + m.getDataType() +
+           ", expected tf/tfMessage or tf2_msgs/TFMessage");
+    const bool is_static = static_topics.count(m.getTopic()) > 0;
+    for (geometry_msgs::TransformStamped t : msg->transforms) {
+      t.header.frame_id = strip_slash(t.header.frame_id);
+      t.child_frame_id = strip_slash(t.child_frame_id);
+      if (t.header.frame_id.empty() || t.child_frame_id.empty()) continue;
+      if (buffer->setTransform(t, "bag", is_static) && !is_static)
+        latest_tf = std::max(latest_tf, t.header.stamp.toSec());
+    }
+  }
+
+  void add_cloud(const rosbag::MessageInstance& m) {
+    const std::size_t n = report.entries++;
+    Pending p;
+    p.where = "message " + std::to_string(n) + " on " + options.cloud_topic;
+    p.cloud = m.instantiate<sensor_msgs::PointCloud2>();
+    if (!p.cloud) fail(p.where + " is " + m.getDataType() + ", expected sensor_msgs/PointCloud2");
+    p.stamp = p.cloud->header.stamp.isZero() ? m.getTime().toSec() : p.cloud->header.stamp.toSec();
+    p.frame = strip_slash(p.cloud->header.frame_id);
+    if (p.frame.empty()) {
+      const std::string at = p.where + " t=" + format_double(p.stamp);
+      if (options.strict_transforms) fail(at + ": cloud has no frame_id");
+      report.skip("cloud without frame_id", at);
+      return;
+    }
+    pending.push_back(std::move(p));
+  }
+
+  // Reads one more message; false at the end of the bag.
+  bool read_one() {
+    if (it == view->end()) return false;
+    const rosbag::MessageInstance& m = *it;
+    if (tf_topics.count(m.getTopic()))
+      add_tf(m);
+    else
+      add_cloud(m);
+    ++it;
+    return true;
   }
 
   void convert(const sensor_msgs::PointCloud2& c, const std::string& where, RgbdSample& out) {
@@ -233,26 +258,36 @@ BagReader::BagReader(const fs::path& path, const ReaderOptions& options)
   d.options = options;
   d.map_frame = strip_slash(options.map_frame);
   d.report.source = path;
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError(path, "bag file does not exist");
   if (const std::string err = options.validate(); !err.empty())
     throw std::invalid_argument("BagReader: " + err);
+  for (const std::string& t : options.tf_topics) {
+    d.tf_topics.insert(t);
+    if (strip_slash(t) == "tf_static") d.static_topics.insert(t);
+  }
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(path, "bag file does not exist");
   try {
     d.bag.open(path.string(), rosbag::bagmode::Read);
-    d.load_tf();
-    d.clouds = std::make_unique<rosbag::View>(d.bag, rosbag::TopicQuery(options.cloud_topic));
-    d.cloud_count = d.clouds->size();
+    // Counts come from the bag's index: nothing is decompressed here.
+    d.cloud_count = rosbag::View(d.bag, rosbag::TopicQuery(options.cloud_topic)).size();
     if (d.cloud_count == 0)
       d.fail("no messages on topic " + options.cloud_topic + " (topics in bag: " + d.topics_in_bag() + ")");
-    d.it = d.clouds->begin();
+    if (rosbag::View(d.bag, rosbag::TopicQuery(options.tf_topics)).size() == 0) {
+      std::string names;
+      for (const auto& t : options.tf_topics) names += (names.empty() ? "" : ", ") + t;
+      d.fail("no tf messages on " + names + " (topics in bag: " + d.topics_in_bag() + ")");
+    }
+    rosbag::View all(d.bag);
+    const double span = (all.getEndTime() - all.getBeginTime()).toSec();
+    d.buffer = std::make_unique<tf2::BufferCore>(ros::Duration(span + 3600.0));
+    std::vector<std::string> topics(options.tf_topics);
+    topics.push_back(options.cloud_topic);
+    d.view = std::make_unique<rosbag::View>(d.bag, rosbag::TopicQuery(topics));
+    d.it = d.view->begin();
   } catch (const InputError&) {
     throw;
-  } catch (const rosbag::BagException& e) {
-    throw InputError(path, std::string("cannot read bag (truncated or not a bag?): ") + e.what());
-  } catch (const ros::Exception& e) {
-    throw InputError(path, std::string("cannot read bag: ") + e.what());
   } catch (const std::exception& e) {
-    throw InputError(path, std::string("cannot read bag: ") + e.what());
+    throw InputError(path, std::string("cannot read bag (truncated or not a bag?): ") + e.what());
   }
 }
 
@@ -267,39 +302,56 @@ std::vector<std::string> BagReader::frames() const {
   return names;
 }
 
+// One pass over the bag in time order. A cloud waits (in `pending`) until tf has run
+// tf_wait_s past its stamp or the bag ends; it is delivered as soon as the lookup
+// succeeds. Reading tf and clouds together touches every chunk once, which matters:
+// rosbag reads (and decompresses) a whole chunk to get any message in it.
 bool BagReader::next(RgbdSample& out) {
   Impl& d = *impl_;
   try {
-    while (d.it != d.clouds->end()) {
-      const rosbag::MessageInstance& m = *d.it;
-      const std::size_t n = d.report.entries++;
-      const std::string where = "message " + std::to_string(n) + " on " + d.options.cloud_topic;
-      const auto cloud = m.instantiate<sensor_msgs::PointCloud2>();
-      ++d.it;
-      if (!cloud) d.fail(where + " is " + m.getDataType() + ", expected sensor_msgs/PointCloud2");
-      const double stamp = cloud->header.stamp.isZero() ? m.getTime().toSec() : cloud->header.stamp.toSec();
-      const std::string frame = strip_slash(cloud->header.frame_id);
-      const std::string at = where + " t=" + format_double(stamp) + " frame '" + frame + "'";
-      if (frame.empty()) {
-        if (d.options.strict_transforms) d.fail(at + ": cloud has no frame_id");
-        d.report.skip("cloud without frame_id", at);
+    for (;;) {
+      if (d.pending.empty()) {
+        if (d.end_reached || !d.read_one()) {
+          d.end_reached = true;
+          if (!d.buffer->_frameExists(d.map_frame))
+            d.fail("tf tree has no frame '" + d.map_frame + "' (frames: " + d.frames_text() + ")");
+          return false;
+        }
         continue;
       }
+      Impl::Pending& p = d.pending.front();
+      if (!d.end_reached && d.latest_tf < p.stamp) {  // no tf past the cloud yet
+        if (!d.read_one()) d.end_reached = true;
+        continue;
+      }
+      std::string error, kind;
       geometry_msgs::TransformStamped tf;
       try {
-        tf = d.buffer->lookupTransform(d.map_frame, frame, ros::Time(stamp));
+        tf = d.buffer->lookupTransform(d.map_frame, p.frame, ros::Time(p.stamp));
       } catch (const tf2::TransformException& e) {
-        std::string kind = "unavailable";
+        error = e.what();
+        kind = "unavailable";
         if (dynamic_cast<const tf2::ConnectivityException*>(&e)) kind = "no tf path to " + d.map_frame;
         else if (dynamic_cast<const tf2::ExtrapolationException*>(&e)) kind = "tf extrapolation";
         else if (dynamic_cast<const tf2::LookupException*>(&e)) kind = "unknown tf frame";
-        if (d.options.strict_transforms) d.fail(at + ": no transform from " + d.map_frame + ": " + e.what());
-        d.report.skip("no transform (" + kind + ")", at + ": " + e.what());
+      }
+      if (!error.empty()) {
+        if (!d.end_reached && d.latest_tf < p.stamp + d.options.tf_wait_s) {  // wait for more tf
+          if (!d.read_one()) d.end_reached = true;
+          continue;
+        }
+        const std::string at = p.where + " t=" + format_double(p.stamp) + " frame '" + p.frame + "'";
+        if (d.options.strict_transforms)
+          d.fail(at + ": no transform from " + d.map_frame + ": " + error);
+        d.report.skip("no transform (" + kind + ")", at + ": " + error);
+        d.pending.pop_front();
         continue;
       }
-      d.convert(*cloud, where, out);
+      const Impl::Pending cloud = std::move(p);
+      d.pending.pop_front();
+      d.convert(*cloud.cloud, cloud.where, out);
       out.world_from_camera = pose_from_msg(tf.transform);
-      out.timestamp = stamp;
+      out.timestamp = cloud.stamp;
       out.index = d.report.delivered++;
       out.intrinsics.reset();
       return true;
@@ -309,7 +361,6 @@ bool BagReader::next(RgbdSample& out) {
   } catch (const std::exception& e) {
     throw InputError(d.path, std::string("cannot read bag (truncated?): ") + e.what());
   }
-  return false;
 }
 
 // ---------------------------------------------------------------------------

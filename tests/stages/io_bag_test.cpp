@@ -141,6 +141,39 @@ TEST(IoBag, ConfigurableTopicAndNames) {
   EXPECT_EQ(scene_name_for(path), "other");
 }
 
+// map -> odom published at 1 Hz only (like a slow localiser), the rest at 10 Hz, written
+// interleaved with the clouds as a recorder would: the cloud at 10.55 must wait for the
+// map -> odom message of 11.0 to be interpolated.
+TEST(IoBag, SlowTfEdgeIsWaitedFor) {
+  TempDir dir;
+  const fs::path path = dir / "slow.bag";
+  {
+    BagWriter w(path, BagCompression::lz4);
+    for (int i = 0; i <= 10; ++i) {
+      const double t = 10.0 + 0.1 * i;
+      std::vector<TransformRecord> tf = {{"odom", "base_link", t, odom_base(t)},
+                                         {"base_link", "cam3d_link", t, kBaseCam}};
+      if (i == 0 || i == 10) tf.push_back({"/map", "odom", t, kMapOdom});
+      w.write_tf("/tf", t, tf, true);
+      if (i == 5) w.write_cloud(kTopic, 10.55, make_cloud(0), "cam3d_link");
+    }
+    w.close();
+  }
+  RgbdSample s;
+  {
+    BagReader reader(path);
+    ASSERT_TRUE(reader.next(s));
+    EXPECT_LT((s.world_from_camera.translation() - expected_pose(10.55).translation()).norm(), 1e-6);
+    EXPECT_FALSE(reader.next(s));
+  }
+  ReaderOptions no_wait;
+  no_wait.tf_wait_s = 0.2;  // gives up at tf 10.75, before map -> odom of 11.0 arrives
+  BagReader impatient(path, no_wait);
+  EXPECT_FALSE(impatient.next(s));
+  EXPECT_EQ(impatient.report().skipped_by_reason.count("no transform (tf extrapolation)"), 1u)
+      << impatient.report().summary();
+}
+
 TEST(IoBag, TruncatedAndMissingBags) {
   TempDir dir;
   const fs::path good = write_good_bag(dir, BagCompression::none);
@@ -213,7 +246,10 @@ TEST(IoBag, TfTreeWithoutPathToMap) {
     w.write_cloud(kTopic, 10.5, make_cloud(0), "cam3d_link");
     w.close();
   }
-  expect_error<InputError>([&] { BagReader r(nomap); }, nomap.string() + ": ", "no frame 'map'");
+  {  // known only once the whole tf stream has been read
+    BagReader r(nomap);
+    expect_error<InputError>([&] { r.next(s); }, nomap.string() + ": ", "no frame 'map'");
+  }
 
   const fs::path notf = dir / "notf.bag";
   {

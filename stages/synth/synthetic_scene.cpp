@@ -891,19 +891,20 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
       }
       idp[u] = id;
       const float k = gain * vg[u];  // exposure x auto exposure x vignetting x per-frame jitter
-      const std::uint64_t r1 = prng.next(), r2 = prng.next();
+      // sensor noise: a luminance part and a blue-red chroma part (demosaicing correlates the
+      // channels), std dev from read and shot noise
+      const std::uint64_t r1 = prng.next();
       const float y = 0.114f * c[0] + 0.587f * c[1] + 0.299f * c[2];
       const float sigma = sigma_of[std::clamp(static_cast<int>(y * k), 0, 511)];
-      const float n0 = gauss4(static_cast<std::uint32_t>(r1)), n1 = gauss4(static_cast<std::uint32_t>(r1 >> 32)),
-                  n2 = gauss4(static_cast<std::uint32_t>(r2));
-      col[3 * u + 0] = cv::saturate_cast<unsigned char>(c[0] * k + sigma * n0);
-      col[3 * u + 1] = cv::saturate_cast<unsigned char>(c[1] * k + sigma * n1);
-      col[3 * u + 2] = cv::saturate_cast<unsigned char>(c[2] * k + sigma * n2);
+      const float nl = sigma * gauss4(static_cast<std::uint32_t>(r1)), nc = 0.6f * sigma * gauss4(static_cast<std::uint32_t>(r1 >> 32));
+      col[3 * u + 0] = cv::saturate_cast<unsigned char>(c[0] * k + nl + nc);
+      col[3 * u + 1] = cv::saturate_cast<unsigned char>(c[1] * k + nl);
+      col[3 * u + 2] = cv::saturate_cast<unsigned char>(c[2] * k + nl - nc);
       // depth dropouts decided from shading: dark texels, bright specular spots
-      const float uni = static_cast<float>(r2 >> 40) * 0x1.0p-24f;
-      if ((drop[u] & 1) && uni < p.dark_dropout) drop[u] = 1;
-      else if ((drop[u] & 2) && uni < p.specular_dropout) drop[u] = 1;
-      else drop[u] = 0;
+      if (drop[u]) {
+        const float uni = static_cast<float>(prng.next() >> 40) * 0x1.0p-24f;
+        drop[u] = ((drop[u] & 1) && uni < p.dark_dropout) || ((drop[u] & 2) && uni < p.specular_dropout) ? 1 : 0;
+      }
     }
   }
   if (p.blur_sigma > 0) {

@@ -80,6 +80,7 @@ struct SceneData {
   GridSpec grid;
   // per pixel, from the fixed mount (the robot stays level)
   cv::Mat lod;         // CV_32F mip level
+  cv::Mat floor_ray;   // CV_32FC3 floor hit (forward, left) from below the camera (m), optical z; z = 0: none
   cv::Mat vignette;    // CV_32F gain
   double auto_gain = 1.0;
   // trajectory
@@ -571,6 +572,7 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
 
   // per-pixel mip level and vignetting (the robot stays level: both depend on the pixel only)
   s.lod.create(p.height, p.width, CV_32F);
+  s.floor_ray.create(p.height, p.width, CV_32FC3);
   s.vignette.create(p.height, p.width, CV_32F);
   const double th = p.camera_tilt_deg * CV_PI / 180.0, h = p.camera_height_m;
   auto floor_hit = [&](double u, double v, Eigen::Vector2d& q) {
@@ -585,6 +587,7 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
   const double corner2 = std::pow(std::max(p.cx, p.width - 1 - p.cx) / p.fx, 2) + std::pow(std::max(p.cy, p.height - 1 - p.cy) / p.fy, 2);
   for (int v = 0; v < p.height; ++v) {
     float* lp = s.lod.ptr<float>(v);
+    cv::Vec3f* fp = s.floor_ray.ptr<cv::Vec3f>(v);
     float* vp = s.vignette.ptr<float>(v);
     for (int u = 0; u < p.width; ++u) {
       Eigen::Vector2d a, b, c;
@@ -594,6 +597,11 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
         level = static_cast<float>(std::clamp(std::log2(std::max(fp / s.res, 1e-6)), 0.0, kMipLevels - 1.001));
       }
       lp[u] = level;
+      Eigen::Vector2d q;
+      // the optical depth of a floor hit: the ray (xn, yn, 1) scaled by t = h / -du
+      fp[u] = floor_hit(u, v, q) ? cv::Vec3f(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                                             static_cast<float>(h / (std::cos(th) * (v - p.cy) / p.fy + std::sin(th))))
+                                 : cv::Vec3f(0, 0, 0);
       const double r2 = (std::pow((u - p.cx) / p.fx, 2) + std::pow((v - p.cy) / p.fy, 2)) / corner2;
       vp[u] = static_cast<float>(p.exposure * s.auto_gain * (1.0 - p.vignetting * r2));
     }
@@ -663,11 +671,31 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
 
   // ---- pass 1: ray cast the room (floor + walls) ----
   ws.object.create(H, W, CV_16U);
+  // The robot stays level, so a floor hit is the camera's ground point plus a per-pixel offset
+  // (precomputed) turned by the heading; inside the (convex) room nothing else can be nearer
+  // than the floor except clutter, which pass 1b tests.
+  ws.floor_xy.create(H, W, CV_32FC2);
+  const double head = std::hypot(R(0, 2), R(1, 2));
+  const float ch = static_cast<float>(R(0, 2) / head), sh_ = static_cast<float>(R(1, 2) / head);
+  const float ox = static_cast<float>(o.x()), oy = static_cast<float>(o.y());
+  const float rx0 = static_cast<float>(s.xmin), rx1 = static_cast<float>(s.xmax), ry0 = static_cast<float>(s.ymin),
+              ry1 = static_cast<float>(s.ymax);
   for (int v = 0; v < H; ++v) {
     float* zp = out.true_depth.ptr<float>(v);
     unsigned char* kp = out.surface.ptr<unsigned char>(v);
+    const cv::Vec3f* fr = s.floor_ray.ptr<cv::Vec3f>(v);
+    cv::Vec2f* xy = ws.floor_xy.ptr<cv::Vec2f>(v);
     Eigen::Vector3d d = row_base(v);
     for (int u = 0; u < W; ++u, d += du) {
+      if (fr[u][2] > 0) {
+        const float wx = ox + ch * fr[u][0] - sh_ * fr[u][1], wy = oy + sh_ * fr[u][0] + ch * fr[u][1];
+        xy[u] = cv::Vec2f(wx, wy);
+        if (!p.walls || (wx > rx0 && wx < rx1 && wy > ry0 && wy < ry1)) {
+          zp[u] = fr[u][2];
+          kp[u] = kSurfaceFloor;
+          continue;
+        }
+      }
       double t = kInf;
       unsigned char kind = kSurfaceNone;
       if (d.z() < 0) { t = -o.z() / d.z(); kind = kSurfaceFloor; }
@@ -826,7 +854,6 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
       float spec = 0.0f;
       unsigned char id = 0;
       const unsigned char kind = kp[u];
-      const Eigen::Vector3d hit = o + d * static_cast<double>(zp[u]);
       if (kind == kSurfaceFloor) {
         // trilinear only between levels; near a level, that level alone (half the lookups)
         float level = lp[u];
@@ -834,7 +861,9 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
         float fl = level - l0;
         if (fl < 0.2f) fl = 0.0f;
         else if (fl > 0.8f && l0 + 1 < kMipLevels) { ++l0; fl = 0.0f; }
-        const float tx = static_cast<float>((hit.x() - s.origin.x) * inv_res), ty = static_cast<float>((hit.y() - s.origin.y) * inv_res);
+        const cv::Vec2f wxy = ws.floor_xy.ptr<cv::Vec2f>(v)[u];
+        const float tx = (wxy[0] - static_cast<float>(s.origin.x)) * static_cast<float>(inv_res),
+                    ty = (wxy[1] - static_cast<float>(s.origin.y)) * static_cast<float>(inv_res);
         const float k0 = 1.0f / static_cast<float>(1 << l0);
         id = sample(s.tex[l0], ty * k0 - 0.5f, tx * k0 - 0.5f, c);  // transposed texture
         if (fl > 0.0f && l0 + 1 < static_cast<int>(s.tex.size())) {
@@ -853,6 +882,7 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
         for (int k = 0; k < 3; ++k) c[k] += 255.0f * spec;
         drop[u] = (dark < 22.0f ? 1 : 0) | (spec > 0.45f ? 2 : 0);
       } else if (kind == kSurfaceWall) {
+        const Eigen::Vector3d hit = o + d * static_cast<double>(zp[u]);
         const double along = std::abs(hit.x() - s.xmax) < 1e-3 || std::abs(hit.x() - s.xmin) < 1e-3 ? hit.y() : hit.x();
         const int nx = static_cast<int>(std::floor(along * 64.0)) & 255, ny = static_cast<int>(std::floor(hit.z() * 64.0)) & 255;
         const float n = 1.0f + 0.03f * s.wall_noise.ptr<float>(ny)[nx];
@@ -863,6 +893,7 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
         for (int k = 0; k < 3; ++k) c[k] = 255.0f * a[k] * n * static_cast<float>(wall_shade);
         drop[u] = 0;
       } else if (kind == kSurfaceBox) {
+        const Eigen::Vector3d hit = o + d * static_cast<double>(zp[u]);
         const Box& b = s.boxes[op[u] / 8];
         const int face = op[u] % 8;  // 0/1: -x/+x, 2/3: -y/+y, 4/5: bottom/top
         const int axis = face / 2;
@@ -878,6 +909,7 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
         for (int k = 0; k < 3; ++k) c[k] = 255.0f * a[k] * shade;
         drop[u] = 0;
       } else if (kind == kSurfaceLeg) {
+        const Eigen::Vector3d hit = o + d * static_cast<double>(zp[u]);
         const Cylinder& cy = s.legs[op[u] / 8];
         const bool cap = op[u] % 8 == 1;
         Eigen::Vector3d n = cap ? Eigen::Vector3d(0, 0, 1) : Eigen::Vector3d(hit.x() - cy.x, hit.y() - cy.y, 0).normalized();

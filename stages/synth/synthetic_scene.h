@@ -79,6 +79,7 @@ struct SynthWorkspace {
   cv::Mat specular;       ///< CV_32F quarter-resolution specular intensity on the floor
   cv::Mat depth_drop;     ///< CV_8U 1 where shading drops the depth reading (dark / shiny spot)
   cv::Mat object;         ///< CV_16U clutter index * 8 + face of each pixel's hit
+  cv::Mat floor_xy;       ///< CV_32FC2 world x, y of each pixel's floor hit (m)
 };
 
 namespace synth_detail {

@@ -86,6 +86,18 @@ std::string scene_name_for(const fs::path& source) {
   return p.stem().string();
 }
 
+SceneInfo scene_info_for(const fs::path& source) {
+  const std::string name = scene_name_for(source);
+  SceneInfo from_name = scene_info_from_name(name);
+  std::error_code ec;
+  if (!fs::is_directory(source, ec) || !fs::exists(source / "scene.yaml", ec)) return from_name;
+  SceneInfo s = read_scene_yaml(source / "scene.yaml");
+  s.name = name;
+  if (s.floor.empty()) s.floor = from_name.floor;
+  if (s.dirt.empty()) s.dirt = from_name.dirt;
+  return s;
+}
+
 namespace detail {
 void ensure_exclusive(cv::Mat& m, int rows, int cols, int type) {
   const bool reusable = !m.empty() && m.u != nullptr && m.u->refcount == 1 && m.rows == rows &&

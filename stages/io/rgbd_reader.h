@@ -16,6 +16,8 @@
 //     params: {path: data/carpet-food.bag, cloud_topic: /cam3d/rgb/points, tf_topic: /tf}
 #pragma once
 
+#include "io/config_files.h"
+
 #include <dirtflow/rgbd.h>
 
 #include <cstddef>
@@ -87,6 +89,9 @@ std::unique_ptr<RgbdReader> open_reader(const std::filesystem::path& path,
 std::filesystem::path labels_path_for(const std::filesystem::path& source);
 /// Scene name of a source: the bag's stem or the folder's name.
 std::string scene_name_for(const std::filesystem::path& source);
+/// Scene metadata of a source: the folder's scene.yaml when present, with floor and
+/// dirt that it leaves out taken from the name "<floor>-<dirt>"; else the name alone.
+SceneInfo scene_info_for(const std::filesystem::path& source);
 
 namespace detail {
 /// cv::Mat of this size/type; reuses `m`'s buffer only when nobody else shares it.

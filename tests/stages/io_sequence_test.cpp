@@ -233,6 +233,13 @@ TEST(IoSequence, SceneYamlAndNames) {
   EXPECT_EQ(s.floor, "linoleum");
   EXPECT_EQ(s.dirt, "paper2");
   EXPECT_TRUE(scene_info_from_name("office").floor.empty());
+  EXPECT_EQ(scene_info_for(dir / "kitchen-leaves.bag").dirt, "leaves");
+  fs::create_directories(dir / "office-fuzz");
+  write_text(dir / "office-fuzz" / "scene.yaml", "dirt: fuzz2\n");
+  const SceneInfo folder = scene_info_for(dir / "office-fuzz");
+  EXPECT_EQ(folder.name, "office-fuzz");
+  EXPECT_EQ(folder.floor, "office");  // from the name
+  EXPECT_EQ(folder.dirt, "fuzz2");    // scene.yaml wins
   write_text(dir / "scene.yaml", "floor: carpet\ngrid:\n  origin: [1.0]\n  size: [10, 10]\n  cell: 0.05\n");
   expect_error<InputError>([&] { read_scene_yaml(dir / "scene.yaml"); }, (dir / "scene.yaml").string() + ":3: ", "grid.origin");
   write_text(dir / "scene.yaml", "floor: carpet\nfloor: tiles\n");

@@ -118,6 +118,9 @@ std::string to_string(BagCompression c) {
 // Reader
 // ---------------------------------------------------------------------------
 
+// At most this many clouds (about 10 MB each) wait for tf behind the oldest one.
+constexpr std::size_t kMaxPendingClouds = 48;
+
 struct BagReader::Impl {
   struct Pending {
     boost::shared_ptr<sensor_msgs::PointCloud2> cloud;
@@ -320,10 +323,7 @@ bool BagReader::next(RgbdSample& out) {
         continue;
       }
       Impl::Pending& p = d.pending.front();
-      if (!d.end_reached && d.latest_tf < p.stamp) {  // no tf past the cloud yet
-        if (!d.read_one()) d.end_reached = true;
-        continue;
-      }
+      // tf2 never extrapolates: a lookup that succeeds now is final, so try first.
       std::string error, kind;
       geometry_msgs::TransformStamped tf;
       try {
@@ -336,7 +336,10 @@ bool BagReader::next(RgbdSample& out) {
         else if (dynamic_cast<const tf2::LookupException*>(&e)) kind = "unknown tf frame";
       }
       if (!error.empty()) {
-        if (!d.end_reached && d.latest_tf < p.stamp + d.options.tf_wait_s) {  // wait for more tf
+        // Wait for more tf while it has not run tf_wait_s past the cloud (bounded, so a
+        // tree that never resolves cannot pile clouds up in memory).
+        if (!d.end_reached && d.latest_tf < p.stamp + d.options.tf_wait_s &&
+            d.pending.size() <= kMaxPendingClouds) {
           if (!d.read_one()) d.end_reached = true;
           continue;
         }

@@ -349,7 +349,6 @@ void SequenceFolderWriter::write_frame(double t, const cv::Mat& colour, const cv
   pose_list_ += ts + " " + format_double(p.x()) + " " + format_double(p.y()) + " " +
                 format_double(p.z()) + " " + format_double(q.x()) + " " + format_double(q.y()) +
                 " " + format_double(q.z()) + " " + format_double(q.w()) + "\n";
-  write_lists();  // keep the folder readable after every frame
 }
 
 void SequenceFolderWriter::write_frame_metres(double t, const cv::Mat& colour,

@@ -15,8 +15,8 @@
 //   Image errors (missing, truncated, wrong type or size) are InputError naming the image.
 //
 // Writer: rgb/<t>.png, depth/<t>.png, rgb.txt, depth.txt, groundtruth.txt, camera.yaml,
-// optional labels.xml and scene.yaml; every file written atomically; the three lists
-// are (re)written by close().
+// optional labels.xml and scene.yaml; every file written atomically. The three lists
+// are written by close() (or the destructor): until then the folder is incomplete.
 //
 // Parameters (ReaderOptions): max_time_difference_s (s, reference 0.02).
 //

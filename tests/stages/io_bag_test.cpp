@@ -174,6 +174,31 @@ TEST(IoBag, SlowTfEdgeIsWaitedFor) {
       << impatient.report().summary();
 }
 
+// A fixed camera: the whole tree on /tf_static, written once before the clouds; /tf
+// holds an unrelated frame. Clouds resolve at once (no dynamic tf past them needed).
+TEST(IoBag, StaticTreeOnTfStatic) {
+  TempDir dir;
+  const fs::path path = dir / "static.bag";
+  {
+    BagWriter w(path);
+    w.write_tf("/tf_static", 1.0, {{"map", "odom", 1.0, kMapOdom}, {"odom", "cam3d_link", 1.0, kBaseCam}});
+    w.write_tf("/tf", 1.0, {{"map", "elsewhere", 1.0, Pose::Identity()}});
+    for (int i = 0; i < 60; ++i) w.write_cloud(kTopic, 10.0 + i, make_cloud(0), "cam3d_link");
+    w.close();
+  }
+  ReaderOptions o;
+  o.tf_topics = {"/tf", "/tf_static"};
+  BagReader reader(path, o);
+  RgbdSample s;
+  int n = 0;
+  while (reader.next(s)) {
+    EXPECT_LT((s.world_from_camera.translation() - (kMapOdom * kBaseCam).translation()).norm(), 1e-9);
+    ++n;
+  }
+  EXPECT_EQ(n, 60);
+  EXPECT_EQ(reader.report().skipped, 0u);
+}
+
 TEST(IoBag, TruncatedAndMissingBags) {
   TempDir dir;
   const fs::path good = write_good_bag(dir, BagCompression::none);

@@ -857,6 +857,20 @@ class GraphReader {
     for (RawNode* n : resolved) read_params_of(*n);
     for (const auto& o : overrides_) apply_override(o);
     for (RawNode* n : resolved) check_required(*n);
+    // The plugin's own cross-parameter rules (canny_low <= canny_high, ...).
+    for (RawNode* n : resolved) {
+      if (!n->params_ok || !n->spec->check) continue;
+      std::string why;
+      try {
+        why = n->spec->check(n->values);
+      } catch (const std::exception& e) {
+        why = e.what();
+      }
+      if (!why.empty()) {
+        error(n->where, n->label() + ": " + why);
+        n->params_ok = false;
+      }
+    }
     // The slot contract may depend on the parameters; a bad value falls back to the default.
     for (RawNode* n : resolved) {
       try {
@@ -1072,6 +1086,19 @@ GraphConfig load_graph_file(const fs::path& file, PluginLoader& loader,
   GraphConfig graph = reader.read(text.str());
   graph.file = file;
   return graph;
+}
+
+ParamValue parse_param_value(const ParamSpec& spec, const std::string& yaml_text) {
+  YAML::Node node;
+  try {
+    node = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument("parameter '" + spec.name + "': cannot read value '" + yaml_text +
+                                "': " + e.msg);
+  }
+  Converted c = convert_param(node, spec);
+  if (!c.value) throw std::invalid_argument("parameter '" + spec.name + "': " + c.error);
+  return std::move(*c.value);
 }
 
 void replace_source_for_input(GraphConfig& graph, const Registry& registry, const fs::path& input) {

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "common/dirt_label.h"
+#include "io/config_files.h"
 #include "common/grid_spec.h"
 #include "common/world_detection.h"
 
@@ -61,17 +62,14 @@ inline constexpr Slot<stages::WorldDetections> kDetections{"detections"};
 
 // ---- per run (RunContext::scene) ----
 
-/// What a source knows about the scene it plays: name, floor and dirt group,
-/// ground truth and the grid the evaluation uses.
-struct SceneInfo {
-  std::string name;                 ///< "office-paper1", the sequence folder name...
-  std::string floor;                ///< floor type, "" if unknown
-  std::string dirt;                 ///< dirt group, "clean" for none, "" if unknown
-  std::optional<stages::GridSpec> grid;  ///< from scene.yaml or the generator
-  stages::DirtLabels labels;        ///< ground truth (may be empty)
-  bool has_labels = false;          ///< labels were given (an empty list means clean)
+/// What a source knows about the scene it plays: name, floor and dirt group and
+/// grid (scene.yaml, the generator), and the ground truth.
+struct Scene {
+  stages::SceneInfo info;
+  stages::DirtLabels labels;  ///< ground truth (may be empty)
+  bool has_labels = false;    ///< labels were given (then an empty list means clean)
 };
-inline constexpr Slot<SceneInfo> kScene{"scene"};
+inline constexpr Slot<Scene> kScene{"scene"};
 /// Published by dirt_map at finish(), read by the map writers.
 inline constexpr Slot<std::shared_ptr<const stages::DirtMap>> kDirtMap{"dirt_map"};
 /// Published by floor_mosaic at finish(), read by the map picture writer.

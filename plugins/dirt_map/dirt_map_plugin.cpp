@@ -38,10 +38,10 @@ class DirtMapNode : public Node {
       params.grid.cols = int(size[0]);
       params.grid.rows = int(size[1]);
       params.grid.cell = params.cell;
-    } else if (const auto* scene = run_.scene.find(slots::kScene); scene && scene->grid) {
+    } else if (const auto* scene = run_.scene.find(slots::kScene); scene && scene->info.grid) {
       // The scene's own grid (scene.yaml, the generator): comparable with its ground truth.
-      params.grid = *scene->grid;
-      params.cell = scene->grid->cell;
+      params.grid = *scene->info.grid;
+      params.cell = scene->info.grid->cell;
     }
     require_valid(params.validate(), name_);
     map_ = std::make_shared<stages::DirtMap>(params);

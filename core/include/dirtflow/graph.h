@@ -121,6 +121,11 @@ GraphConfig load_graph_string(const std::string& yaml, const std::string& displa
 void replace_source_for_input(GraphConfig& graph, const Registry& registry,
                               const std::filesystem::path& input);
 
+/// Converts YAML text ("0.5", "[1, 2]", "true", "kitchen") to a value of the
+/// spec's type, range- and choice-checked; throws std::invalid_argument naming
+/// the parameter. For tools that take parameters outside a graph file.
+ParamValue parse_param_value(const ParamSpec& spec, const std::string& yaml_text);
+
 /// Closest candidate by edit distance, or empty if nothing is close.
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 

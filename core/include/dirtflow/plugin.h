@@ -110,6 +110,9 @@ struct PluginSpec {
   bool stateful = false;     ///< needs frames one at a time, in capture order
   std::string example;       ///< a YAML example node, shown by `dirtflow describe`
 
+  /// Optional: rules across parameters that the schema cannot express; returns
+  /// an error sentence or "" (checked when the graph is validated).
+  std::function<std::string(const Params&)> check;
   /// Optional: the contract for given parameters (overrides `slots`).
   std::function<SlotContract(const Params&)> contract;
   /// Factory for kStage and kSink.

@@ -1,0 +1,81 @@
+# ipa2013_no_lines: ipa2013 without the Hough line removal, the paper's second
+# comparison system. Otherwise the reference behaviour of Bormann et al., "Autonomous Dirt Detection
+# for Cleaning in Office Environments" (ICRA 2013), every constant as published
+# (shared/spec/algorithm.md). Kept for comparison: graphs/default.yaml is ours.
+#
+#   dirtflow run graphs/ipa2013_no_lines.yaml                      # on the built-in synthetic scene
+#   dirtflow run graphs/ipa2013_no_lines.yaml --input <folder|bag>  # on recorded data
+#
+#   source -> segmentation -> warp -> saliency -> normalise -> threshold -> map
+name: ipa2013_no_lines
+description: The paper's comparison system without line removal (otherwise ipa2013)
+threads: 0          # all cores
+max_in_flight: 4    # frames in the pipeline at once
+
+source:
+  # The built-in synthetic scene; --input replaces it with a reader for the path.
+  plugin: synthetic_scene
+  params: {floor: office, dirt: paper2, seed: 1}
+
+nodes:
+  # Floor plane by RANSAC on the full cloud: 5 cm inliers, 100 iterations, refit,
+  # at least 100 points, normal within 60 deg of vertical, |z_W| < 0.3 m, 3 tries.
+  # No hole closing: the reference blackens every non-inlier pixel.
+  - name: segmentation
+    plugin: ground_segmentation
+    params:
+      inlier_distance: 0.05
+      ransac_iterations: 100
+      refine_coefficients: true
+      refine_distance: 0.0
+      min_plane_points: 100
+      max_normal_angle_deg: 60.0
+      max_floor_height: 0.3
+      floor_search_iterations: 3
+      fit_subsample: full
+      close_holes_px: 0
+
+  # Bird's-eye view at 300 px/m of the floor within 3 m, output the input size
+  # (2.13 m x 1.60 m), homography fitted to ~100 floor samples by least squares.
+  - name: warp
+    plugin: birdseye_warp
+    params:
+      pixels_per_metre: 300.0
+      max_distance: 3.0
+      output_size: [0, 0]
+      homography: fitted
+      fit_samples: 100
+      black_outside_floor: true
+
+  # Spectral residual with the reference arithmetic: ratio 0.25, |Re| of the
+  # unscaled inverse DFT, no squaring, channel mean, three 3x3 Gaussian passes,
+  # no log guard; floor mask dilated 2x, eroded 25x then 15x vertically, W/20 border.
+  - name: saliency
+    plugin: spectral_residual_saliency
+    params:
+      variant: reference
+      image_size_ratio: 0.25
+      blur_iterations: 3
+      blur_sigma: 0.8
+      log_epsilon: 0.0
+      mask_dilate_iterations: 2
+      mask_erode_iterations: 25
+      mask_vertical_erode_iterations: 15
+      border_fraction: 0.05
+
+  # D_s = D / max(max D_a, M) with M = 1500, four ~3 px artificial dots.
+  - name: normalise
+    plugin: artificial_dirt_normalise
+    params: {mode: reference, max_expected_response: 1500.0, dot_radius_px: 3.0, dot_shape: disc}
+
+  # T_d = 0.15 (the paper's evaluated choice); the reference keeps hole contours
+  # and every blob, however small.
+  - name: threshold
+    plugin: dirt_threshold
+    params: {dirt_threshold: 0.15, min_area_px: 0.0, include_holes: true, pixel_area_rect: false, remove_lines: false}
+
+  # 5 cm cells; a detection counts in the "+" of its two axes; every floor
+  # inlier counts as observed, even outside the warped view.
+  - name: map
+    plugin: dirt_map
+    params: {cell: 0.05, footprint: cross, observations: floor_inliers, dirty_ratio: 0.25}

@@ -114,23 +114,24 @@ GraphConfig load_for_cli(const std::string& graph_file, PluginLoader& loader,
 }
 
 // ---------------------------------------------------------------------------
-int cmd_run(const std::string& graph_file, const std::string& input, const std::string& out_dir,
-            const std::vector<std::string>& sets, int threads, int max_in_flight, bool fail_fast,
-            const std::string& stats_file, long long max_frames, bool quiet, PluginLoader& loader) {
-  GraphConfig graph;
-  try {
-    graph = load_for_cli(graph_file, loader, sets, input);
-  } catch (const ConfigError& e) {
-    print_config_error(e);
-    return kUsageError;
-  }
+struct RunCommand {
+  std::string graph_file, input, out_dir, stats_file;
+  std::vector<std::string> sets;
+  int threads = 0, max_in_flight = 0;
+  long long max_frames = 0;
+  bool fail_fast = false, quiet = false;
+};
+
+// Runs one validated graph into `out`; returns the exit code.
+int run_graph(const GraphConfig& graph, const RunCommand& cmd, const fs::path& out,
+              const std::string& stats_file) {
   RunOptions options;
-  options.threads = threads;
-  options.max_in_flight = max_in_flight;
-  options.fail_fast = fail_fast;
-  options.output_dir = out_dir.empty() ? fs::path("out") / graph.name : fs::path(out_dir);
-  if (max_frames > 0) options.max_frames = std::uint64_t(max_frames);
-  ProgressLine progress(!quiet && isatty(STDERR_FILENO));
+  options.threads = cmd.threads;
+  options.max_in_flight = cmd.max_in_flight;
+  options.fail_fast = cmd.fail_fast;
+  options.output_dir = out;
+  if (cmd.max_frames > 0) options.max_frames = std::uint64_t(cmd.max_frames);
+  ProgressLine progress(!cmd.quiet && isatty(STDERR_FILENO));
   options.progress = [&](const RunProgress& p) { progress.update(p); };
 
   GraphRunner runner(graph, options);
@@ -142,7 +143,8 @@ int cmd_run(const std::string& graph_file, const std::string& input, const std::
     stats = runner.run();
   } catch (const RunError& e) {
     progress.done();
-    std::cerr << "dirtflow: " << graph_file << ": " << e.what() << "\n";
+    g_stop_flag = nullptr;
+    std::cerr << "dirtflow: " << cmd.graph_file << ": " << e.what() << "\n";
     return kRuntimeFailure;
   }
   progress.done();
@@ -150,7 +152,7 @@ int cmd_run(const std::string& graph_file, const std::string& input, const std::
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 
-  if (!quiet) std::cout << stats.table();
+  if (!cmd.quiet) std::cout << stats.table();
   if (!stats_file.empty()) {
     std::ofstream f(stats_file);
     f << stats.json();
@@ -159,14 +161,80 @@ int cmd_run(const std::string& graph_file, const std::string& input, const std::
       return kRuntimeFailure;
     }
   }
-  if (!quiet) std::cout << "outputs in " << options.output_dir.string() << "\n";
+  if (!cmd.quiet) std::cout << "outputs in " << out.string() << "\n";
   if (g_signal) {
     std::cerr << "dirtflow: interrupted by signal " << g_signal << " after " << stats.frames_in
               << " frames; outputs written\n";
     return 128 + g_signal;
   }
+  for (const auto& e : stats.errors) std::cerr << "dirtflow: " << e << "\n";
   if (!stats.errors.empty() || stats.frames_failed > 0 || stats.aborted) return kRuntimeFailure;
   return kOk;
+}
+
+// Sets an input list entry's extra source parameters the source declares.
+void apply_entry_params(GraphConfig& graph, const InputEntry& entry) {
+  for (const auto& [name, text] : entry.source_params) {
+    for (const auto& spec : graph.source.spec->params)
+      if (spec.name == name) graph.source.params.set(name, parse_param_value(spec, text));
+  }
+}
+
+int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
+  const InputListSpec* list = cmd.input.empty() ? nullptr : loader.registry().input_list_for(cmd.input);
+  if (!list) {
+    GraphConfig graph;
+    try {
+      graph = load_for_cli(cmd.graph_file, loader, cmd.sets, cmd.input);
+    } catch (const ConfigError& e) {
+      print_config_error(e);
+      return kUsageError;
+    }
+    const fs::path out = cmd.out_dir.empty() ? fs::path("out") / graph.name : fs::path(cmd.out_dir);
+    return run_graph(graph, cmd, out, cmd.stats_file);
+  }
+
+  // An input list (a database index): the graph once per entry, each into its
+  // own folder; a broken entry is reported and the rest still run.
+  std::vector<InputEntry> entries;
+  try {
+    entries = list->expand(cmd.input);
+  } catch (const std::exception& e) {
+    std::cerr << "dirtflow: " << e.what() << "\n";
+    return kUsageError;
+  }
+  GraphConfig base;
+  try {
+    base = load_graph_file(cmd.graph_file, loader, parse_overrides(cmd.sets));
+  } catch (const ConfigError& e) {
+    print_config_error(e);
+    return kUsageError;
+  }
+  const fs::path out_root = cmd.out_dir.empty() ? fs::path("out") / base.name : fs::path(cmd.out_dir);
+  int failed = 0;
+  for (const auto& entry : entries) {
+    if (g_signal) break;
+    std::cerr << "dirtflow: scene " << entry.name << " (" << entry.path.string() << ")\n";
+    GraphConfig graph = base;
+    try {
+      replace_source_for_input(graph, loader.registry(), entry.path);
+      apply_entry_params(graph, entry);
+    } catch (const ConfigError& e) {
+      print_config_error(e);
+      ++failed;
+      continue;
+    } catch (const std::exception& e) {
+      std::cerr << "dirtflow: scene " << entry.name << ": " << e.what() << "\n";
+      ++failed;
+      continue;
+    }
+    const std::string stats = cmd.stats_file.empty() ? "" : (out_root / entry.name / "stats.json").string();
+    if (run_graph(graph, cmd, out_root / entry.name, stats) != kOk) ++failed;
+  }
+  std::cerr << "dirtflow: " << entries.size() - failed << " of " << entries.size()
+            << " scenes ran without error\n";
+  if (g_signal) return 128 + g_signal;
+  return failed ? kRuntimeFailure : kOk;
 }
 
 int cmd_validate(const std::string& graph_file, const std::vector<std::string>& sets,
@@ -260,23 +328,23 @@ int main(int argc, char** argv) {
   app.add_option("--plugin-path", common.plugin_paths, "extra plugin folder (repeatable)");
   app.add_option("--log-level", common.log_level, "trace, debug, info, warn, error, off");
 
-  std::string graph_file, input, out_dir, stats_file, plugin_name;
+  RunCommand rc;
+  std::string graph_file, input, plugin_name;
   std::vector<std::string> sets;
-  int threads = 0, max_in_flight = 0;
-  long long max_frames = 0;
-  bool fail_fast = false, quiet = false;
 
   auto* run = app.add_subcommand("run", "run a graph over its source or --input");
-  run->add_option("graph", graph_file, "YAML graph file")->required();
-  run->add_option("--input,-i", input, "sequence folder, ROS bag or database index (replaces the graph's source)");
-  run->add_option("--out,-o", out_dir, "output folder (default out/<graph name>)");
-  run->add_option("--set", sets, "override a parameter: node.param=value (repeatable)");
-  run->add_option("--threads,-j", threads, "worker threads (default: the graph's, else all cores)");
-  run->add_option("--max-in-flight", max_in_flight, "frames in the pipeline at once");
-  run->add_option("--max-frames", max_frames, "stop after this many frames");
-  run->add_flag("--fail-fast", fail_fast, "stop at the first failed frame");
-  run->add_option("--stats", stats_file, "write run statistics as JSON to this file");
-  run->add_flag("--quiet,-q", quiet, "no table, no progress");
+  run->add_option("graph", rc.graph_file, "YAML graph file")->required();
+  run->add_option("--input,-i", rc.input,
+                  "sequence folder, ROS bag or database index (replaces the graph's source)");
+  run->add_option("--out,-o", rc.out_dir, "output folder (default out/<graph name>)");
+  run->add_option("--set", rc.sets, "override a parameter: node.param=value (repeatable)");
+  run->add_option("--threads,-j", rc.threads, "worker threads (default: the graph's, else all cores)");
+  run->add_option("--max-in-flight", rc.max_in_flight, "frames in the pipeline at once");
+  run->add_option("--max-frames", rc.max_frames, "stop after this many frames");
+  run->add_flag("--fail-fast", rc.fail_fast, "stop at the first failed frame");
+  run->add_option("--stats", rc.stats_file,
+                  "write run statistics as JSON to this file (per scene for an index: <out>/<scene>/stats.json)");
+  run->add_flag("--quiet,-q", rc.quiet, "no table, no progress");
 
   auto* validate = app.add_subcommand("validate", "check a graph file and report every error");
   validate->add_option("graph", graph_file, "YAML graph file")->required();
@@ -337,9 +405,7 @@ int main(int argc, char** argv) {
   apply_log_level(common.log_level);
   if (loader.libraries().empty()) load_plugins(loader, common);
 
-  if (*run)
-    return cmd_run(graph_file, input, out_dir, sets, threads, max_in_flight, fail_fast, stats_file,
-                   max_frames, quiet, loader);
+  if (*run) return cmd_run(rc, loader);
   if (*validate) return cmd_validate(graph_file, sets, input, loader);
   if (app.got_subcommand("plugins")) return cmd_plugins(loader);
   if (*describe) return cmd_describe(plugin_name, loader);

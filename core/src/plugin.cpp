@@ -77,7 +77,12 @@ std::vector<const PluginSpec*> Registry::all() const {
 
 void Registry::truncate(std::size_t count) {
   if (count < specs_.size()) specs_.resize(count);
-  // Commands of a library whose register function threw go with it.
+  // Commands and input lists of a library whose register function threw go with it.
+  input_lists_.erase(std::remove_if(input_lists_.begin(), input_lists_.end(),
+                                    [&](const auto& l) {
+                                      return !current_library_.empty() && l->library == current_library_;
+                                    }),
+                     input_lists_.end());
   commands_.erase(std::remove_if(commands_.begin(), commands_.end(),
                                  [&](const auto& c) {
                                    return !current_library_.empty() && c->library == current_library_;
@@ -97,6 +102,27 @@ void Registry::add_command(CommandSpec command) {
                       ": already registered by " + existing->library);
   if (command.library.empty()) command.library = current_library_;
   commands_.push_back(std::make_unique<CommandSpec>(std::move(command)));
+}
+
+void Registry::add_input_list(InputListSpec spec) {
+  if (!spec.accepts || !spec.expand)
+    throw PluginError("input list '" + spec.name + "' needs accepts and expand functions");
+  for (const auto& l : input_lists_)
+    if (l->name == spec.name)
+      throw PluginError("duplicate input list '" + spec.name + "': already registered by " + l->library);
+  if (spec.library.empty()) spec.library = current_library_;
+  input_lists_.push_back(std::make_unique<InputListSpec>(std::move(spec)));
+}
+
+const InputListSpec* Registry::input_list_for(const std::filesystem::path& path) const {
+  for (const auto& l : input_lists_) {
+    try {
+      if (l->accepts(path)) return l.get();
+    } catch (...) {
+      // A probe that throws just does not accept the path.
+    }
+  }
+  return nullptr;
 }
 
 const CommandSpec* Registry::find_command(const std::string& name) const {

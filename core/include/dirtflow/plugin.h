@@ -149,6 +149,26 @@ struct CommandSpec {
   std::string library;  ///< filled by the loader
 };
 
+/// One input of a list of inputs (a scene of a database index).
+struct InputEntry {
+  std::string name;                 ///< output subfolder and report name ("carpet-food")
+  std::filesystem::path path;       ///< what the source reads (bag, sequence folder)
+  /// Extra source parameters for this entry, as YAML text by name (a grid offset...),
+  /// applied when the source plugin declares them.
+  std::vector<std::pair<std::string, std::string>> source_params;
+};
+
+/// An input that stands for several (a database index file): `dirtflow run
+/// --input` runs the graph once per entry, each into <out>/<entry name>.
+struct InputListSpec {
+  std::string name;         ///< "dirt_database_index"
+  std::string description;
+  std::function<bool(const std::filesystem::path&)> accepts;
+  /// Throws std::runtime_error naming the file and line on a malformed list.
+  std::function<std::vector<InputEntry>(const std::filesystem::path&)> expand;
+  std::string library;      ///< filled by the loader
+};
+
 /// Thrown on plugin registration and loading errors.
 class PluginError : public std::runtime_error {
  public:
@@ -174,6 +194,11 @@ class Registry {
   const CommandSpec* find_command(const std::string& name) const;
   std::vector<const CommandSpec*> commands() const;  ///< sorted by name
 
+  /// Adds a reader of input lists; throws PluginError on a duplicate name.
+  void add_input_list(InputListSpec spec);
+  /// The first input-list reader that accepts `path`, or nullptr.
+  const InputListSpec* input_list_for(const std::filesystem::path& path) const;
+
   /// The library whose register function is running (set by the loader, used to
   /// fill PluginSpec::library and name both files in duplicate errors).
   void set_current_library(std::string library) { current_library_ = std::move(library); }
@@ -185,6 +210,7 @@ class Registry {
  private:
   std::vector<std::unique_ptr<PluginSpec>> specs_;
   std::vector<std::unique_ptr<CommandSpec>> commands_;
+  std::vector<std::unique_ptr<InputListSpec>> input_lists_;
   std::string current_library_;
 };
 

@@ -1,0 +1,72 @@
+# default: dirtflow's best graph. It starts from ipa2013 (the reference
+# behaviour) with the fixes shared/spec/algorithm.md points at; the values are
+# chosen by measurement (`dirtflow eval`, see README "Accuracy") and each change
+# from the reference says why.
+#
+#   dirtflow run graphs/default.yaml                      # on the built-in synthetic scene
+#   dirtflow run graphs/default.yaml --input <folder|bag|index>
+#
+#   source -> segmentation -> warp -+-> saliency -> normalise -+-> threshold -> map
+#                                   +-> lines -----------------+
+#                                   +-> mosaic (picture of the floor)
+name: default
+description: dirtflow's default dirt detector (subsampled RANSAC, closed-form warp, hole-free floor mask, normalised spectral residual, line removal, filled footprints)
+threads: 0          # all cores
+max_in_flight: 4    # frames in the pipeline at once: enough to keep 2 cores busy
+
+source:
+  # The built-in synthetic scene; --input replaces it with a reader for the path.
+  plugin: synthetic_scene
+  params: {floor: office, dirt: paper2, seed: 1}
+
+nodes:
+  # Floor by RANSAC on ~5000 strided valid points (same plane as the full cloud,
+  # ~4x faster), two 2 cm refits so wall and box feet do not tilt it, and depth
+  # holes inside the floor closed so they do not become black "dirt".
+  - name: segmentation
+    plugin: ground_segmentation
+    params: {fit_subsample: stride, fit_sample_points: 5000, refine_distance: 0.02, close_holes_px: 4}
+
+  # Bird's-eye view at 300 px/m with the exact closed-form homography (no
+  # sampling, no least squares).
+  - name: warp
+    plugin: birdseye_warp
+    params: {pixels_per_metre: 300.0, max_distance: 3.0, homography: closed_form}
+
+  # Spectral residual, the paper's arithmetic (squared magnitude summed over the
+  # channels): on a clean floor it stays below T_d where the reference's
+  # unsquared |Re| does not; log guard on.
+  - name: saliency
+    plugin: spectral_residual_saliency
+    params: {variant: paper, image_size_ratio: 0.25, blur_iterations: 3, log_epsilon: 1.0e-9}
+
+  # Normalisation against four artificial dots, the paper's eq. 15-17; M is the
+  # measured default for the paper variant.
+  - name: normalise
+    plugin: artificial_dirt_normalise
+    params: {mode: paper}
+
+  # Line removal beside the saliency branch (the paper's best system has it on).
+  - name: lines
+    plugin: hough_line_mask
+    after: [warp]
+    params: {canny_low: 90.0, canny_high: 170.0, votes: 80, min_length_px: 30.0, max_gap_px: 10.0, thickness_px: 13}
+
+  # T_d = 0.15; external contours only and at least 4 px (1.3 mm x 1.3 mm...
+  # single noise pixels are not dirt).
+  - name: threshold
+    plugin: dirt_threshold
+    after: [normalise, lines]
+    params: {dirt_threshold: 0.15, min_area_px: 4.0, include_holes: false, remove_lines: true}
+
+  # 5 cm cells; a detection counts in every cell its rectangle covers; a cell is
+  # observed only where a detection could have happened (the warped valid view).
+  - name: map
+    plugin: dirt_map
+    params: {cell: 0.05, footprint: filled, observations: visible_view, dirty_ratio: 0.25}
+
+  # A picture of the floor for the map picture (every 2nd frame is plenty).
+  - name: mosaic
+    plugin: floor_mosaic
+    after: [warp]
+    params: {pixels_per_metre: 100.0, blend: latest, every: 2}

@@ -12,3 +12,8 @@ target_link_libraries(runner_test PRIVATE TBB::tbb)
 
 # Graph loading and validation (test plugins registered in-process, no dlopen).
 dirtflow_gtest(graph_test SOURCES graph_test.cpp LIBS dirtflow::core)
+
+# The command line as a process.
+dirtflow_engine_test(cli_test)
+target_compile_definitions(cli_test PRIVATE DIRTFLOW_EXE="$<TARGET_FILE:dirtflow>")
+add_dependencies(cli_test dirtflow)

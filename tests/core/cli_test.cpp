@@ -1,0 +1,192 @@
+// The `dirtflow` command line, run as a process: exit codes (0 ok, 1 runtime
+// failure, 2 usage/configuration error), messages, statistics, signals.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+// Runs dirtflow with the engine's test plugins on its search path.
+Result dirtflow(const std::string& args) {
+  const std::string cmd = "DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR " DIRTFLOW_LOG_LEVEL=warn " +
+                          std::string(DIRTFLOW_EXE) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (std::size_t n = fread(buf.data(), 1, buf.size(), pipe)) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("dirtflow_cli_test_" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  fs::path dir_;
+};
+
+constexpr const char* kGoodGraph = R"(name: counting
+threads: 2
+max_in_flight: 4
+source: {plugin: test_counter, params: {frames: 40}}
+nodes:
+  - {name: a, plugin: test_work, params: {writes: a, max_sleep_us: 100}}
+  - {name: b, plugin: test_work, params: {reads: [a]}}
+sinks:
+  - {name: order, plugin: test_order}
+)";
+
+TEST_F(CliTest, ValidateAcceptsAGoodGraph) {
+  const Result r = dirtflow("validate " + write("good.yaml", kGoodGraph));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("ok (graph 'counting', source test_counter, 3 nodes)"));
+}
+
+TEST_F(CliTest, ValidateReportsEveryErrorWithPositionAndExits2) {
+  const std::string file = write("bad.yaml", R"(name: bad
+max_inflight: 4
+source: {plugin: test_counter}
+nodes:
+  - {name: a, plugin: test_wrok}
+  - {name: b, plugin: test_work, params: {max_sleep_us: -5}}
+)");
+  const Result r = dirtflow("validate " + file);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr(file + ":2:1: error: unknown key 'max_inflight'"));
+  EXPECT_THAT(r.output, HasSubstr("did you mean 'max_in_flight'?"));
+  EXPECT_THAT(r.output, HasSubstr(file + ":5:"));
+  EXPECT_THAT(r.output, HasSubstr("unknown plugin 'test_wrok' (did you mean 'test_work'?)"));
+  EXPECT_THAT(r.output, HasSubstr("parameter 'max_sleep_us': -5 is below the minimum 0"));
+  EXPECT_THAT(r.output, HasSubstr("3 errors"));
+}
+
+TEST_F(CliTest, RunWritesStatisticsAndExits0) {
+  const std::string stats = (dir_ / "stats.json").string();
+  const Result r = dirtflow("run " + write("good.yaml", kGoodGraph) + " --out " + (dir_ / "out").string() +
+                            " --stats " + stats);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("frames: 40 in, 40 done, 0 skipped, 0 failed"));
+  EXPECT_THAT(r.output, Not(HasSubstr("\r")));  // no progress line when not on a terminal
+  std::ifstream f(stats);
+  std::stringstream json;
+  json << f.rdbuf();
+  EXPECT_THAT(json.str(), HasSubstr("\"frames_per_second\""));
+  EXPECT_THAT(json.str(), HasSubstr("\"p99_ms\""));
+  EXPECT_TRUE(fs::is_directory(dir_ / "out"));
+}
+
+TEST_F(CliTest, SetOverridesAreValidatedLikeTheFile) {
+  const std::string graph = write("good.yaml", kGoodGraph);
+  Result r = dirtflow("run " + graph + " --set a.max_sleep_us=-1 --out " + dir_.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--set 'a.max_sleep_us=-1': error: node 'a': parameter 'max_sleep_us': -1 is below the minimum 0"));
+  r = dirtflow("run " + graph + " --set nosuch.x=1 --out " + dir_.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("unknown node 'nosuch'"));
+  r = dirtflow("run " + graph + " --set source.frames=7 --out " + dir_.string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("frames: 7 in, 7 done"));
+}
+
+TEST_F(CliTest, FailedFramesExit1AndFailFastStopsEarly) {
+  const std::string graph = write("good.yaml", kGoodGraph);
+  Result r = dirtflow("run " + graph + " --set b.throw_every=10 --out " + dir_.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, HasSubstr("frames: 40 in, 36 done, 0 skipped, 4 failed"));
+  EXPECT_THAT(r.output, HasSubstr("failed: frame 1 in node 'b': planned failure on frame 1"));
+  r = dirtflow("run " + graph + " --set b.throw_every=10 --set source.frames=100000 --fail-fast --out " +
+               dir_.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, HasSubstr("aborted: --fail-fast: frame 1 failed in node 'b'"));
+}
+
+TEST_F(CliTest, SourceFailureIsARuntimeError) {
+  const Result r = dirtflow("run " + write("good.yaml", kGoodGraph) + " --set source.fail_after=5 --out " +
+                            dir_.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, HasSubstr("source 'test_counter' failed after 5 frames: counter broke down"));
+}
+
+TEST_F(CliTest, SigintStopsTakingFramesFinishesAndExitsNonZero) {
+  const std::string graph = write("long.yaml", kGoodGraph);
+  const std::string stats = (dir_ / "stats.json").string();
+  const std::string cmd = "DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR " DIRTFLOW_LOG_LEVEL=warn exec " +
+                          std::string(DIRTFLOW_EXE) + " run " + graph +
+                          " --set source.frames=100000000 --stats " + stats + " --out " + dir_.string() +
+                          " > " + (dir_ / "log.txt").string() + " 2>&1";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  usleep(700 * 1000);
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT);
+  std::ifstream log(dir_ / "log.txt");
+  std::stringstream text;
+  text << log.rdbuf();
+  EXPECT_THAT(text.str(), HasSubstr("interrupted by signal 2"));
+  EXPECT_TRUE(fs::exists(stats));  // outputs written after the graph drained
+}
+
+TEST_F(CliTest, DescribeShowsParametersUnitsDefaultsAndSlots) {
+  Result r = dirtflow("describe test_work");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("max_sleep_us: int in [0, 1000000] [us], default 200"));
+  EXPECT_THAT(r.output, HasSubstr("slots depend on the parameters"));
+  r = dirtflow("describe test_wrk");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("unknown plugin 'test_wrk' (did you mean 'test_work'?); available:"));
+}
+
+TEST_F(CliTest, PluginsListsLibrariesAndNodeTypes) {
+  const Result r = dirtflow("plugins");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("test_nodes"));
+  EXPECT_THAT(r.output, HasSubstr("test_order"));
+  EXPECT_THAT(r.output, HasSubstr("[stateful]"));
+}
+
+TEST_F(CliTest, UsageErrorsExit2) {
+  EXPECT_EQ(dirtflow("").exit_code, 2);
+  EXPECT_EQ(dirtflow("frobnicate").exit_code, 2);
+  EXPECT_EQ(dirtflow("run").exit_code, 2);
+  EXPECT_EQ(dirtflow("--log-level loud plugins").exit_code, 2);
+  const Result r = dirtflow("run /nonexistent/graph.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("/nonexistent/graph.yaml"));
+}
+
+}  // namespace

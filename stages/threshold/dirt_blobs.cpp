@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -108,14 +109,37 @@ WorldDetection to_world(const DirtBlob& blob, const BirdseyeMapping& m) {
   if (!(std::isfinite(m.pixels_per_metre) && m.pixels_per_metre > 0))
     throw std::invalid_argument("threshold: mapping pixels_per_metre must be > 0");
   if (!m.world_from_camera.matrix().allFinite() || !m.plane_rotation.allFinite() ||
-      !m.plane_origin.allFinite() || !m.view_centre.allFinite())
+      !m.plane_origin.allFinite() || !m.view_centre.allFinite() ||
+      !m.image_to_birdseye.allFinite())
     throw std::invalid_argument("threshold: mapping or pose contains NaN or infinity");
   WorldDetection w;
   w.centre = m.pixel_to_world({blob.rect.center.x, blob.rect.center.y});
   cv::Point2f pts[4];
   blob.rect.points(pts);
   for (int k = 0; k < 4; ++k) w.corners[k] = m.pixel_to_world({pts[k].x, pts[k].y});
-  w.area_m2 = blob.area_px / (m.pixels_per_metre * m.pixels_per_metre);
+  if (!m.projective()) {
+    w.area_m2 = blob.area_px / (m.pixels_per_metre * m.pixels_per_metre);
+  } else {
+    // Projective view (camera image): m^2 per pixel varies over the image. Use the mean over
+    // the blob's rectangle: world area of its four corners / its pixel area; for a degenerate
+    // rectangle (a single pixel, a 1-px line) the world area of the pixel square at the centre.
+    const double rect_px = static_cast<double>(blob.rect.size.width) * blob.rect.size.height;
+    auto quad_area = [](const std::array<Eigen::Vector3d, 4>& c) {
+      return 0.5 * (c[2] - c[0]).cross(c[3] - c[1]).norm();
+    };
+    double per_px = 0.0;
+    if (rect_px >= 1.0) {
+      per_px = quad_area(w.corners) / rect_px;
+    } else {
+      const double cx = blob.rect.center.x, cy = blob.rect.center.y;
+      const std::array<Eigen::Vector3d, 4> sq = {
+          m.pixel_to_world({cx - 0.5, cy - 0.5}), m.pixel_to_world({cx + 0.5, cy - 0.5}),
+          m.pixel_to_world({cx + 0.5, cy + 0.5}), m.pixel_to_world({cx - 0.5, cy + 0.5})};
+      per_px = quad_area(sq);
+    }
+    // NaN when the blob reaches beyond the horizon (no floor there).
+    w.area_m2 = blob.area_px * per_px;
+  }
   w.score = blob.peak;
   w.mean_score = blob.mean;
   return w;

@@ -75,7 +75,10 @@ std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& normalised, const cv::Mat& 
                                       const DirtThresholdParams& params);
 
 /// Blob -> world: centre and the four rectangle corners through pixel -> plane -> camera ->
-/// world; area_m2 = area_px / rho^2; score = peak, mean_score = mean.
+/// world; area_m2 = area_px / rho^2; score = peak, mean_score = mean. For a projective mapping
+/// (mapping.projective(): the camera-image view) area_m2 = area_px * (world area of the four
+/// corners / rect area in px), or the world area of the centre pixel for a degenerate rect;
+/// NaN where part of the blob lies beyond the horizon.
 WorldDetection to_world(const DirtBlob& blob, const BirdseyeMapping& mapping);
 WorldDetections to_world(const std::vector<DirtBlob>& blobs, const BirdseyeMapping& mapping);
 

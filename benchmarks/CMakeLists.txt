@@ -20,3 +20,12 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/core/CMakeLists.txt)
   add_subdirectory(core)
 endif()
+
+# Whole-graph throughput on frames replayed from memory.
+if(TARGET dirtflow_stage_synth)
+  dirtflow_benchmark(pipeline_benchmark SOURCES pipeline_benchmark.cpp LIBS dirtflow::core dirtflow::stage_synth)
+  target_compile_definitions(pipeline_benchmark PRIVATE
+    DIRTFLOW_PLUGIN_DIR="${DIRTFLOW_PLUGIN_OUTPUT_DIR}" DIRTFLOW_GRAPH_DIR="${PROJECT_SOURCE_DIR}/graphs")
+  get_property(all_plugins GLOBAL PROPERTY DIRTFLOW_PLUGINS)
+  add_dependencies(pipeline_benchmark ${all_plugins})
+endif()

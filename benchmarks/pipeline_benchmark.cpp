@@ -1,0 +1,148 @@
+// Whole-graph throughput: graphs/default.yaml and graphs/ipa2013.yaml on 640x480
+// frames replayed from memory (rendered once, before timing), at 1 and 2 threads
+// and several max_in_flight; and each stage's time inside the graph.
+//
+//   build/bin/pipeline_benchmark --benchmark_counters_tabular=true
+//   build/bin/pipeline_benchmark --benchmark_filter=default   # one graph
+//
+// Counters: frames_per_s (whole graph), <node>_ms (mean process() time of each
+// node, from the runner's statistics), e2e_p99_ms (source to end of graph).
+#include <dirtflow/graph.h>
+#include <dirtflow/plugin_loader.h>
+#include <dirtflow/runner.h>
+
+#include <benchmark/benchmark.h>
+
+#include "synth/synthetic_scene.h"
+
+namespace {
+
+using namespace dirtflow;
+namespace fs = std::filesystem;
+
+constexpr int kDistinctFrames = 48;  // replayed in a loop
+constexpr int kFramesPerRun = 240;
+
+struct Recorded {
+  double timestamp;
+  Pose pose;
+  OrganizedCloud cloud;
+};
+
+const std::vector<Recorded>& recorded_frames() {
+  static const std::vector<Recorded> frames = [] {
+    stages::SynthParams p;
+    p.floor = stages::FloorType::kKitchen;
+    p.dirt = stages::DirtGroup::kPaper2;
+    p.frame_count = kDistinctFrames;
+    const stages::SyntheticScene scene(p);
+    std::vector<Recorded> out;
+    for (int i = 0; i < scene.frame_count(); ++i) {
+      stages::SyntheticFrame f;
+      scene.render(i, f);
+      out.push_back({f.timestamp, f.world_from_camera, f.cloud});
+    }
+    return out;
+  }();
+  return frames;
+}
+
+// Replays the recorded frames; the clouds are shared, never copied (stages only
+// read the inputs).
+class MemorySource : public Source {
+ public:
+  explicit MemorySource(std::size_t frames) : frames_(frames) {}
+  bool next(Frame& frame) override {
+    if (next_ >= frames_) return false;
+    const Recorded& r = recorded_frames()[next_ % recorded_frames().size()];
+    frame.timestamp = double(next_++) / 30.0;
+    frame.world_from_camera = r.pose;
+    frame.cloud = r.cloud;
+    frame.intrinsics = CameraIntrinsics{};
+    return true;
+  }
+  std::optional<std::size_t> size_hint() const override { return frames_; }
+
+ private:
+  std::size_t frames_, next_ = 0;
+};
+
+Registry& registry() {
+  static Registry r;
+  static const bool loaded = [] {
+    PluginLoader loader(r);
+    loader.load_directory(DIRTFLOW_PLUGIN_DIR);
+    PluginSpec memory;
+    memory.name = "memory_replay";
+    memory.kind = PluginKind::kSource;
+    memory.description = "benchmark: recorded frames from memory";
+    memory.params = {ParamSpec::integer("frames", kFramesPerRun)};
+    memory.create_source = [](const NodeContext& ctx) {
+      return std::make_unique<MemorySource>(std::size_t(ctx.params.get_int("frames")));
+    };
+    r.add(std::move(memory));
+    return true;
+  }();
+  (void)loaded;
+  return r;
+}
+
+GraphConfig graph_with_memory_source(const std::string& name) {
+  Registry& reg = registry();
+  PluginLoader loader(reg);
+  GraphConfig g = load_graph_file(fs::path(DIRTFLOW_GRAPH_DIR) / (name + ".yaml"), loader);
+  g.source.plugin = "memory_replay";
+  g.source.spec = reg.find("memory_replay");
+  g.source.params = Params::defaults(g.source.spec->params);
+  return g;
+}
+
+void run_graph(benchmark::State& state, const std::string& name) {
+  const int threads = int(state.range(0));
+  const int in_flight = int(state.range(1));
+  GraphConfig g;
+  try {
+    recorded_frames();
+    g = graph_with_memory_source(name);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  std::uint64_t frames = 0;
+  RunStats last;
+  for (auto _ : state) {
+    RunOptions options;
+    options.threads = threads;
+    options.max_in_flight = in_flight;
+    options.output_dir = fs::temp_directory_path() / "dirtflow_pipeline_benchmark";
+    GraphRunner runner(g, options);
+    last = runner.run();
+    frames += last.frames_done;
+  }
+  state.counters["frames_per_s"] = benchmark::Counter(double(frames), benchmark::Counter::kIsRate);
+  state.counters["e2e_p99_ms"] = last.end_to_end.p99 * 1e3;
+  for (const auto& n : last.nodes) state.counters[n.name + "_ms"] = n.latency.mean * 1e3;
+}
+
+void BM_Pipeline_Default(benchmark::State& state) { run_graph(state, "default"); }
+void BM_Pipeline_Ipa2013(benchmark::State& state) { run_graph(state, "ipa2013"); }
+
+BENCHMARK(BM_Pipeline_Default)
+    ->ArgNames({"threads", "in_flight"})
+    ->Args({1, 1})
+    ->Args({1, 4})
+    ->Args({2, 2})
+    ->Args({2, 4})
+    ->Args({2, 8})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
+BENCHMARK(BM_Pipeline_Ipa2013)
+    ->ArgNames({"threads", "in_flight"})
+    ->Args({1, 4})
+    ->Args({2, 4})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
+
+}  // namespace

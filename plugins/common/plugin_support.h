@@ -6,6 +6,7 @@
 #include <oneapi/tbb/enumerable_thread_specific.h>
 #include <opencv2/core.hpp>
 
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -44,6 +45,20 @@ auto parse_enum(const Params& params, const std::string& name, Parser parser) {
   auto value = parser(params.get_string(name));
   if (!value) throw std::logic_error("parameter '" + name + "': unparsable choice");
   return *value;
+}
+
+/// A PluginSpec::check from the function that maps a node's parameters onto a
+/// stage's Params struct: the stage's own validate() then runs when the graph is
+/// validated (file:line:col), not only when the node starts.
+template <class ToStageParams>
+std::function<std::string(const Params&)> check_with(ToStageParams to_stage_params) {
+  return [to_stage_params](const Params& p) -> std::string {
+    try {
+      return to_stage_params(p).validate();
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+  };
 }
 
 /// Throws std::invalid_argument with `message` when a stage's validate() says no.

@@ -11,19 +11,24 @@
 namespace dirtflow::plugins {
 namespace {
 
+stages::LineMaskParams to_stage_params(const Params& p) {
+  stages::LineMaskParams s;
+  s.canny_low = p.get_double("canny_low");
+  s.canny_high = p.get_double("canny_high");
+  s.canny_aperture = int(p.get_int("canny_aperture"));
+  s.rho_px = p.get_double("rho_px");
+  s.theta_deg = p.get_double("theta_deg");
+  s.votes = int(p.get_int("votes"));
+  s.min_length_px = p.get_double("min_length_px");
+  s.max_gap_px = p.get_double("max_gap_px");
+  s.thickness_px = int(p.get_int("thickness_px"));
+  return s;
+}
+
 class HoughLineMaskNode : public Node {
  public:
-  explicit HoughLineMaskNode(const NodeContext& ctx) : name_(ctx.node_name) {
-    const Params& p = ctx.params;
-    params_.canny_low = p.get_double("canny_low");
-    params_.canny_high = p.get_double("canny_high");
-    params_.canny_aperture = int(p.get_int("canny_aperture"));
-    params_.rho_px = p.get_double("rho_px");
-    params_.theta_deg = p.get_double("theta_deg");
-    params_.votes = int(p.get_int("votes"));
-    params_.min_length_px = p.get_double("min_length_px");
-    params_.max_gap_px = p.get_double("max_gap_px");
-    params_.thickness_px = int(p.get_int("thickness_px"));
+  explicit HoughLineMaskNode(const NodeContext& ctx)
+      : name_(ctx.node_name), params_(to_stage_params(ctx.params)) {
     require_valid(params_.validate(), name_);
   }
 
@@ -57,6 +62,7 @@ void register_plugins(Registry& registry) {
       ParamSpec::integer("thickness_px", d.thickness_px).range(1, 200).unit_of("px")
           .doc("width of the band removed along each segment"),
   };
+  spec.check = check_with(to_stage_params);
   spec.slots.reads = {SlotUse::of(slots::kBirdseye)};
   spec.slots.writes = {SlotUse::of(slots::kLineMask)};
   spec.example =

@@ -15,15 +15,20 @@
 namespace dirtflow::plugins {
 namespace {
 
+stages::ArtificialDirtParams to_stage_params(const Params& p) {
+  stages::ArtificialDirtParams s;
+  s.mode = parse_enum(p, "mode", stages::parse_normalisation_mode);
+  s.max_expected_response = p.get_double("max_expected_response");
+  s.dot_radius_px = p.get_double("dot_radius_px");
+  s.scale_dots_with_width = p.get_bool("scale_dots_with_width");
+  s.dot_shape = parse_enum(p, "dot_shape", stages::parse_dot_shape);
+  return s;
+}
+
 class NormaliseNode : public Node {
  public:
-  explicit NormaliseNode(const NodeContext& ctx) : name_(ctx.node_name) {
-    const Params& p = ctx.params;
-    params_.mode = parse_enum(p, "mode", stages::parse_normalisation_mode);
-    params_.max_expected_response = p.get_double("max_expected_response");
-    params_.dot_radius_px = p.get_double("dot_radius_px");
-    params_.scale_dots_with_width = p.get_bool("scale_dots_with_width");
-    params_.dot_shape = parse_enum(p, "dot_shape", stages::parse_dot_shape);
+  explicit NormaliseNode(const NodeContext& ctx)
+      : name_(ctx.node_name), params_(to_stage_params(ctx.params)) {
     require_valid(params_.validate(), name_);
   }
 
@@ -63,6 +68,7 @@ void register_plugins(Registry& registry) {
       ParamSpec::enumeration("dot_shape", stages::to_string(d.dot_shape), {"disc", "square"})
           .doc("disc (reference) or square (paper)"),
   };
+  spec.check = check_with(to_stage_params);
   spec.slots.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kSaliency)};
   spec.slots.writes = {SlotUse::of(slots::kDirtSaliency)};
   spec.example =

@@ -43,18 +43,31 @@ void read_mask_params(const Params& p, P& out) {
   out.border_fraction = p.get_double("border_fraction");
 }
 
+SpectralResidualParams to_spectral_params(const Params& p) {
+  SpectralResidualParams s;
+  s.variant = parse_enum(p, "variant", stages::parse_saliency_variant);
+  s.image_size_ratio = p.get_double("image_size_ratio");
+  s.blur_iterations = int(p.get_int("blur_iterations"));
+  s.blur_sigma = p.get_double("blur_sigma");
+  s.log_epsilon = p.get_double("log_epsilon");
+  read_mask_params(p, s);
+  return s;
+}
+
+stages::OpenCvSpectralResidualParams to_opencv_params(const Params& p) {
+  stages::OpenCvSpectralResidualParams s;
+  s.resized_width = int(p.get_int("resized_width"));
+  s.resized_height = int(p.get_int("resized_height"));
+  read_mask_params(p, s);
+  return s;
+}
+
 class SpectralResidualNode : public Node {
  public:
-  explicit SpectralResidualNode(const NodeContext& ctx) : name_(ctx.node_name) {
-    const Params& p = ctx.params;
-    params_.variant = parse_enum(p, "variant", stages::parse_saliency_variant);
-    params_.image_size_ratio = p.get_double("image_size_ratio");
-    params_.blur_iterations = int(p.get_int("blur_iterations"));
-    params_.blur_sigma = p.get_double("blur_sigma");
-    params_.log_epsilon = p.get_double("log_epsilon");
-    read_mask_params(p, params_);
+  explicit SpectralResidualNode(const NodeContext& ctx)
+      : name_(ctx.node_name), params_(to_spectral_params(ctx.params)) {
     require_valid(params_.validate(), name_);
-    const double m = p.get_double("max_expected_response");
+    const double m = ctx.params.get_double("max_expected_response");
     max_response_ = m > 0 ? m : stages::default_max_response(params_.variant);
   }
 
@@ -84,13 +97,10 @@ class SpectralResidualNode : public Node {
 
 class OpenCvSaliencyNode : public Node {
  public:
-  explicit OpenCvSaliencyNode(const NodeContext& ctx) : name_(ctx.node_name) {
-    const Params& p = ctx.params;
-    params_.resized_width = int(p.get_int("resized_width"));
-    params_.resized_height = int(p.get_int("resized_height"));
-    read_mask_params(p, params_);
+  explicit OpenCvSaliencyNode(const NodeContext& ctx)
+      : name_(ctx.node_name), params_(to_opencv_params(ctx.params)) {
     require_valid(params_.validate(), name_);
-    max_response_ = p.get_double("max_expected_response");
+    max_response_ = ctx.params.get_double("max_expected_response");
   }
 
   void process(Frame& frame) override {
@@ -138,6 +148,7 @@ void register_plugins(Registry& registry) {
                "0 = the variant's measured default (reference 1500)"),
   };
   add_mask_params(sr.params, d);
+  sr.check = check_with(to_spectral_params);
   sr.slots.reads = {SlotUse::of(slots::kBirdseye)};
   sr.slots.writes = {SlotUse::of(slots::kSaliency)};
   sr.example =
@@ -160,6 +171,7 @@ void register_plugins(Registry& registry) {
           .doc("M in OpenCV's units (its map is scaled to [0, 1] per image)"),
   };
   add_mask_params(cv.params, SpectralResidualParams{});
+  cv.check = check_with(to_opencv_params);
   cv.slots = sr.slots;
   cv.example =
       "- name: saliency\n"

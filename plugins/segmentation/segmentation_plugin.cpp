@@ -25,22 +25,35 @@ std::string input_problem(const Frame& frame) {
   return {};
 }
 
+stages::GroundSegmentationParams to_ransac_params(const Params& p) {
+  stages::GroundSegmentationParams s;
+  s.inlier_distance = p.get_double("inlier_distance");
+  s.ransac_iterations = int(p.get_int("ransac_iterations"));
+  s.refine_coefficients = p.get_bool("refine_coefficients");
+  s.refine_distance = p.get_double("refine_distance");
+  s.min_plane_points = int(p.get_int("min_plane_points"));
+  s.max_normal_angle_deg = p.get_double("max_normal_angle_deg");
+  s.max_floor_height = p.get_double("max_floor_height");
+  s.floor_search_iterations = int(p.get_int("floor_search_iterations"));
+  s.fit_subsample = parse_enum(p, "fit_subsample", stages::parse_fit_subsample);
+  s.fit_sample_points = int(p.get_int("fit_sample_points"));
+  s.voxel_leaf_size = p.get_double("voxel_leaf_size");
+  s.close_holes_px = int(p.get_int("close_holes_px"));
+  return s;
+}
+
+stages::FixedPlaneParams to_fixed_params(const Params& p) {
+  stages::FixedPlaneParams s;
+  s.floor_height = p.get_double("floor_height");
+  s.inlier_distance = p.get_double("inlier_distance");
+  s.close_holes_px = int(p.get_int("close_holes_px"));
+  return s;
+}
+
 class GroundSegmentationNode : public Node {
  public:
-  explicit GroundSegmentationNode(const NodeContext& ctx) : name_(ctx.node_name) {
-    const Params& p = ctx.params;
-    params_.inlier_distance = p.get_double("inlier_distance");
-    params_.ransac_iterations = int(p.get_int("ransac_iterations"));
-    params_.refine_coefficients = p.get_bool("refine_coefficients");
-    params_.refine_distance = p.get_double("refine_distance");
-    params_.min_plane_points = int(p.get_int("min_plane_points"));
-    params_.max_normal_angle_deg = p.get_double("max_normal_angle_deg");
-    params_.max_floor_height = p.get_double("max_floor_height");
-    params_.floor_search_iterations = int(p.get_int("floor_search_iterations"));
-    params_.fit_subsample = parse_enum(p, "fit_subsample", stages::parse_fit_subsample);
-    params_.fit_sample_points = int(p.get_int("fit_sample_points"));
-    params_.voxel_leaf_size = p.get_double("voxel_leaf_size");
-    params_.close_holes_px = int(p.get_int("close_holes_px"));
+  explicit GroundSegmentationNode(const NodeContext& ctx)
+      : name_(ctx.node_name), params_(to_ransac_params(ctx.params)) {
     require_valid(params_.validate(), name_);
   }
 
@@ -60,10 +73,8 @@ class GroundSegmentationNode : public Node {
 
 class FixedFloorPlaneNode : public Node {
  public:
-  explicit FixedFloorPlaneNode(const NodeContext& ctx) : name_(ctx.node_name) {
-    params_.floor_height = ctx.params.get_double("floor_height");
-    params_.inlier_distance = ctx.params.get_double("inlier_distance");
-    params_.close_holes_px = int(ctx.params.get_int("close_holes_px"));
+  explicit FixedFloorPlaneNode(const NodeContext& ctx)
+      : name_(ctx.node_name), params_(to_fixed_params(ctx.params)) {
     require_valid(params_.validate(), name_);
   }
   void process(Frame& frame) override {
@@ -109,6 +120,7 @@ void register_plugins(Registry& registry) {
       ParamSpec::integer("close_holes_px", d.close_holes_px).range(0, 100).unit_of("px")
           .doc("close depth holes inside the floor up to this radius; 0 = off (reference)"),
   };
+  ransac.check = check_with(to_ransac_params);
   ransac.slots.writes = {SlotUse::of(slots::kFloor)};
   ransac.example =
       "- name: segmentation\n"
@@ -128,6 +140,7 @@ void register_plugins(Registry& registry) {
       ParamSpec::integer("close_holes_px", f.close_holes_px).range(0, 100).unit_of("px")
           .doc("close depth holes inside the floor up to this radius; 0 = off"),
   };
+  fixed.check = check_with(to_fixed_params);
   fixed.slots.writes = {SlotUse::of(slots::kFloor)};
   fixed.example =
       "- name: segmentation\n"

@@ -11,15 +11,21 @@
 namespace dirtflow::plugins {
 namespace {
 
+stages::DirtThresholdParams to_stage_params(const Params& p) {
+  stages::DirtThresholdParams s;
+  s.dirt_threshold = p.get_double("dirt_threshold");
+  s.min_area_px = p.get_double("min_area_px");
+  s.include_holes = p.get_bool("include_holes");
+  s.pixel_area_rect = p.get_bool("pixel_area_rect");
+  return s;
+}
+
 class DirtThresholdNode : public Node {
  public:
-  explicit DirtThresholdNode(const NodeContext& ctx) : name_(ctx.node_name) {
-    const Params& p = ctx.params;
-    params_.dirt_threshold = p.get_double("dirt_threshold");
-    params_.min_area_px = p.get_double("min_area_px");
-    params_.include_holes = p.get_bool("include_holes");
-    params_.pixel_area_rect = p.get_bool("pixel_area_rect");
-    remove_lines_ = p.get_bool("remove_lines");
+  explicit DirtThresholdNode(const NodeContext& ctx)
+      : name_(ctx.node_name),
+        params_(to_stage_params(ctx.params)),
+        remove_lines_(ctx.params.get_bool("remove_lines")) {
     require_valid(params_.validate(), name_);
   }
 
@@ -58,6 +64,7 @@ void register_plugins(Registry& registry) {
           .doc("rectangles cover whole pixels (reference: through pixel centres)"),
       ParamSpec::boolean("remove_lines", true).doc("zero the Hough line mask (slot line_mask) first"),
   };
+  spec.check = check_with(to_stage_params);
   spec.contract = [](const Params& p) {
     SlotContract c;
     c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDirtSaliency)};

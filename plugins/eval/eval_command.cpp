@@ -1,0 +1,607 @@
+// `dirtflow eval`: the paper's test framework (shared/spec/algorithm.md section 7).
+//
+//   dirtflow eval [--graph graphs/default.yaml] [--compare g1.yaml g2.yaml ...]
+//                 (--input index|folder|bag ... | --synthetic [--floors a,b] [--groups x,y]
+//                  [--frames N] [--seeds 1,2])
+//                 --out DIR [--thresholds 0.10,0.15,...] [--fixed-threshold 0.15] [--jobs N]
+//
+// Per graph, the dirt_threshold and dirt_map nodes are replaced by one multi_threshold_map
+// node configured from their parameters and the T_d list, sinks are dropped, and the graph
+// runs once per scene (in parallel, --jobs scenes at a time). Per scene and T_d the metrics
+// of stages/eval; outputs in --out: curves.csv, objects.csv, scenes.csv, items.csv,
+// eval.json, summary.md, <graph>/<scene>/*.map (the 2012 files), <graph>/<scene>/map.png,
+// and the plots (plots/*.png, drawn by plot_eval.py with python3-matplotlib).
+#include <dirtflow/graph.h>
+#include <dirtflow/log.h>
+#include <dirtflow/plugin_loader.h>
+#include <dirtflow/runner.h>
+
+#include <CLI/CLI.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "common/plugin_support.h"
+#include "common/slots.h"
+#include "eval/eval_report.h"
+#include "io/atomic_file.h"
+#include "io/config_files.h"
+#include "io/database_index.h"
+#include "io/labels.h"
+#include "io/map_writers.h"
+#include "mosaic/map_picture.h"
+#include "multi_threshold_map.h"
+
+namespace dirtflow::plugins {
+
+extern const char* const kPlotScript;  // plot_eval.py, embedded at build time
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kOk = 0, kFailure = 1, kUsage = 2;
+
+struct SceneJob {
+  std::string name;
+  bool synthetic = false;
+  std::string floor, dirt;
+  long long seed = 1;
+  long long frames = 0;  ///< 0 = the source's default
+  fs::path path;                          ///< input
+  std::optional<stages::IndexEntry> entry;  ///< from an index
+  std::string problem;                    ///< known before running (missing scene)
+};
+
+struct EvalGraph {
+  GraphConfig config;  ///< with multi_threshold_map, no sinks
+  stages::GraphEval eval;
+  stages::LabelRaster raster = stages::LabelRaster::filled;
+};
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+std::vector<double> parse_thresholds(const std::string& text) {
+  std::vector<double> out;
+  for (const auto& s : split_list(text)) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != s.size() || !(v >= 0 && v <= 1))
+      throw std::invalid_argument("--thresholds: '" + s + "' is not a number in [0, 1]");
+    out.push_back(v);
+  }
+  if (out.empty()) throw std::invalid_argument("--thresholds: empty list");
+  return out;
+}
+
+const ParamSpec* find_param(const PluginSpec& spec, const std::string& name) {
+  for (const auto& p : spec.params)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+// The graph with its threshold and map replaced by one multi_threshold_map node.
+EvalGraph make_eval_graph(GraphConfig graph, const Registry& registry,
+                          const std::vector<double>& thresholds, double fixed) {
+  const PluginSpec* multi = registry.find("multi_threshold_map");
+  if (!multi) throw std::runtime_error("plugin multi_threshold_map not registered");
+  auto find = [&](const std::string& plugin) -> const NodeConfig* {
+    const NodeConfig* found = nullptr;
+    for (const auto& n : graph.nodes)
+      if (n.plugin == plugin) {
+        if (found)
+          throw std::invalid_argument("graph " + graph.name + " has two " + plugin + " nodes (" +
+                                      found->name + ", " + n.name + "); eval needs exactly one");
+        found = &n;
+      }
+    if (!found) throw std::invalid_argument("graph " + graph.name + " has no " + plugin + " node");
+    return found;
+  };
+  const NodeConfig threshold = *find("dirt_threshold");
+  const NodeConfig map = *find("dirt_map");
+
+  NodeConfig node;
+  node.name = map.name;  // keeps the name people know from the graph
+  node.plugin = multi->name;
+  node.spec = multi;
+  node.where = map.where;
+  node.after = threshold.after;
+  node.params = Params::defaults(multi->params);
+  node.params.set("dirt_thresholds", thresholds);
+  for (const char* p : {"min_area_px", "include_holes", "pixel_area_rect", "remove_lines"})
+    node.params.set(p, threshold.params.at(p));
+  for (const char* p : {"cell", "grid_origin", "grid_size", "grow_to_fit", "grow_margin",
+                        "max_extent", "footprint", "observations", "dirty_ratio"})
+    node.params.set(p, map.params.at(p));
+  if (multi->check)
+    if (auto e = multi->check(node.params); !e.empty()) throw std::invalid_argument(e);
+  node.slots = multi->contract_for(node.params);
+
+  // Keep every node that is neither the threshold, the map, a sink, nor downstream of them.
+  std::vector<std::string> dropped{threshold.name, map.name};
+  std::vector<NodeConfig> nodes;
+  bool inserted = false;
+  for (const auto& n : graph.nodes) {
+    if (n.name == threshold.name) {
+      nodes.push_back(node);  // topological: its inputs are the threshold's
+      inserted = true;
+      continue;
+    }
+    if (n.name == map.name || n.is_sink) {
+      dropped.push_back(n.name);
+      continue;
+    }
+    const bool downstream = std::any_of(n.after.begin(), n.after.end(), [&](const std::string& a) {
+      return std::find(dropped.begin(), dropped.end(), a) != dropped.end();
+    });
+    if (downstream) {
+      dropped.push_back(n.name);
+      continue;
+    }
+    nodes.push_back(n);
+  }
+  if (!inserted) throw std::logic_error("threshold node vanished");
+  graph.nodes = std::move(nodes);
+
+  EvalGraph out;
+  out.eval.graph = graph.name;
+  out.eval.dirt_thresholds = thresholds;
+  out.eval.params.fixed_dirt_threshold = fixed;
+  out.eval.params.cell_threshold =
+      std::clamp(int(std::lround(map.params.get_double("dirty_ratio") * 100)), 1, 100);
+  out.raster = map.params.get_string("footprint") == "cross" ? stages::LabelRaster::ipa_cross
+                                                              : stages::LabelRaster::filled;
+  out.config = std::move(graph);
+  return out;
+}
+
+void set_source_param(GraphConfig& graph, const std::string& name, const std::string& text) {
+  const ParamSpec* spec = find_param(*graph.source.spec, name);
+  if (!spec) throw std::invalid_argument("source " + graph.source.plugin + " has no parameter " + name);
+  graph.source.params.set(name, parse_param_value(*spec, text));
+}
+
+void set_node_param(GraphConfig& graph, const std::string& node, const std::string& name,
+                    ParamValue value) {
+  for (auto& n : graph.nodes)
+    if (n.name == node) n.params.set(name, std::move(value));
+}
+
+// The graph for one scene: the source replaced, the index grid as fallback.
+GraphConfig graph_for(const EvalGraph& g, const SceneJob& job, const Registry& registry) {
+  GraphConfig graph = g.config;
+  if (job.synthetic) {
+    if (graph.source.plugin != "synthetic_scene") {
+      const PluginSpec* synth = registry.find("synthetic_scene");
+      if (!synth) throw std::runtime_error("plugin synthetic_scene not loaded");
+      graph.source.plugin = synth->name;
+      graph.source.spec = synth;
+      graph.source.params = Params::defaults(synth->params);
+    }
+    set_source_param(graph, "floor", job.floor);
+    set_source_param(graph, "dirt", job.dirt);
+    set_source_param(graph, "seed", std::to_string(job.seed));
+    if (job.frames > 0) set_source_param(graph, "frame_count", std::to_string(job.frames));
+    if (graph.source.spec->check)
+      if (auto e = graph.source.spec->check(graph.source.params); !e.empty())
+        throw std::invalid_argument(e);
+  } else {
+    replace_source_for_input(graph, registry, job.path);
+    if (job.entry) {
+      const stages::GridSpec grid = stages::grid_for_index_entry(*job.entry);
+      for (auto& n : graph.nodes)
+        if (n.plugin == "multi_threshold_map") {
+          n.params.set("fallback_grid_origin", std::vector<double>{grid.origin.x(), grid.origin.y()});
+          n.params.set("fallback_grid_size", std::vector<std::int64_t>{grid.cols, grid.rows});
+        }
+    }
+  }
+  (void)set_node_param;
+  return graph;
+}
+
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+class Progress {
+ public:
+  Progress(bool enabled, std::size_t total) : enabled_(enabled), total_(total) {}
+  void frame() {
+    ++frames_;
+    print(false);
+  }
+  void scene_done(const std::string& line) {
+    std::lock_guard lock(mutex_);
+    ++done_;
+    if (enabled_) std::fputs("\r\033[K", stderr);
+    std::fprintf(stderr, "%s\n", line.c_str());
+    print_locked(true);
+  }
+  void finish() {
+    if (enabled_) std::fputs("\r\033[K", stderr);
+  }
+
+ private:
+  void print(bool force) {
+    if (!enabled_) return;
+    std::lock_guard lock(mutex_);
+    print_locked(force);
+  }
+  void print_locked(bool force) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && now - last_ < std::chrono::milliseconds(200)) return;
+    last_ = now;
+    std::fprintf(stderr, "\r\033[Keval: %zu/%zu scenes done, %llu frames", done_, total_,
+                 static_cast<unsigned long long>(frames_.load()));
+    std::fflush(stderr);
+  }
+  bool enabled_;
+  std::size_t total_, done_ = 0;
+  std::atomic<std::uint64_t> frames_{0};
+  std::mutex mutex_;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+// Runs one scene of one graph and evaluates it; never throws (problems go into the result).
+stages::SceneEval run_scene(const EvalGraph& g, const SceneJob& job, const Registry& registry,
+                            const fs::path& out, int threads, Progress& progress,
+                            bool write_maps, bool write_picture) {
+  stages::SceneEval scene;
+  scene.name = job.name;
+  const stages::SceneInfo named = stages::scene_info_from_name(job.name);
+  scene.floor = job.synthetic ? job.floor : named.floor;
+  scene.dirt = job.synthetic ? job.dirt : named.dirt;
+  if (!job.problem.empty()) {
+    scene.problem = job.problem;
+    return scene;
+  }
+  try {
+    GraphConfig graph = graph_for(g, job, registry);
+    const fs::path dir = out / g.eval.graph / job.name;
+    RunOptions options;
+    options.threads = threads;
+    options.max_in_flight = std::max(2, threads * 2);
+    options.output_dir = dir;
+    options.on_frame = [&](const Frame&) { progress.frame(); };
+    GraphRunner runner(graph, options);
+    const RunStats stats = runner.run();
+    scene.frames_in = stats.frames_in;
+    for (const auto& e : stats.errors) scene.notes.push_back(e);
+    const RunContext& ctx = runner.context();
+    const auto* info = ctx.scene.find(slots::kScene);
+    if (info) {
+      if (!info->info.floor.empty()) scene.floor = info->info.floor;
+      if (!info->info.dirt.empty()) scene.dirt = info->info.dirt;
+    }
+    const auto* maps = ctx.scene.find(kMultiThresholdMaps);
+    if (!maps || !*maps) {
+      scene.problem = "the graph produced no dirt maps" +
+                      (stats.errors.empty() ? std::string() : ": " + join(stats.errors, "; "));
+      return scene;
+    }
+    scene.frames_used = (*maps)->frames_mapped;
+    if (scene.frames_used == 0) {
+      scene.problem = "every frame was skipped (" + std::to_string(stats.frames_in) + " frames";
+      if (!stats.skip_reasons.empty()) scene.problem += ": " + join(stats.skip_reasons, "; ");
+      scene.problem += ")";
+      return scene;
+    }
+    if (stats.frames_failed > 0)
+      scene.notes.push_back(std::to_string(stats.frames_failed) + " frame(s) failed");
+    stages::DirtLabels labels;
+    bool has_labels = false;
+    if (info && info->has_labels) {
+      labels = info->labels;
+      has_labels = true;
+    } else if (job.entry && fs::exists(job.entry->labels)) {
+      labels = stages::read_labels(job.entry->labels);
+      has_labels = true;
+    }
+    if (!has_labels) {
+      scene.problem = "no ground truth (no labels file)";
+      return scene;
+    }
+    std::vector<stages::ThresholdGrids> grids;
+    for (std::size_t i = 0; i < (*maps)->maps.size(); ++i) {
+      const auto& m = *(*maps)->maps[i];
+      grids.push_back({(*maps)->dirt_thresholds[i], m.grid(), m.detections(), m.observations()});
+    }
+    scene = stages::evaluate_scene(scene, grids, labels, g.raster, g.eval.params);
+    if (write_maps) {
+      for (const auto& gr : grids) {
+        const auto names = stages::map_text_names(job.name, gr.dirt_threshold);
+        stages::write_map_text(dir / names.detections, gr.detections);
+        stages::write_map_text(dir / names.observations, gr.observations);
+      }
+      const auto names = stages::map_text_names(job.name, grids.front().dirt_threshold);
+      stages::write_map_text(dir / names.ground_truth,
+                             stages::rasterise_labels(labels, grids.front().grid, g.raster));
+    }
+    if (write_picture) {
+      const std::size_t f = g.eval.fixed_index();
+      const auto* mosaic = ctx.scene.find(slots::kFloorMosaic);
+      stages::MapLayers layers;
+      layers.grid = grids[f].grid;
+      layers.observations = grids[f].observations;
+      layers.dirty = stages::dirty_cells(grids[f].detections, grids[f].observations,
+                                         g.eval.params.cell_threshold);
+      const cv::Mat picture = stages::render_map_picture(
+          mosaic && *mosaic ? mosaic->get() : nullptr, layers, labels);
+      std::vector<uchar> png;
+      cv::imencode(".png", picture, png);
+      stages::write_file_atomically(dir / "map.png", std::string(png.begin(), png.end()));
+    }
+  } catch (const std::exception& e) {
+    scene.counted = false;
+    scene.thresholds.clear();
+    scene.problem = e.what();
+  }
+  return scene;
+}
+
+std::string scene_line(const stages::GraphEval& g, const stages::SceneEval& s) {
+  std::ostringstream o;
+  o << "eval: " << g.graph << " " << s.name << ": ";
+  if (!s.counted) {
+    o << "NOT COUNTED: " << s.problem;
+    return o.str();
+  }
+  const auto& t = s.thresholds[g.fixed_index()];
+  const auto& k = t.ipa.at(g.params.cell_threshold);
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%llu frames, IPA R %.3f P %.3f, items %d/%d, %d false alarms",
+                static_cast<unsigned long long>(s.frames_used), k.recall(), k.precision(),
+                t.objects.counts.found, t.objects.counts.items, t.objects.counts.false_alarms);
+  o << buf;
+  for (const auto& n : s.notes) o << "; " << n;
+  return o.str();
+}
+
+// Scenes from --input arguments: an index file, sequence folders, bags.
+std::vector<SceneJob> input_jobs(const std::vector<std::string>& inputs) {
+  std::vector<SceneJob> jobs;
+  for (const auto& in : inputs) {
+    const fs::path p(in);
+    if (fs::is_regular_file(p) && p.extension() == ".txt") {
+      for (const auto& e : stages::read_database_index(p, {false})) {  // throws on a bad index
+        SceneJob job;
+        job.name = e.name;
+        job.path = e.path;
+        job.entry = e;
+        if (!fs::exists(e.path))
+          job.problem = p.string() + ":" + std::to_string(e.line) + ": scene " + e.name +
+                        ": " + e.path.string() + " does not exist";
+        jobs.push_back(std::move(job));
+      }
+      continue;
+    }
+    SceneJob job;
+    job.path = p;
+    job.name = (fs::is_directory(p) ? p.filename().empty() ? p.parent_path().filename() : p.filename()
+                                    : p.stem()).string();
+    if (!fs::exists(p)) job.problem = p.string() + " does not exist";
+    jobs.push_back(std::move(job));
+  }
+  return jobs;
+}
+
+fs::path write_out(const fs::path& out, const std::string& name, const std::string& text) {
+  stages::write_file_atomically(out / name, text);
+  return out / name;
+}
+
+int run_eval(CommandContext& ctx) {
+  CLI::App app{"Evaluates dirt detection graphs against ground truth (the paper's test framework)."};
+  app.name(ctx.program + " eval");
+  std::string graph_file = "graphs/default.yaml", out, thresholds_text = "0.10,0.15,0.20,0.25,0.30,0.35,0.40,0.45,0.50";
+  std::string floors_text, groups_text, seeds_text = "1", log_level = "warn";
+  std::vector<std::string> compare, inputs, sets;
+  bool synthetic = false, no_plots = false, no_maps = false, no_pictures = false;
+  double fixed = 0.15;
+  long long frames = 0;
+  int jobs = 0;
+  app.add_option("--graph,-g", graph_file, "graph to evaluate")->capture_default_str();
+  app.add_option("--compare", compare, "several graphs, evaluated on the same scenes and drawn together");
+  app.add_option("--input,-i", inputs, "database index (.txt), sequence folders or bags");
+  app.add_flag("--synthetic", synthetic, "built-in synthetic scenes (rendered in memory)");
+  app.add_option("--floors", floors_text, "synthetic: comma-separated floors (default all)");
+  app.add_option("--groups", groups_text, "synthetic: comma-separated dirt groups (default all)");
+  app.add_option("--frames", frames, "synthetic: frames per scene (default: the source's)");
+  app.add_option("--seeds", seeds_text, "synthetic: comma-separated seeds")->capture_default_str();
+  app.add_option("--out,-o", out, "output folder")->required();
+  app.add_option("--thresholds", thresholds_text, "dirt thresholds T_d to sweep")->capture_default_str();
+  app.add_option("--fixed-threshold", fixed, "the fixed T_d of the summary")->capture_default_str();
+  app.add_option("--jobs,-j", jobs, "scenes at a time (default: cores, 1 thread each)");
+  app.add_option("--set", sets, "node.param=value for every graph (as in `dirtflow run`)");
+  app.add_option("--log-level", log_level, "engine log level")->capture_default_str();
+  app.add_flag("--no-plots", no_plots, "skip the PNG plots");
+  app.add_flag("--no-maps", no_maps, "skip the .map files");
+  app.add_flag("--no-pictures", no_pictures, "skip the map pictures");
+  std::vector<std::string> args(ctx.args.rbegin(), ctx.args.rend());
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kUsage;
+  }
+  if (synthetic == !inputs.empty()) {
+    std::cerr << "dirtflow eval: give either --synthetic or --input\n" << app.help();
+    return kUsage;
+  }
+  if (!std::getenv("DIRTFLOW_LOG_LEVEL")) set_log_level(log_level);
+  Registry& registry = ctx.loader.registry();
+
+  std::vector<double> thresholds;
+  try {
+    thresholds = parse_thresholds(thresholds_text);
+    if (!(fixed >= 0 && fixed <= 1)) throw std::invalid_argument("--fixed-threshold must be in [0, 1]");
+    if (std::none_of(thresholds.begin(), thresholds.end(), [&](double t) { return std::abs(t - fixed) < 1e-9; }))
+      thresholds.push_back(fixed);
+    std::sort(thresholds.begin(), thresholds.end());
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "dirtflow eval: " << e.what() << "\n";
+    return kUsage;
+  }
+
+  // Scenes.
+  std::vector<SceneJob> scene_jobs;
+  try {
+    if (synthetic) {
+      const PluginSpec* synth = registry.find("synthetic_scene");
+      if (!synth) throw std::invalid_argument("plugin synthetic_scene not loaded");
+      std::vector<std::string> floors = split_list(floors_text), groups = split_list(groups_text);
+      auto choices = [&](const std::string& name) { return find_param(*synth, name)->choices; };
+      if (floors.empty()) floors = choices("floor");
+      if (groups.empty()) groups = choices("dirt");
+      for (const auto& f : floors) parse_param_value(*find_param(*synth, "floor"), f);
+      for (const auto& d : groups) parse_param_value(*find_param(*synth, "dirt"), d);
+      const auto seeds = split_list(seeds_text);
+      for (const auto& seed : seeds)
+        for (const auto& f : floors)
+          for (const auto& d : groups) {
+            SceneJob job;
+            job.synthetic = true;
+            job.floor = f;
+            job.dirt = d;
+            job.seed = std::stoll(seed);
+            job.frames = frames;
+            job.name = f + "-" + d + (seeds.size() > 1 ? "-s" + seed : "");
+            scene_jobs.push_back(std::move(job));
+          }
+    } else {
+      scene_jobs = input_jobs(inputs);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "dirtflow eval: " << e.what() << "\n";
+    return kUsage;
+  }
+  if (scene_jobs.empty()) {
+    std::cerr << "dirtflow eval: no scenes\n";
+    return kUsage;
+  }
+
+  // Graphs.
+  std::vector<std::string> graph_files = compare.empty() ? std::vector<std::string>{graph_file} : compare;
+  std::vector<ParamOverride> overrides;
+  std::vector<EvalGraph> graphs;
+  try {
+    for (const auto& s : sets) overrides.push_back(parse_override(s));
+    for (const auto& file : graph_files)
+      graphs.push_back(make_eval_graph(load_graph_file(file, ctx.loader, overrides), registry,
+                                       thresholds, fixed));
+  } catch (const ConfigError& e) {
+    for (const auto& d : e.diagnostics()) std::cerr << d.str() << "\n";
+    return kUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "dirtflow eval: " << e.what() << "\n";
+    return kUsage;
+  }
+  for (std::size_t i = 0; i < graphs.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (graphs[i].eval.graph == graphs[j].eval.graph) graphs[i].eval.graph += "_" + std::to_string(i);
+
+  // Run: (graph, scene) tasks, `jobs` at a time, each scene single-threaded by default.
+  const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+  if (jobs <= 0) jobs = cores;
+  const int threads = std::max(1, cores / jobs);
+  const fs::path out_dir(out);
+  fs::create_directories(out_dir);
+  std::vector<std::pair<std::size_t, std::size_t>> tasks;
+  for (std::size_t g = 0; g < graphs.size(); ++g)
+    for (std::size_t s = 0; s < scene_jobs.size(); ++s) tasks.emplace_back(g, s);
+  for (auto& g : graphs) g.eval.scenes.resize(scene_jobs.size());
+  Progress progress(isatty(STDERR_FILENO) != 0, tasks.size());
+  std::atomic<std::size_t> next{0};
+  const auto start = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    for (std::size_t t; (t = next++) < tasks.size();) {
+      auto [gi, si] = tasks[t];
+      auto result = run_scene(graphs[gi], scene_jobs[si], registry, out_dir, threads, progress,
+                              !no_maps, !no_pictures);
+      graphs[gi].eval.scenes[si] = std::move(result);
+      progress.scene_done(scene_line(graphs[gi].eval, graphs[gi].eval.scenes[si]));
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < std::min<int>(jobs, int(tasks.size())); ++i) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
+  progress.finish();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  std::vector<stages::GraphEval> results;
+  for (auto& g : graphs) {
+    stages::accumulate(g.eval);
+    results.push_back(g.eval);
+  }
+  write_out(out_dir, "curves.csv", stages::curves_csv(results));
+  write_out(out_dir, "objects.csv", stages::objects_csv(results));
+  write_out(out_dir, "scenes.csv", stages::scenes_csv(results));
+  write_out(out_dir, "items.csv", stages::items_csv(results));
+  write_out(out_dir, "eval.json", stages::eval_json(results));
+  const std::string summary = stages::summary_markdown(results);
+  write_out(out_dir, "summary.md", summary);
+
+  int not_counted = 0;
+  for (const auto& g : results)
+    for (const auto& s : g.scenes) not_counted += s.counted ? 0 : 1;
+  std::cout << summary;
+  char timing[160];
+  std::snprintf(timing, sizeof timing, "\n%zu scene runs in %.1f s (%d at a time, %d thread(s) each)\n",
+                tasks.size(), wall, jobs, threads);
+  std::cout << timing;
+
+  if (!no_plots) {
+    const fs::path script = write_out(out_dir, "plot_eval.py", kPlotScript);
+    const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + out_dir.string() +
+                            "' > '" + (out_dir / "plot.log").string() + "' 2>&1";
+    if (std::system(cmd.c_str()) != 0)
+      std::cerr << "dirtflow eval: plotting failed (is python3-matplotlib installed?), see "
+                << (out_dir / "plot.log").string() << "\n";
+    else
+      std::cout << "plots in " << (out_dir / "plots").string() << "\n";
+  }
+  std::cout << "results in " << out_dir.string() << "\n";
+  if (not_counted > 0) {
+    std::cerr << "dirtflow eval: " << not_counted << " scene run(s) not counted (see summary.md)\n";
+    return kFailure;
+  }
+  return kOk;
+}
+
+}  // namespace
+
+void register_eval_command(Registry& registry) {
+  CommandSpec cmd;
+  cmd.name = "eval";
+  cmd.summary = "evaluate graphs against ground truth: IPA cell metric, strict, objects; curves, plots";
+  cmd.run = run_eval;
+  registry.add_command(std::move(cmd));
+}
+
+}  // namespace dirtflow::plugins

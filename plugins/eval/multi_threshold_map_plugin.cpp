@@ -1,0 +1,190 @@
+// Plugin `multi_threshold_map`: the dirt threshold and the dirt map of a graph for a whole
+// list of dirt thresholds T_d in one pass (stateful). Per frame: line band painted out once,
+// then for every T_d: blobs (stages/threshold), world detections, DirtMap::add_frame
+// (stages/dirt_map). The saliency upstream is computed once per frame. `dirtflow eval` puts
+// this node in place of a graph's dirt_threshold and dirt_map nodes; it can also be used in a
+// graph by hand:
+//
+//   - name: maps
+//     plugin: multi_threshold_map
+//     after: [normalise, lines]
+//     params: {dirt_thresholds: [0.1, 0.15, 0.2], min_area_px: 4, footprint: filled}
+#include <dirtflow/plugin.h>
+
+#include <spdlog/spdlog.h>
+
+#include "common/plugin_support.h"
+#include "common/slots.h"
+#include "multi_threshold_map.h"
+#include "segmentation/ground_segmentation.h"
+#include "threshold/dirt_blobs.h"
+#include "warp/birdseye_warp.h"
+
+namespace dirtflow::plugins {
+namespace {
+
+using stages::DirtMapParams;
+
+class MultiThresholdMapNode : public Node {
+ public:
+  explicit MultiThresholdMapNode(const NodeContext& ctx)
+      : name_(ctx.node_name), run_(ctx.run), log_(ctx.log) {
+    const Params& p = ctx.params;
+    result_ = std::make_shared<MultiThresholdMaps>();
+    result_->dirt_thresholds = p.get_doubles("dirt_thresholds");
+    threshold_.min_area_px = p.get_double("min_area_px");
+    threshold_.include_holes = p.get_bool("include_holes");
+    threshold_.pixel_area_rect = p.get_bool("pixel_area_rect");
+    remove_lines_ = p.get_bool("remove_lines");
+    require_valid(threshold_.validate(), name_);
+
+    DirtMapParams params;
+    params.cell = p.get_double("cell");
+    params.grow_to_fit = p.get_bool("grow_to_fit");
+    params.grow_margin_m = p.get_double("grow_margin");
+    params.max_extent_m = p.get_double("max_extent");
+    params.footprint = parse_enum(p, "footprint", stages::parse_footprint);
+    params.observations = parse_enum(p, "observations", stages::parse_observation_rule);
+    params.dirty_ratio = p.get_double("dirty_ratio");
+    auto fixed_grid = [&](const char* origin, const char* size) -> std::optional<stages::GridSpec> {
+      const auto& s = p.get_ints(size);
+      if (s[0] <= 0 || s[1] <= 0) return std::nullopt;
+      const auto& o = p.get_doubles(origin);
+      return stages::GridSpec{Eigen::Vector2d(o[0], o[1]), int(s[0]), int(s[1]), params.cell};
+    };
+    // Grid: a fixed one; else the scene's own (scene.yaml, the generator); else the fallback
+    // (the 2012 index's 10 m x 10 m around the scene offset); else grow from empty.
+    if (auto g = fixed_grid("grid_origin", "grid_size")) {
+      params.grid = *g;
+    } else if (const auto* scene = run_.scene.find(slots::kScene); scene && scene->info.grid) {
+      params.grid = *scene->info.grid;
+      params.cell = scene->info.grid->cell;
+    } else if (auto f = fixed_grid("fallback_grid_origin", "fallback_grid_size")) {
+      params.grid = *f;
+    }
+    require_valid(params.validate(), name_);
+    for (double td : result_->dirt_thresholds) {
+      (void)td;
+      maps_.push_back(std::make_shared<stages::DirtMap>(params));
+    }
+    reference_rule_ = params.observations == stages::ObservationRule::floor_inliers;
+  }
+
+  void process(Frame& frame) override {
+    ++result_->frames_seen;
+    const auto& view = frame.get(slots::kBirdseye);
+    cv::Mat saliency = frame.get(slots::kDirtSaliency);
+    if (remove_lines_) {
+      saliency = saliency.clone();  // the slot's map stays as it was for others
+      saliency.setTo(0.0f, frame.get(slots::kLineMask));
+    }
+    const stages::FloorSegmentation* floor = reference_rule_ ? &frame.get(slots::kFloor) : nullptr;
+    for (std::size_t i = 0; i < maps_.size(); ++i) {
+      stages::DirtThresholdParams tp = threshold_;
+      tp.dirt_threshold = result_->dirt_thresholds[i];
+      const auto blobs = stages::find_dirt_blobs(saliency, view.valid_mask, tp, workspace_);
+      const auto detections = stages::to_world(blobs, view.mapping);
+      const auto update =
+          floor ? maps_[i]->add_frame(detections, view.mapping, view.valid_mask,
+                                      frame.cloud.points, floor->floor_mask)
+                : maps_[i]->add_frame(detections, view.mapping, view.valid_mask);
+      if (!update.ok) {
+        // Same view for every T_d: the first map refusing the frame means all do.
+        if (result_->skip_reasons.size() < 5)
+          result_->skip_reasons.push_back("frame " + std::to_string(frame.index) + ": " + update.reason);
+        return frame.skip(name_, update.reason);
+      }
+    }
+    ++result_->frames_mapped;
+  }
+
+  void finish() override {
+    for (const auto& m : maps_) result_->maps.push_back(m);
+    log_->info("{} of {} frames mapped for {} dirt thresholds", result_->frames_mapped,
+               result_->frames_seen, maps_.size());
+    run_.scene.set(kMultiThresholdMaps, std::shared_ptr<const MultiThresholdMaps>(result_));
+  }
+
+ private:
+  std::string name_;
+  RunContext& run_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::shared_ptr<MultiThresholdMaps> result_;
+  std::vector<std::shared_ptr<stages::DirtMap>> maps_;
+  stages::DirtThresholdParams threshold_;
+  stages::DirtThresholdWorkspace workspace_;  // serial node: one is enough
+  bool remove_lines_ = true;
+  bool reference_rule_ = false;
+};
+
+}  // namespace
+
+void register_multi_threshold_map(Registry& registry) {
+  const stages::DirtThresholdParams t;
+  const DirtMapParams d;
+  PluginSpec spec;
+  spec.name = "multi_threshold_map";
+  spec.kind = PluginKind::kStage;
+  spec.stateful = true;
+  spec.description =
+      "Dirt threshold + dirt map for a list of T_d in one pass (what `dirtflow eval` runs).";
+  spec.params = {
+      ParamSpec::reals("dirt_thresholds", {0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50})
+          .range(0, 1).doc("the T_d to map, each into its own dirt map"),
+      ParamSpec::real("min_area_px", t.min_area_px).range(0, 1e7).unit_of("px")
+          .doc("smallest blob kept; 0 = every pixel (reference)"),
+      ParamSpec::boolean("include_holes", t.include_holes).doc("also report hole contours (reference)"),
+      ParamSpec::boolean("pixel_area_rect", t.pixel_area_rect)
+          .doc("rectangles cover whole pixels (reference: through pixel centres)"),
+      ParamSpec::boolean("remove_lines", true).doc("zero the Hough line mask (slot line_mask) first"),
+      ParamSpec::real("cell", d.cell).range(0.005, 10).unit_of("m").doc("cell edge (reference 0.05)"),
+      ParamSpec::reals("grid_origin", {0.0, 0.0}).size(2).unit_of("m")
+          .doc("world x, y of cell (0, 0)'s corner, with grid_size"),
+      ParamSpec::integers("grid_size", {0, 0}).size(2).range(0, 100000)
+          .doc("[cols, rows] of a fixed grid; [0, 0] = the scene's grid, else the fallback, else grow"),
+      ParamSpec::reals("fallback_grid_origin", {0.0, 0.0}).size(2).unit_of("m")
+          .doc("grid corner when the scene names no grid (the 2012 index's offset - 5 m)"),
+      ParamSpec::integers("fallback_grid_size", {0, 0}).size(2).range(0, 100000)
+          .doc("[cols, rows] when the scene names no grid; [0, 0] = grow"),
+      ParamSpec::boolean("grow_to_fit", d.grow_to_fit).doc("grow the grid to cover what each frame sees"),
+      ParamSpec::real("grow_margin", d.grow_margin_m).range(0, 100).unit_of("m").doc("extent added when growing"),
+      ParamSpec::real("max_extent", d.max_extent_m).range(1, 10000).unit_of("m")
+          .doc("refuse to grow beyond this per axis (a bad pose, usually)"),
+      ParamSpec::enumeration("footprint", stages::to_string(d.footprint), {"filled", "cross"})
+          .doc("cells a detection counts in: its filled rectangle, or the '+' of its axes (reference)"),
+      ParamSpec::enumeration("observations", stages::to_string(d.observations), {"visible_view", "floor_inliers"})
+          .doc("cells observed: inside the warped valid view, or every floor inlier (reference)"),
+      ParamSpec::real("dirty_ratio", d.dirty_ratio).range(0, 1)
+          .doc("T_c of the maps (the evaluation sweeps 1 ... 100 % anyway)"),
+  };
+  spec.check = [](const Params& p) -> std::string {
+    if (p.get_doubles("dirt_thresholds").empty()) return "dirt_thresholds is empty";
+    return {};
+  };
+  spec.contract = [](const Params& p) {
+    SlotContract c;
+    c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDirtSaliency)};
+    if (p.get_bool("remove_lines")) c.reads.push_back(SlotUse::of(slots::kLineMask));
+    if (p.get_string("observations") == "floor_inliers") c.reads.push_back(SlotUse::of(slots::kFloor));
+    return c;
+  };
+  spec.example =
+      "- name: maps\n"
+      "  plugin: multi_threshold_map\n"
+      "  after: [normalise, lines]\n"
+      "  params: {dirt_thresholds: [0.1, 0.15, 0.2], min_area_px: 4, footprint: filled}\n";
+  spec.create_node = [](const NodeContext& ctx) { return std::make_unique<MultiThresholdMapNode>(ctx); };
+  registry.add(std::move(spec));
+}
+
+namespace {
+void register_plugins(Registry& registry) {
+  register_multi_threshold_map(registry);
+  register_eval_command(registry);
+}
+}  // namespace
+
+}  // namespace dirtflow::plugins
+
+DIRTFLOW_PLUGIN("eval", "Evaluation: many dirt thresholds in one pass, and `dirtflow eval`",
+                dirtflow::plugins::register_plugins)

@@ -1,11 +1,14 @@
-// Plugin `birdseye_warp`: the floor seen from straight above at a fixed
-// resolution. Adapter over stages/warp (algorithm and documentation there).
+// Plugins `birdseye_warp`: the floor seen from straight above at a fixed
+// resolution, and `camera_view`: the unwarped camera image with a projective
+// mapping (the 2012 "no warp" comparison system). Adapters over stages/warp
+// (algorithm and documentation there).
 #include <dirtflow/plugin.h>
 
 #include "common/plugin_support.h"
 #include "common/slots.h"
 #include "segmentation/ground_segmentation.h"
 #include "warp/birdseye_warp.h"
+#include "warp/camera_view.h"
 
 namespace dirtflow::plugins {
 namespace {
@@ -41,7 +44,72 @@ class BirdseyeWarpNode : public Node {
   PerThread<stages::BirdseyeWorkspace> workspaces_;
 };
 
+class CameraViewNode : public Node {
+ public:
+  explicit CameraViewNode(const NodeContext& ctx) : name_(ctx.node_name) {
+    params_ = to_camera_view_params(ctx.params);
+    require_valid(params_.validate(), name_);
+  }
+
+  static stages::CameraViewParams to_camera_view_params(const Params& p) {
+    stages::CameraViewParams out;
+    out.pixels_per_metre = p.get_double("pixels_per_metre");
+    out.max_distance = p.get_double("max_distance");
+    out.min_floor_pixels = int(p.get_int("min_floor_pixels"));
+    out.valid_erode_px = int(p.get_int("valid_erode_px"));
+    out.black_outside_floor = p.get_bool("black_outside_floor");
+    return out;
+  }
+
+  void process(Frame& frame) override {
+    const auto& floor = frame.get(slots::kFloor);
+    stages::BirdseyeView view =
+        stages::camera_view(frame.cloud, floor.floor_mask, floor.plane, frame.intrinsics,
+                            frame.world_from_camera, params_, workspaces_.local());
+    if (!view.ok) return frame.skip(name_, view.reason);
+    frame.set(slots::kBirdseye, std::move(view));
+  }
+
+ private:
+  std::string name_;
+  stages::CameraViewParams params_;
+  PerThread<stages::CameraViewWorkspace> workspaces_;
+};
+
+void register_camera_view(Registry& registry) {
+  const stages::CameraViewParams d;
+  PluginSpec spec;
+  spec.name = "camera_view";
+  spec.description =
+      "The camera image itself as the floor view, with a projective pixel <-> floor mapping "
+      "(the 2012 'no warp' system, for comparison).";
+  spec.params = {
+      ParamSpec::real("pixels_per_metre", d.pixels_per_metre).range(10, 5000).unit_of("px/m")
+          .doc("scale of the plane frame behind the mapping (the image is not resampled)"),
+      ParamSpec::real("max_distance", d.max_distance).range(0.1, 20).unit_of("m")
+          .doc("floor pixels within it centre the plane frame and count for min_floor_pixels"),
+      ParamSpec::integer("min_floor_pixels", d.min_floor_pixels).range(1, 1e7)
+          .doc("floor pixels within max_distance needed, else the frame is skipped"),
+      ParamSpec::integer("valid_erode_px", d.valid_erode_px).range(0, 100).unit_of("px")
+          .doc("3x3 erosions of the floor mask for the valid mask"),
+      ParamSpec::boolean("black_outside_floor", d.black_outside_floor)
+          .doc("non-floor pixels black in the image (the reference's plane colour image)"),
+  };
+  spec.check = [](const Params& p) {
+    return CameraViewNode::to_camera_view_params(p).validate();
+  };
+  spec.slots.reads = {SlotUse::of(slots::kFloor)};
+  spec.slots.writes = {SlotUse::of(slots::kBirdseye)};
+  spec.example =
+      "- name: view\n"
+      "  plugin: camera_view\n"
+      "  params: {pixels_per_metre: 300, max_distance: 3.0, valid_erode_px: 1}\n";
+  spec.create_node = [](const NodeContext& ctx) { return std::make_unique<CameraViewNode>(ctx); };
+  registry.add(std::move(spec));
+}
+
 void register_plugins(Registry& registry) {
+  register_camera_view(registry);
   const stages::BirdseyeWarpParams d;
   PluginSpec spec;
   spec.name = "birdseye_warp";
@@ -78,4 +146,4 @@ void register_plugins(Registry& registry) {
 }  // namespace
 }  // namespace dirtflow::plugins
 
-DIRTFLOW_PLUGIN("warp", "Bird's-eye perspective normalisation", dirtflow::plugins::register_plugins)
+DIRTFLOW_PLUGIN("warp", "Bird's-eye perspective normalisation; the unwarped camera view", dirtflow::plugins::register_plugins)

@@ -96,3 +96,24 @@ nodes:
   - name: map
     plugin: dirt_map
     params: {cell: 0.05, footprint: cross, observations: floor_inliers, dirty_ratio: 0.25}
+
+  # Picture of the floor for map.png: every second bird's-eye view stitched into
+  # the world at 100 px/m, the newest view on top (cheap, for people, not scored).
+  - name: mosaic
+    plugin: floor_mosaic
+    after: [warp]
+    params: {pixels_per_metre: 100.0, blend: latest, every: 2}
+
+sinks:
+  # At the end: the map for RViz / map_server (dirt_map.pgm + dirt_map.yaml), the
+  # 2012 tool's text grids (<scene>-dt0.15-pv.map detections, -no.map observations,
+  # -gt.map ground truth when labels are known) and map.png (the map over the mosaic).
+  - name: map_out
+    plugin: map_writer
+    params: {basename: dirt_map, dirt_threshold_label: "0.15", label_raster: filled, picture: true}
+
+  # Each frame's world detections as JSON Lines. Like every sink it runs after all
+  # nodes, so a frame is written exactly when no node skipped it (the map included).
+  - name: detections_out
+    plugin: detections_writer
+    params: {file: detections.jsonl}

@@ -13,6 +13,13 @@
 
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <thread>
+
 #include "synth/synthetic_scene.h"
 
 namespace {
@@ -48,12 +55,18 @@ const std::vector<Recorded>& recorded_frames() {
 }
 
 // Replays the recorded frames; the clouds are shared, never copied (stages only
-// read the inputs).
+// read the inputs). With rate_hz > 0 it delivers at that rate, like a sensor.
 class MemorySource : public Source {
  public:
-  explicit MemorySource(std::size_t frames) : frames_(frames) {}
+  MemorySource(std::size_t frames, double rate_hz) : frames_(frames), rate_hz_(rate_hz) {}
   bool next(Frame& frame) override {
     if (next_ >= frames_) return false;
+    if (rate_hz_ > 0) {
+      using Clock = std::chrono::steady_clock;
+      if (next_ == 0) start_ = Clock::now();
+      std::this_thread::sleep_until(start_ + std::chrono::duration_cast<Clock::duration>(
+                                                 std::chrono::duration<double>(double(next_) / rate_hz_)));
+    }
     const Recorded& r = recorded_frames()[next_ % recorded_frames().size()];
     frame.timestamp = double(next_++) / 30.0;
     frame.world_from_camera = r.pose;
@@ -65,6 +78,8 @@ class MemorySource : public Source {
 
  private:
   std::size_t frames_, next_ = 0;
+  double rate_hz_;
+  std::chrono::steady_clock::time_point start_;
 };
 
 Registry& registry() {
@@ -76,9 +91,10 @@ Registry& registry() {
     memory.name = "memory_replay";
     memory.kind = PluginKind::kSource;
     memory.description = "benchmark: recorded frames from memory";
-    memory.params = {ParamSpec::integer("frames", kFramesPerRun)};
+    memory.params = {ParamSpec::integer("frames", kFramesPerRun), ParamSpec::real("rate_hz", 0.0)};
     memory.create_source = [](const NodeContext& ctx) {
-      return std::make_unique<MemorySource>(std::size_t(ctx.params.get_int("frames")));
+      return std::make_unique<MemorySource>(std::size_t(ctx.params.get_int("frames")),
+                                            ctx.params.get_double("rate_hz"));
     };
     r.add(std::move(memory));
     return true;
@@ -97,13 +113,14 @@ GraphConfig graph_with_memory_source(const std::string& name) {
   return g;
 }
 
-void run_graph(benchmark::State& state, const std::string& name) {
+void run_graph(benchmark::State& state, const std::string& name, double rate_hz = 0) {
   const int threads = int(state.range(0));
   const int in_flight = int(state.range(1));
   GraphConfig g;
   try {
     recorded_frames();
     g = graph_with_memory_source(name);
+    g.source.params.set("rate_hz", rate_hz);
   } catch (const std::exception& e) {
     state.SkipWithError(e.what());
     return;
@@ -126,6 +143,8 @@ void run_graph(benchmark::State& state, const std::string& name) {
 
 void BM_Pipeline_Default(benchmark::State& state) { run_graph(state, "default"); }
 void BM_Pipeline_Ipa2013(benchmark::State& state) { run_graph(state, "ipa2013"); }
+// Sensor rate (30 Hz): what matters is the latency, not the throughput.
+void BM_Pipeline_Default_30Hz(benchmark::State& state) { run_graph(state, "default", 30.0); }
 
 BENCHMARK(BM_Pipeline_Default)
     ->ArgNames({"threads", "in_flight"})
@@ -137,6 +156,55 @@ BENCHMARK(BM_Pipeline_Default)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
+// Memory over a long run: resident size after 1000 frames (warm: buffers
+// allocated) and at the end of 10 000. Takes minutes, so it runs only with
+// DIRTFLOW_SOAK=1 (e.g. DIRTFLOW_SOAK=1 pipeline_benchmark --benchmark_filter=Soak).
+double resident_mb() {
+  long pages_total = 0, pages_resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages_total, &pages_resident) != 2) pages_resident = 0;
+    std::fclose(f);
+  }
+  return double(pages_resident) * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+void BM_Pipeline_Default_Soak10k(benchmark::State& state) {
+  if (!std::getenv("DIRTFLOW_SOAK")) {
+    state.SkipWithError("set DIRTFLOW_SOAK=1 to run the 10 000-frame soak");
+    return;
+  }
+  recorded_frames();
+  GraphConfig g = graph_with_memory_source("default");
+  g.source.params.set("frames", std::int64_t(10000));
+  double warm = 0, peak = 0;
+  for (auto _ : state) {
+    RunOptions options;
+    options.threads = 2;
+    options.output_dir = fs::temp_directory_path() / "dirtflow_pipeline_benchmark";
+    options.on_frame = [&](const Frame& f) {
+      if (f.index % 250 == 0) {
+        const double mb = resident_mb();
+        if (f.index == 1000) warm = mb;
+        peak = std::max(peak, mb);
+      }
+    };
+    GraphRunner runner(g, options);
+    runner.run();
+  }
+  const double end = resident_mb();
+  state.counters["rss_mb_at_1000"] = warm;
+  state.counters["rss_mb_peak"] = peak;
+  state.counters["rss_mb_end"] = end;
+  state.counters["growth_pct"] = warm > 0 ? 100.0 * (peak - warm) / warm : 0;
+}
+BENCHMARK(BM_Pipeline_Default_Soak10k)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+BENCHMARK(BM_Pipeline_Default_30Hz)
+    ->ArgNames({"threads", "in_flight"})
+    ->Args({2, 4})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK(BM_Pipeline_Ipa2013)
     ->ArgNames({"threads", "in_flight"})
     ->Args({1, 4})

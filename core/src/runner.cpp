@@ -81,6 +81,7 @@ struct GraphRunner::Impl {
   std::vector<FrameFailure> failures;
   std::map<std::string, std::uint64_t> skip_reasons;
   std::string source_error;
+  std::string callback_error;
   std::string abort_reason;
 
   void create_nodes();
@@ -269,8 +270,15 @@ void GraphRunner::Impl::run_flow_graph(int threads, int max_in_flight, Clock::ti
 
   flow::function_node<FramePtr, int> exit(g, flow::serial, [&](FramePtr f) {
     --in_flight;
-    exit_frame(f, start);
-    return 1;  // one limiter token back
+    try {
+      exit_frame(f, start);
+    } catch (const std::exception& e) {
+      // A throwing progress/on_frame callback must not cancel the flow graph.
+      if (callback_error.empty()) callback_error = e.what();
+    } catch (...) {
+      if (callback_error.empty()) callback_error = "unknown exception";
+    }
+    return 1;  // one limiter token back, whatever happened
   });
   flow::make_edge(*last, exit);
   flow::make_edge(exit, limiter.decrementer());
@@ -372,6 +380,7 @@ RunStats GraphRunner::run() {
   if (!m.source_error.empty())
     stats.errors.push_back("source '" + graph.source.plugin + "' failed after " +
                            std::to_string(m.frames_in.load()) + " frames: " + m.source_error);
+  if (!m.callback_error.empty()) stats.errors.push_back("frame callback failed: " + m.callback_error);
   for (auto& e : finish_errors) stats.errors.push_back(std::move(e));
   return stats;
 }

@@ -88,7 +88,10 @@ TEST_F(RunnerTest, PipelinedFanOutJoinKeepsOrderAndAccountsForEveryFrame) {
   EXPECT_EQ(c.skipped, expected_skipped);
   EXPECT_EQ(c.frames, std::uint64_t(kFrames));
   EXPECT_EQ(stats.nodes[3].passed_through, expected_failed + expected_skipped);
-  EXPECT_EQ(stats.nodes[1].latency.count, std::uint64_t(kFrames));
+  // b runs beside c: a frame c skipped or failed first reaches b already marked,
+  // and b passes it through. Either way b saw every frame once.
+  EXPECT_EQ(stats.nodes[1].frames + stats.nodes[1].passed_through, std::uint64_t(kFrames));
+  EXPECT_EQ(stats.nodes[1].latency.count, stats.nodes[1].frames);
   EXPECT_GT(stats.nodes[1].latency.p99, 0.0);
   ASSERT_FALSE(stats.failures.empty());
   EXPECT_EQ(stats.failures[0].node, "c");
@@ -184,6 +187,24 @@ TEST_F(RunnerTest, MaxFramesAndProgressCallback) {
   EXPECT_EQ(stats.frames_in, 25u);
   EXPECT_EQ(calls, 25u);
   EXPECT_EQ(last, 25u);
+}
+
+TEST_F(RunnerTest, AThrowingFrameCallbackDoesNotWedgeTheGraph) {
+  const GraphConfig graph = GraphBuilder(registry_)
+                                .source("test_counter", {{"frames", std::int64_t(50)}})
+                                .node("a", "test_work", {{"max_sleep_us", std::int64_t(0)}}, {"source"})
+                                .threads(2)
+                                .build();
+  RunOptions options;
+  options.on_frame = [](const Frame& f) {
+    if (f.index == 3) throw std::runtime_error("callback broke");
+  };
+  GraphRunner runner(graph, options);
+  const RunStats stats = runner.run();
+  EXPECT_EQ(stats.frames_in, 50u);
+  EXPECT_EQ(stats.frames_done, 50u);
+  ASSERT_EQ(stats.errors.size(), 1u);
+  EXPECT_THAT(stats.errors[0], ::testing::HasSubstr("frame callback failed: callback broke"));
 }
 
 }  // namespace

@@ -140,7 +140,8 @@ TEST_F(CliTest, SigintStopsTakingFramesFinishesAndExitsNonZero) {
   const std::string stats = (dir_ / "stats.json").string();
   const std::string cmd = "DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR " DIRTFLOW_LOG_LEVEL=warn exec " +
                           std::string(DIRTFLOW_EXE) + " run " + graph +
-                          " --set source.frames=100000000 --stats " + stats + " --out " + dir_.string() +
+                          " --set source.frames=100000000 --stats " + stats + " --out " +
+                          (dir_ / "run_out").string() +
                           " > " + (dir_ / "log.txt").string() + " 2>&1";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
@@ -148,7 +149,10 @@ TEST_F(CliTest, SigintStopsTakingFramesFinishesAndExitsNonZero) {
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  usleep(700 * 1000);
+  // The output folder appears once the signal handlers are installed and frames
+  // flow (loading plugins can take a while on a busy machine).
+  for (int i = 0; i < 300 && !fs::exists(dir_ / "run_out"); ++i) usleep(50 * 1000);
+  usleep(300 * 1000);
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);

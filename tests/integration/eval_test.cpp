@@ -1,0 +1,143 @@
+// `dirtflow eval` end to end, as a process: synthetic scenes through graphs/default.yaml, the
+// accuracy the issue asks for (IPA cell metric at the fixed T_d: recall >= 0.85, precision
+// >= 0.5; items found >= 80 %), and bad input reported per scene (missing scene, labels outside
+// the grid, a scene whose every frame is skipped) with the rest still evaluated.
+//
+// Built twice: eval_test (default label, a small set) and eval_large_test (label `eval`,
+// more floors, groups and frames; define DIRTFLOW_EVAL_LARGE).
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("dirtflow_eval_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+int run(const std::string& args, const fs::path& log) {
+  const std::string cmd = std::string("cd '") + DIRTFLOW_SOURCE_DIR + "' && '" + DIRTFLOW_EXE +
+                          "' " + args + " > '" + log.string() + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+const nlohmann::json& group(const nlohmann::json& graph, const std::string& kind,
+                            const std::string& key) {
+  for (const auto& g : graph["groups"])
+    if (g["kind"] == kind && g["key"] == key) return g;
+  throw std::runtime_error("no group " + kind + " " + key);
+}
+
+TEST(EvalCommand, DefaultGraphOnSyntheticScenes) {
+#ifdef DIRTFLOW_EVAL_LARGE
+  const std::string scenes = "--floors carpet,corridor,kitchen,linoleum,office "
+                             "--groups paper1,fuzz,food,stones,clean --frames 60";
+#else
+  const std::string scenes = "--floors office,kitchen --groups paper2,leaves --frames 30";
+#endif
+  const fs::path out = temp_dir("default");
+  const int rc = run("eval --graph graphs/default.yaml --synthetic " + scenes +
+                         " --thresholds 0.1,0.15,0.3 --no-plots --out '" + out.string() + "'",
+                     out / "log.txt");
+  ASSERT_EQ(rc, 0) << read(out / "log.txt");
+  const auto json = nlohmann::json::parse(read(out / "eval.json"));
+  ASSERT_EQ(json.size(), 1u);
+  const auto& all = group(json[0], "all", "all");
+  const auto& op = all["fixed"]["ipa_at_operating"];
+  const auto& obj = all["fixed"]["objects"];
+  const double recall = op["recall"], precision = op["precision"];
+  const double found = obj["found_fraction"];
+  std::cout << "default.yaml on " << all["scenes"] << " synthetic scenes, " << all["frames"]
+            << " frames, T_d 0.15, T_c " << op["cell_threshold"] << " %: IPA recall " << recall
+            << ", precision " << precision << "; items found " << obj["found"] << "/"
+            << obj["items"] << " (" << found << "), false alarms/m^2 "
+            << obj["false_alarms_per_m2"] << "\n";
+  EXPECT_GE(recall, 0.85);
+  EXPECT_GE(precision, 0.5);
+  EXPECT_GE(found, 0.8);
+  // Every output is there.
+  for (const char* f : {"curves.csv", "objects.csv", "scenes.csv", "items.csv", "summary.md"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_TRUE(fs::exists(out / "default" / "office-paper1" / "office-paper1-gt.map") ||
+              fs::exists(out / "default" / "office-paper2" / "office-paper2-gt.map"));
+  const std::string summary = read(out / "summary.md");
+  EXPECT_NE(summary.find("scenes counted"), std::string::npos);
+}
+
+#ifndef DIRTFLOW_EVAL_LARGE
+// A database index of sequence folders: one good, one missing, one with a label outside the
+// grid, one whose every frame is skipped (no depth at all).
+TEST(EvalCommand, BadScenesAreReportedAndTheRestEvaluated) {
+  const fs::path out = temp_dir("bad");
+  const fs::path data = out / "data";
+  for (const char* scene : {"office-paper2", "kitchen-fuzz", "linoleum-stones"}) {
+    const std::string floor = std::string(scene).substr(0, std::string(scene).find('-'));
+    const std::string dirt = std::string(scene).substr(std::string(scene).find('-') + 1);
+    ASSERT_EQ(run("synth --floor " + floor + " --dirt " + dirt + " --frames 12 --out '" +
+                      (data / scene).string() + "'",
+                  out / "synth.txt"),
+              0)
+        << read(out / "synth.txt");
+  }
+  // kitchen-fuzz: one more label far outside the grid.
+  {
+    std::string labels = read(data / "kitchen-fuzz" / "labels.xml");
+    const std::string rect =
+        "<taggedRectangle center_x=\"90\" center_y=\"90\" center_z=\"0\" width_x=\"90.01\" "
+        "width_y=\"90\" width_z=\"0\" height_x=\"90\" height_y=\"90.01\" height_z=\"0\" "
+        "text=\"lost pebble\" />\n";
+    const auto at = labels.find("</taggedRectangles>");
+    ASSERT_NE(at, std::string::npos);
+    labels.insert(at, rect);
+    std::ofstream(data / "kitchen-fuzz" / "labels.xml") << labels;
+  }
+  // linoleum-stones: every depth image empty -> every frame skipped.
+  for (const auto& e : fs::directory_iterator(data / "linoleum-stones" / "depth")) {
+    cv::Mat d = cv::imread(e.path().string(), cv::IMREAD_UNCHANGED);
+    d.setTo(0);
+    cv::imwrite(e.path().string(), d);
+  }
+  std::ofstream(data / "dirt_database.txt")
+      << data.string() << "\n4\noffice-paper2 0.0 0.0\nkitchen-fuzz 0.0 0.0\n"
+      << "linoleum-stones 0.0 0.0\ncorridor-food 0.0 0.0\n";
+
+  const int rc = run("eval --graph graphs/default.yaml --input '" +
+                         (data / "dirt_database.txt").string() +
+                         "' --thresholds 0.15 --no-plots --no-pictures --out '" +
+                         (out / "eval").string() + "'",
+                     out / "log.txt");
+  const std::string log = read(out / "log.txt");
+  EXPECT_EQ(rc, 1) << log;  // some scenes were not counted
+  const std::string summary = read(out / "eval" / "summary.md");
+  std::cout << summary;
+  EXPECT_NE(summary.find("2 of 4 scenes counted"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("corridor-food: "), std::string::npos);
+  EXPECT_NE(summary.find("does not exist"), std::string::npos);
+  EXPECT_NE(summary.find("linoleum-stones: every frame was skipped"), std::string::npos);
+  EXPECT_NE(summary.find("lost pebble"), std::string::npos);
+  const auto json = nlohmann::json::parse(read(out / "eval" / "eval.json"));
+  EXPECT_EQ(group(json[0], "all", "all")["scenes"], 2);
+}
+#endif
+
+}  // namespace

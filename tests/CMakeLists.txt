@@ -27,3 +27,8 @@ endforeach()
 
 add_subdirectory(plugins)  # test plugin libraries, used by the engine tests
 add_subdirectory(core)
+
+# Plugin-level integration tests (real plugins, real graphs).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
+  add_subdirectory(integration)
+endif()

@@ -272,7 +272,7 @@ void register_database_index(Registry& registry) {
     for (const stages::IndexEntry& e : stages::read_database_index(path, options)) {
       InputEntry entry;
       entry.name = e.name;
-      entry.path = e.path;
+      entry.path = e.path.lexically_normal();  // "db/./x.bag" -> "db/x.bag" in messages
       entry.source_params.emplace_back(
           "grid_offset", "[" + stages::format_double(e.offset.x()) + ", " + stages::format_double(e.offset.y()) + "]");
       entries.push_back(std::move(entry));

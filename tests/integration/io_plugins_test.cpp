@@ -1,0 +1,444 @@
+// The io plugins end to end: the real plugin libraries loaded from the build's plugin
+// folder, graphs/ipa2013.yaml run on a sequence folder and a bag written from synthetic
+// frames, and the `dirtflow` executable run on a database index that lists both plus a
+// missing scene. Checks the outputs against the published dirt map: map_server files
+// (yaml-cpp + OpenCV), the 2012 .map grids, map.png and detections.jsonl.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <dirtflow/graph.h>
+#include <dirtflow/plugin_loader.h>
+#include <dirtflow/runner.h>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "common/slots.h"
+#include "dirt_map/dirt_map.h"
+#include "io/bag.h"
+#include "io/labels.h"
+#include "io/map_writers.h"
+#include "io/sequence_folder.h"
+#include "synth/synthetic_scene.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace dirtflow;
+using ::testing::HasSubstr;
+
+constexpr int kFrames = 8;
+constexpr int kBlankFrame = 3;  // written without depth: segmentation skips it
+
+stages::SynthParams small_scene(stages::FloorType floor, stages::DirtGroup dirt, std::uint64_t seed) {
+  stages::SynthParams p;
+  p.seed = seed;
+  p.floor = floor;
+  p.dirt = dirt;
+  p.width = 320;
+  p.height = 240;
+  p.fx = p.fy = 262.5;
+  p.cx = 159.5;
+  p.cy = 119.5;
+  p.frame_count = kFrames;
+  p.start_time_s = 1305031102.0;  // ROS time must be positive (bags), like the database's stamps
+  return p;
+}
+
+struct Data {
+  fs::path root;
+  fs::path folder;  // office-paper2 (sequence folder, scene.yaml, labels.xml)
+  fs::path bag;     // kitchen-food.bag (+ kitchen-food.xml)
+  fs::path index;   // both plus a missing scene
+  stages::DirtLabels folder_labels, bag_labels;
+  stages::GridSpec folder_grid;
+};
+
+Data* g_data = nullptr;
+
+void write_data(Data& d) {
+  d.root = fs::temp_directory_path() / ("dirtflow_io_plugins_test_" + std::to_string(getpid()));
+  fs::remove_all(d.root);
+  fs::create_directories(d.root);
+  stages::SynthWorkspace ws;
+  stages::SyntheticFrame f;
+  {
+    const stages::SyntheticScene scene(small_scene(stages::FloorType::kOffice, stages::DirtGroup::kPaper2, 1));
+    d.folder = d.root / scene.scene_name();
+    stages::CameraConfig camera{scene.intrinsics(), scene.depth_scale()};
+    stages::SequenceFolderWriter writer(d.folder, camera);
+    for (int i = 0; i < kFrames; ++i) {
+      scene.render(i, f, ws);
+      const cv::Mat depth = i == kBlankFrame ? cv::Mat::zeros(f.depth.size(), CV_16UC1) : f.depth;
+      writer.write_frame(f.timestamp, f.cloud.colour, depth, f.world_from_camera);
+    }
+    d.folder_labels = scene.labels();
+    d.folder_grid = scene.grid();
+    writer.write_labels(scene.labels());
+    stages::SceneInfo info{scene.scene_name(), scene.floor_name(), scene.dirt_group(), scene.grid()};
+    writer.write_scene(info);
+    writer.close();
+  }
+  {
+    const stages::SyntheticScene scene(small_scene(stages::FloorType::kKitchen, stages::DirtGroup::kFood, 2));
+    d.bag = d.root / (scene.scene_name() + ".bag");
+    stages::BagWriter writer(d.bag);
+    double last = 0;
+    for (int i = 0; i < kFrames; ++i) {
+      scene.render(i, f, ws);
+      writer.write_tf("/tf", f.timestamp, {{"map", "cam3d_link", f.timestamp, f.world_from_camera}}, true);
+      writer.write_cloud("/cam3d/rgb/points", f.timestamp, f.cloud, "/cam3d_link");
+      last = f.timestamp;
+    }
+    // tf past the last cloud, so every cloud's transform is known to be complete.
+    writer.write_tf("/tf", last + 0.05, {{"map", "cam3d_link", last + 0.05, scene.pose(kFrames - 1)}}, true);
+    writer.close();
+    d.bag_labels = scene.labels();
+    stages::write_labels(d.root / (scene.scene_name() + ".xml"), scene.labels());
+  }
+  d.index = d.root / "dirt_database.txt";
+  std::ofstream(d.index) << "# test database\n.\n3\n"
+                         << "office-paper2 0.5 0\n"
+                         << "kitchen-food 1.5 0\n"
+                         << "missing-scene 0 0\n";
+}
+
+class IoPluginsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    g_data = new Data;
+    write_data(*g_data);
+    registry_ = new Registry;
+    loader_ = new PluginLoader(*registry_);
+    loader_->load_directory(DIRTFLOW_PLUGIN_DIR);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(g_data->root);
+    delete loader_;
+    delete registry_;
+    delete g_data;
+  }
+
+  static GraphConfig ipa2013_for(const fs::path& input) {
+    GraphConfig graph = load_graph_file(fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml", *loader_);
+    replace_source_for_input(graph, *registry_, input);
+    return graph;
+  }
+
+  struct Run {
+    RunStats stats;
+    std::shared_ptr<const stages::DirtMap> map;
+    std::optional<slots::Scene> scene;
+    std::set<std::uint64_t> ok_frames;
+  };
+  static Run run(const GraphConfig& graph, const fs::path& out) {
+    RunOptions options;
+    options.output_dir = out;
+    Run r;
+    options.on_frame = [&](const Frame& f) {
+      if (f.ok()) r.ok_frames.insert(f.index);
+    };
+    GraphRunner runner(graph, options);
+    r.stats = runner.run();
+    if (auto* m = runner.context().scene.find(slots::kDirtMap)) r.map = *m;
+    if (auto* s = runner.context().scene.find(slots::kScene)) {
+      r.scene.emplace();
+      r.scene->info = s->info;
+      r.scene->labels = s->labels;
+      r.scene->has_labels = s->has_labels;
+    }
+    return r;
+  }
+
+  static Registry* registry_;
+  static PluginLoader* loader_;
+};
+Registry* IoPluginsTest::registry_ = nullptr;
+PluginLoader* IoPluginsTest::loader_ = nullptr;
+
+// The map_server pair loads as map_server would and matches the map cell by cell.
+void expect_map_server_matches(const fs::path& base, const stages::DirtMap& map) {
+  const YAML::Node yaml = YAML::LoadFile(base.string() + ".yaml");
+  EXPECT_EQ(yaml["image"].as<std::string>(), base.filename().string() + ".pgm");
+  EXPECT_DOUBLE_EQ(yaml["resolution"].as<double>(), map.grid().cell);
+  ASSERT_EQ(yaml["origin"].size(), 3u);
+  EXPECT_DOUBLE_EQ(yaml["origin"][0].as<double>(), map.grid().origin.x());
+  EXPECT_DOUBLE_EQ(yaml["origin"][1].as<double>(), map.grid().origin.y());
+  EXPECT_EQ(yaml["mode"].as<std::string>(), "trinary");
+  const cv::Mat pgm = cv::imread(base.string() + ".pgm", cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(pgm.empty());
+  ASSERT_EQ(pgm.type(), CV_8UC1);
+  ASSERT_EQ(pgm.cols, map.grid().cols);
+  ASSERT_EQ(pgm.rows, map.grid().rows);
+  const cv::Mat expected = stages::map_server_image(map.grid(), map.dirty(), map.observations() > 0);
+  EXPECT_EQ(cv::norm(pgm, expected, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::countNonZero(pgm != stages::kMapUnobserved), 0) << "no observed cell";
+}
+
+cv::Mat as_double(const cv::Mat& m) {
+  cv::Mat d;
+  m.convertTo(d, CV_64F);
+  return d;
+}
+
+std::vector<nlohmann::json> read_jsonl(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<nlohmann::json> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  return lines;
+}
+
+struct Cli {
+  int exit_code = -1;
+  std::string output;
+};
+Cli dirtflow_cli(const std::string& args) {
+  const std::string cmd = "DIRTFLOW_LOG_LEVEL=warn " + std::string(DIRTFLOW_EXE) + " " + args + " 2>&1";
+  Cli r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (std::size_t n = fread(buf.data(), 1, buf.size(), pipe)) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+// ---------------------------------------------------------------------------
+
+TEST_F(IoPluginsTest, RegistersSourcesSinksAndTheIndexList) {
+  for (const char* name : {"sequence_folder", "ros_bag"}) {
+    const PluginSpec* s = registry_->find(name);
+    ASSERT_NE(s, nullptr) << name;
+    EXPECT_EQ(s->kind, PluginKind::kSource);
+  }
+  for (const char* name : {"map_writer", "detections_writer"}) {
+    const PluginSpec* s = registry_->find(name);
+    ASSERT_NE(s, nullptr) << name;
+    EXPECT_EQ(s->kind, PluginKind::kSink);
+    EXPECT_TRUE(s->stateful);
+  }
+  const PluginSpec* folder = registry_->find("sequence_folder");
+  const PluginSpec* bag = registry_->find("ros_bag");
+  EXPECT_TRUE(folder->accepts_input(g_data->folder));
+  EXPECT_FALSE(folder->accepts_input(g_data->bag));
+  EXPECT_FALSE(folder->accepts_input(g_data->root));  // no rgb.txt
+  EXPECT_TRUE(bag->accepts_input(g_data->bag));
+  EXPECT_FALSE(bag->accepts_input(g_data->folder));
+  EXPECT_FALSE(bag->accepts_input(g_data->index));
+  // A bag without the extension is recognised by its #ROSBAG magic.
+  const fs::path renamed = g_data->root / "renamed.dat";
+  fs::copy_file(g_data->bag, renamed, fs::copy_options::overwrite_existing);
+  EXPECT_TRUE(bag->accepts_input(renamed));
+  fs::remove(renamed);
+
+  const InputListSpec* list = registry_->input_list_for(g_data->index);
+  ASSERT_NE(list, nullptr);
+  EXPECT_EQ(list->name, "dirt_database_index");
+  EXPECT_EQ(registry_->input_list_for(g_data->bag), nullptr);
+  EXPECT_EQ(registry_->input_list_for(g_data->folder), nullptr);
+  EXPECT_EQ(registry_->input_list_for(g_data->folder / "rgb.txt"), nullptr);  // line 2 is not a count
+}
+
+TEST_F(IoPluginsTest, IndexExpandsToOneEntryPerSceneWithItsGridOffset) {
+  const auto entries = registry_->input_list_for(g_data->index)->expand(g_data->index);
+  ASSERT_EQ(entries.size(), 3u);
+  EXPECT_EQ(entries[0].name, "office-paper2");
+  EXPECT_EQ(entries[0].path.lexically_normal(), (g_data->root / "office-paper2").lexically_normal());
+  EXPECT_EQ(entries[1].name, "kitchen-food");
+  EXPECT_EQ(entries[1].path.lexically_normal(), (g_data->root / "kitchen-food.bag").lexically_normal());
+  EXPECT_EQ(entries[2].name, "missing-scene");  // kept: reported when its run starts
+  ASSERT_EQ(entries[1].source_params.size(), 1u);
+  EXPECT_EQ(entries[1].source_params[0].first, "grid_offset");
+  EXPECT_EQ(entries[1].source_params[0].second, "[1.5, 0]");
+
+  const fs::path bad = g_data->root / "bad_index.txt";
+  std::ofstream(bad) << ".\n2\noffice-paper2 0 0\n";
+  try {
+    registry_->input_list_for(bad)->expand(bad);
+    FAIL() << "count mismatch accepted";
+  } catch (const std::exception& e) {
+    EXPECT_THAT(e.what(), HasSubstr("bad_index.txt"));
+  }
+}
+
+TEST_F(IoPluginsTest, Ipa2013OnASequenceFolderWritesEveryOutput) {
+  const GraphConfig graph = ipa2013_for(g_data->folder);
+  EXPECT_EQ(graph.source.plugin, "sequence_folder");
+  const fs::path out = g_data->root / "out_folder";
+  const Run r = run(graph, out);
+  ASSERT_TRUE(r.stats.errors.empty()) << r.stats.errors.front();
+  EXPECT_EQ(r.stats.frames_in, std::uint64_t(kFrames));
+  EXPECT_EQ(r.stats.frames_failed, 0u);
+  EXPECT_GE(r.stats.frames_skipped, 1u);  // the blank frame
+  EXPECT_EQ(r.ok_frames.count(kBlankFrame), 0u);
+  ASSERT_FALSE(r.stats.source_report.empty());
+  EXPECT_THAT(r.stats.source_report[0], HasSubstr(std::to_string(kFrames) + " frames"));
+
+  // The scene the source published: scene.yaml and labels.xml.
+  ASSERT_TRUE(r.scene);
+  EXPECT_EQ(r.scene->info.name, "office-paper2");
+  EXPECT_EQ(r.scene->info.floor, "office");
+  EXPECT_EQ(r.scene->info.dirt, "paper2");
+  ASSERT_TRUE(r.scene->info.grid);
+  EXPECT_EQ(*r.scene->info.grid, g_data->folder_grid);
+  EXPECT_TRUE(r.scene->has_labels);
+  EXPECT_EQ(r.scene->labels.size(), g_data->folder_labels.size());
+
+  ASSERT_TRUE(r.map);
+  const stages::DirtMap& map = *r.map;
+  EXPECT_EQ(map.frames(), int(r.ok_frames.size()));
+  expect_map_server_matches(out / "dirt_map", map);
+
+  const auto names = stages::map_text_names("office-paper2", 0.15);
+  EXPECT_EQ(names.detections, "office-paper2-dt0.15-pv.map");
+  EXPECT_EQ(cv::norm(stages::read_map_text(out / names.detections), as_double(map.detections()), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(stages::read_map_text(out / names.observations), as_double(map.observations()), cv::NORM_INF), 0.0);
+  const cv::Mat gt = stages::rasterise_labels(g_data->folder_labels, map.grid(), stages::LabelRaster::filled);
+  EXPECT_GT(cv::countNonZero(gt), 0);
+  EXPECT_EQ(cv::norm(stages::read_map_text(out / names.ground_truth), as_double(gt), cv::NORM_INF), 0.0);
+
+  const cv::Mat picture = cv::imread((out / "map.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(picture.empty());
+  EXPECT_GE(picture.cols, map.grid().cols);  // 100 px/m > 20 px/m of the cells
+
+  // One line per frame that no node skipped, in frame order.
+  const auto lines = read_jsonl(out / "detections.jsonl");
+  ASSERT_EQ(lines.size(), r.ok_frames.size());
+  std::size_t i = 0;
+  for (std::uint64_t frame : r.ok_frames) {
+    EXPECT_EQ(lines[i]["frame"].get<std::uint64_t>(), frame);
+    EXPECT_TRUE(lines[i]["detections"].is_array());
+    ++i;
+  }
+  // Nothing temporary left behind.
+  for (const auto& entry : fs::directory_iterator(out))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+}
+
+TEST_F(IoPluginsTest, Ipa2013OnABagWithAGridOffset) {
+  GraphConfig graph = ipa2013_for(g_data->bag);
+  EXPECT_EQ(graph.source.plugin, "ros_bag");
+  graph.source.params.set("grid_offset", std::vector<double>{1.5, 0.0});
+  const fs::path out = g_data->root / "out_bag";
+  const Run r = run(graph, out);
+  ASSERT_TRUE(r.stats.errors.empty()) << r.stats.errors.front();
+  EXPECT_EQ(r.stats.frames_in, std::uint64_t(kFrames));
+  EXPECT_EQ(r.stats.frames_failed, 0u);
+  ASSERT_TRUE(r.scene);
+  EXPECT_EQ(r.scene->info.name, "kitchen-food");
+  EXPECT_TRUE(r.scene->has_labels);  // kitchen-food.xml beside the bag
+  EXPECT_EQ(r.scene->labels.size(), g_data->bag_labels.size());
+  // The 2012 tool's grid: 10 m x 10 m of 5 cm cells centred on the offset.
+  ASSERT_TRUE(r.scene->info.grid);
+  const stages::GridSpec& grid = *r.scene->info.grid;
+  EXPECT_EQ(grid.cols, 200);
+  EXPECT_EQ(grid.rows, 200);
+  EXPECT_NEAR(grid.origin.x(), -3.5, 1e-9);
+  EXPECT_NEAR(grid.origin.y(), -5.0, 1e-9);
+  ASSERT_TRUE(r.map);
+  EXPECT_EQ(r.map->grid(), grid);  // dirt_map took the scene's grid (and did not need to grow)
+  expect_map_server_matches(out / "dirt_map", *r.map);
+  EXPECT_TRUE(fs::exists(out / "kitchen-food-gt.map"));
+  EXPECT_TRUE(fs::exists(out / "kitchen-food-dt0.15-pv.map"));
+  EXPECT_TRUE(fs::exists(out / "map.png"));
+  EXPECT_EQ(read_jsonl(out / "detections.jsonl").size(), r.ok_frames.size());
+}
+
+TEST_F(IoPluginsTest, CliRunsAnIndexSceneBySceneAndReportsTheMissingOne) {
+  const fs::path out = g_data->root / "out_index";
+  const Cli r = dirtflow_cli("run " + (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string() +
+                             " --input " + g_data->index.string() + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("missing-scene"));
+  EXPECT_THAT(r.output, HasSubstr("2 of 3 scenes"));
+  for (const char* scene : {"office-paper2", "kitchen-food"}) {
+    for (const char* file : {"dirt_map.yaml", "dirt_map.pgm", "map.png", "detections.jsonl"})
+      EXPECT_TRUE(fs::exists(out / scene / file)) << scene << "/" << file << "\n" << r.output;
+    EXPECT_TRUE(fs::exists(out / scene / (std::string(scene) + "-gt.map"))) << scene;
+  }
+  // The bag got the index's grid offset: 10 m x 10 m centred on (1.5, 0).
+  const YAML::Node yaml = YAML::LoadFile((out / "kitchen-food" / "dirt_map.yaml").string());
+  EXPECT_NEAR(yaml["origin"][0].as<double>(), -3.5, 1e-9);
+  EXPECT_NEAR(yaml["origin"][1].as<double>(), -5.0, 1e-9);
+  // The folder's scene.yaml grid wins over the index offset.
+  const YAML::Node folder_yaml = YAML::LoadFile((out / "office-paper2" / "dirt_map.yaml").string());
+  EXPECT_NEAR(folder_yaml["origin"][0].as<double>(), g_data->folder_grid.origin.x(), 1e-9);
+}
+
+// ---- errors ----------------------------------------------------------------
+
+TEST_F(IoPluginsTest, MapWriterWithoutADirtMapIsARunError) {
+  const std::string yaml = "name: no_map\nsource: {plugin: sequence_folder, params: {path: '" +
+                           g_data->folder.string() + "'}}\nsinks:\n  - {name: out, plugin: map_writer}\n";
+  const GraphConfig graph = load_graph_string(yaml, "no_map.yaml", *loader_);
+  const Run r = run(graph, g_data->root / "out_no_map");
+  ASSERT_EQ(r.stats.errors.size(), 1u);
+  EXPECT_THAT(r.stats.errors[0], HasSubstr("map_writer needs a dirt_map node upstream"));
+}
+
+TEST_F(IoPluginsTest, SourceWithoutPathCannotStart) {
+  const GraphConfig graph =
+      load_graph_string("name: no_path\nsource: {plugin: sequence_folder}\n", "no_path.yaml", *loader_);
+  RunOptions options;
+  options.output_dir = g_data->root / "out_no_path";
+  GraphRunner runner(graph, options);
+  try {
+    runner.run();
+    FAIL() << "ran without a path";
+  } catch (const RunError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'path' is empty"));
+  }
+}
+
+TEST_F(IoPluginsTest, MissingBagNamesTheFile) {
+  GraphConfig graph = ipa2013_for(g_data->root / "nowhere.bag");
+  RunOptions options;
+  options.output_dir = g_data->root / "out_nowhere";
+  GraphRunner runner(graph, options);
+  try {
+    runner.run();
+    FAIL() << "ran on a missing bag";
+  } catch (const RunError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("nowhere.bag"));
+  }
+}
+
+TEST_F(IoPluginsTest, BadParametersFailGraphValidationWithPositions) {
+  const std::string base = "name: bad\nsource: {plugin: sequence_folder, params: {path: x, grid_offset: ";
+  auto error_of = [&](const std::string& yaml) {
+    try {
+      load_graph_string(yaml, "bad.yaml", *loader_);
+    } catch (const ConfigError& e) {
+      return std::string(e.what()) + (e.diagnostics().empty() ? "" : " | " + e.diagnostics()[0].str());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(error_of(base + "[1, 2, 3]}}\n"), HasSubstr("grid_offset must be [] or [x, y]"));
+  const std::string src = "name: bad\nsource: {plugin: sequence_folder, params: {path: x}}\nsinks:\n";
+  EXPECT_THAT(error_of(src + "  - {name: o, plugin: map_writer, params: {basename: a/b}}\n"),
+              HasSubstr("basename must be a file name"));
+  EXPECT_THAT(error_of(src + "  - {name: o, plugin: map_writer, params: {dirt_threshold_label: high}}\n"),
+              HasSubstr("dirt_threshold_label must be a number"));
+  EXPECT_THAT(error_of(src + "  - {name: o, plugin: map_writer, params: {picture_file: map.gif}}\n"),
+              HasSubstr("picture_file must end in .png"));
+  EXPECT_THAT(error_of(src + "  - {name: o, plugin: detections_writer, params: {file: ../x.jsonl}}\n"),
+              HasSubstr("file must be a file name"));
+  EXPECT_THAT(error_of(src + "  - {name: o, plugin: map_writer, params: {free_thresh: 0.9}}\n"),
+              HasSubstr("bad.yaml:"));
+}
+
+}  // namespace

@@ -144,6 +144,8 @@ class IoPluginsTest : public ::testing::Test {
     std::shared_ptr<const stages::DirtMap> map;
     std::optional<slots::Scene> scene;
     std::set<std::uint64_t> ok_frames;
+    std::optional<CameraIntrinsics> intrinsics;  // of frame 0
+    double first_timestamp = 0;
   };
   static Run run(const GraphConfig& graph, const fs::path& out) {
     RunOptions options;
@@ -151,6 +153,10 @@ class IoPluginsTest : public ::testing::Test {
     Run r;
     options.on_frame = [&](const Frame& f) {
       if (f.ok()) r.ok_frames.insert(f.index);
+      if (f.index == 0) {
+        r.intrinsics = f.intrinsics;
+        r.first_timestamp = f.timestamp;
+      }
     };
     GraphRunner runner(graph, options);
     r.stats = runner.run();
@@ -287,6 +293,10 @@ TEST_F(IoPluginsTest, Ipa2013OnASequenceFolderWritesEveryOutput) {
   EXPECT_EQ(r.ok_frames.count(kBlankFrame), 0u);
   ASSERT_FALSE(r.stats.source_report.empty());
   EXPECT_THAT(r.stats.source_report[0], HasSubstr(std::to_string(kFrames) + " frames"));
+  ASSERT_TRUE(r.intrinsics);  // from camera.yaml
+  EXPECT_DOUBLE_EQ(r.intrinsics->fx, 262.5);
+  EXPECT_EQ(r.intrinsics->width, 320);
+  EXPECT_NEAR(r.first_timestamp, 1305031102.0, 0.05);
 
   // The scene the source published: scene.yaml and labels.xml.
   ASSERT_TRUE(r.scene);
@@ -338,6 +348,8 @@ TEST_F(IoPluginsTest, Ipa2013OnABagWithAGridOffset) {
   ASSERT_TRUE(r.stats.errors.empty()) << r.stats.errors.front();
   EXPECT_EQ(r.stats.frames_in, std::uint64_t(kFrames));
   EXPECT_EQ(r.stats.frames_failed, 0u);
+  EXPECT_FALSE(r.intrinsics);  // bags carry no camera_info
+  EXPECT_NEAR(r.first_timestamp, 1305031102.0, 0.05);
   ASSERT_TRUE(r.scene);
   EXPECT_EQ(r.scene->info.name, "kitchen-food");
   EXPECT_TRUE(r.scene->has_labels);  // kitchen-food.xml beside the bag

@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -92,6 +93,11 @@ void write_data(Data& d) {
     stages::SceneInfo info{scene.scene_name(), scene.floor_name(), scene.dirt_group(), scene.grid()};
     writer.write_scene(info);
     writer.close();
+    // Drop the last depth entry: the reader skips that rgb entry and reports why.
+    std::ifstream in(d.folder / "depth.txt");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text.erase(text.find_last_of('\n', text.size() - 2) + 1);
+    std::ofstream(d.folder / "depth.txt") << text;
   }
   {
     const stages::SyntheticScene scene(small_scene(stages::FloorType::kKitchen, stages::DirtGroup::kFood, 2));
@@ -287,12 +293,15 @@ TEST_F(IoPluginsTest, Ipa2013OnASequenceFolderWritesEveryOutput) {
   const fs::path out = g_data->root / "out_folder";
   const Run r = run(graph, out);
   ASSERT_TRUE(r.stats.errors.empty()) << r.stats.errors.front();
-  EXPECT_EQ(r.stats.frames_in, std::uint64_t(kFrames));
+  EXPECT_EQ(r.stats.frames_in, std::uint64_t(kFrames - 1));  // one rgb entry without depth
   EXPECT_EQ(r.stats.frames_failed, 0u);
   EXPECT_GE(r.stats.frames_skipped, 1u);  // the blank frame
   EXPECT_EQ(r.ok_frames.count(kBlankFrame), 0u);
   ASSERT_FALSE(r.stats.source_report.empty());
-  EXPECT_THAT(r.stats.source_report[0], HasSubstr(std::to_string(kFrames) + " frames"));
+  EXPECT_THAT(r.stats.source_report[0], HasSubstr(std::to_string(kFrames) + " entries, " +
+                                                  std::to_string(kFrames - 1) + " frames, 1 skipped"));
+  ASSERT_GE(r.stats.source_report.size(), 2u);
+  EXPECT_THAT(r.stats.source_report[1], HasSubstr("no depth"));
   ASSERT_TRUE(r.intrinsics);  // from camera.yaml
   EXPECT_DOUBLE_EQ(r.intrinsics->fx, 262.5);
   EXPECT_EQ(r.intrinsics->width, 320);

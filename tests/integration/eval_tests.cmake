@@ -1,8 +1,8 @@
 # `dirtflow eval` end to end (plugins/eval): a small set in the default label, a larger one
 # under the `eval` label (ctest -L eval).
 if(TARGET dirtflow_plugin_eval)
-  foreach(variant eval_test eval_large_test)
-    if(variant STREQUAL eval_test)
+  foreach(variant eval_e2e_test eval_e2e_large_test)
+    if(variant STREQUAL eval_e2e_test)
       set(eval_label unit)
     else()
       set(eval_label eval)
@@ -11,7 +11,7 @@ if(TARGET dirtflow_plugin_eval)
       LIBS nlohmann_json::nlohmann_json dirtflow_thirdparty LABELS ${eval_label})
     target_compile_definitions(${variant} PRIVATE
       DIRTFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DIRTFLOW_EXE="$<TARGET_FILE:dirtflow>")
-    if(variant STREQUAL eval_large_test)
+    if(variant STREQUAL eval_e2e_large_test)
       target_compile_definitions(${variant} PRIVATE DIRTFLOW_EVAL_LARGE)
     endif()
     add_dependencies(${variant} dirtflow dirtflow_plugin_eval ${dirtflow_ipa2013_plugins})

@@ -57,6 +57,7 @@ stages::SynthParams small_scene(stages::FloorType floor, stages::DirtGroup dirt,
   p.cy = 119.5;
   p.frame_count = kFrames;
   p.start_time_s = 1305031102.0;  // ROS time must be positive (bags), like the database's stamps
+  p.texture_resolution_m = 0.004;  // about a pixel's footprint at 320x240; halves the set-up time
   return p;
 }
 
@@ -67,14 +68,16 @@ struct Data {
   fs::path index;   // both plus a missing scene
   stages::DirtLabels folder_labels, bag_labels;
   stages::GridSpec folder_grid;
+  bool written = false;
 };
 
 Data* g_data = nullptr;
 
+// Renders the recordings (once per process; ctest runs each test in its own process, so
+// tests that need no recording do not pay for it).
 void write_data(Data& d) {
-  d.root = fs::temp_directory_path() / ("dirtflow_io_plugins_test_" + std::to_string(getpid()));
-  fs::remove_all(d.root);
-  fs::create_directories(d.root);
+  if (d.written) return;
+  d.written = true;
   stages::SynthWorkspace ws;
   stages::SyntheticFrame f;
   {
@@ -127,7 +130,9 @@ class IoPluginsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     g_data = new Data;
-    write_data(*g_data);
+    g_data->root = fs::temp_directory_path() / ("dirtflow_io_plugins_test_" + std::to_string(getpid()));
+    fs::remove_all(g_data->root);
+    fs::create_directories(g_data->root);
     registry_ = new Registry;
     loader_ = new PluginLoader(*registry_);
     loader_->load_directory(DIRTFLOW_PLUGIN_DIR);
@@ -137,6 +142,11 @@ class IoPluginsTest : public ::testing::Test {
     delete loader_;
     delete registry_;
     delete g_data;
+  }
+
+  static const Data& data() {
+    write_data(*g_data);
+    return *g_data;
   }
 
   static GraphConfig ipa2013_for(const fs::path& input) {
@@ -232,6 +242,7 @@ Cli dirtflow_cli(const std::string& args) {
 // ---------------------------------------------------------------------------
 
 TEST_F(IoPluginsTest, RegistersSourcesSinksAndTheIndexList) {
+  data();
   for (const char* name : {"sequence_folder", "ros_bag"}) {
     const PluginSpec* s = registry_->find(name);
     ASSERT_NE(s, nullptr) << name;
@@ -266,6 +277,7 @@ TEST_F(IoPluginsTest, RegistersSourcesSinksAndTheIndexList) {
 }
 
 TEST_F(IoPluginsTest, IndexExpandsToOneEntryPerSceneWithItsGridOffset) {
+  data();
   const auto entries = registry_->input_list_for(g_data->index)->expand(g_data->index);
   ASSERT_EQ(entries.size(), 3u);
   EXPECT_EQ(entries[0].name, "office-paper2");
@@ -288,6 +300,7 @@ TEST_F(IoPluginsTest, IndexExpandsToOneEntryPerSceneWithItsGridOffset) {
 }
 
 TEST_F(IoPluginsTest, Ipa2013OnASequenceFolderWritesEveryOutput) {
+  data();
   const GraphConfig graph = ipa2013_for(g_data->folder);
   EXPECT_EQ(graph.source.plugin, "sequence_folder");
   const fs::path out = g_data->root / "out_folder";
@@ -349,6 +362,7 @@ TEST_F(IoPluginsTest, Ipa2013OnASequenceFolderWritesEveryOutput) {
 }
 
 TEST_F(IoPluginsTest, Ipa2013OnABagWithAGridOffset) {
+  data();
   GraphConfig graph = ipa2013_for(g_data->bag);
   EXPECT_EQ(graph.source.plugin, "ros_bag");
   graph.source.params.set("grid_offset", std::vector<double>{1.5, 0.0});
@@ -380,6 +394,7 @@ TEST_F(IoPluginsTest, Ipa2013OnABagWithAGridOffset) {
 }
 
 TEST_F(IoPluginsTest, CliRunsAnIndexSceneBySceneAndReportsTheMissingOne) {
+  data();
   const fs::path out = g_data->root / "out_index";
   const Cli r = dirtflow_cli("run " + (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string() +
                              " --input " + g_data->index.string() + " --out " + out.string() + " --quiet");
@@ -403,6 +418,7 @@ TEST_F(IoPluginsTest, CliRunsAnIndexSceneBySceneAndReportsTheMissingOne) {
 // ---- errors ----------------------------------------------------------------
 
 TEST_F(IoPluginsTest, MapWriterWithoutADirtMapIsARunError) {
+  data();
   const std::string yaml = "name: no_map\nsource: {plugin: sequence_folder, params: {path: '" +
                            g_data->folder.string() + "'}}\nsinks:\n  - {name: out, plugin: map_writer}\n";
   const GraphConfig graph = load_graph_string(yaml, "no_map.yaml", *loader_);

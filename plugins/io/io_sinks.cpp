@@ -19,15 +19,12 @@
 //     - name: detections_out
 //       plugin: detections_writer
 //       params: {file: detections.jsonl}
-#include "io_plugins.h"
-
 #include <spdlog/spdlog.h>
-
-#include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
 
 #include "common/plugin_support.h"
 #include "common/slots.h"
@@ -36,6 +33,7 @@
 #include "io/detections_writer.h"
 #include "io/labels.h"
 #include "io/map_writers.h"
+#include "io_plugins.h"
 #include "mosaic/floor_mosaic.h"
 #include "mosaic/map_picture.h"
 
@@ -48,7 +46,9 @@ namespace fs = std::filesystem;
 std::string check_file_name(const std::string& param, const std::string& name) {
   if (name.empty()) return param + " must not be empty";
   if (name.find('/') != std::string::npos || name == "." || name == "..")
-    return param + " must be a file name without folders (the files go into the run's output folder), got '" +
+    return param +
+           " must be a file name without folders (the files go into the run's output folder), got "
+           "'" +
            name + "'";
   return {};
 }
@@ -81,11 +81,13 @@ class MapWriterNode : public Node {
   void finish() override {
     const auto* map_ptr = run_.scene.find(slots::kDirtMap);
     if (!map_ptr || !*map_ptr)
-      throw std::runtime_error("node '" + name_ + "': map_writer needs a dirt_map node upstream (no dirt map was published)");
+      throw std::runtime_error(
+          "node '" + name_ +
+          "': map_writer needs a dirt_map node upstream (no dirt map was published)");
     const stages::DirtMap& map = **map_ptr;
     if (map.grid().empty())
-      throw std::runtime_error("node '" + name_ + "': the dirt map is empty (" + std::to_string(map.frames()) +
-                               " frames mapped); nothing to write");
+      throw std::runtime_error("node '" + name_ + "': the dirt map is empty (" +
+                               std::to_string(map.frames()) + " frames mapped); nothing to write");
     const slots::Scene* scene = run_.scene.find(slots::kScene);
     std::string scene_name = p_.get_string("scene");
     if (scene_name.empty() && scene) scene_name = scene->info.name;
@@ -112,15 +114,16 @@ class MapWriterNode : public Node {
       written.push_back(names.observations);
       if (scene && scene->has_labels) {
         const auto raster = parse_enum(p_, "label_raster", stages::parse_label_raster);
-        stages::write_map_text(out / names.ground_truth, stages::rasterise_labels(scene->labels, map.grid(), raster));
+        stages::write_map_text(out / names.ground_truth,
+                               stages::rasterise_labels(scene->labels, map.grid(), raster));
         written.push_back(names.ground_truth);
       }
     }
     if (p_.get_bool("picture")) {
       written.push_back(write_picture(out, map, scene));
     }
-    log_->info("{} frames, {}x{} cells of {} m -> {}: {}", map.frames(), map.grid().cols, map.grid().rows,
-               map.grid().cell, out.string(), fmt_list(written));
+    log_->info("{} frames, {}x{} cells of {} m -> {}: {}", map.frames(), map.grid().cols,
+               map.grid().rows, map.grid().cell, out.string(), fmt_list(written));
   }
 
  private:
@@ -130,7 +133,8 @@ class MapWriterNode : public Node {
     return s;
   }
 
-  std::string write_picture(const fs::path& out, const stages::DirtMap& map, const slots::Scene* scene) {
+  std::string write_picture(const fs::path& out, const stages::DirtMap& map,
+                            const slots::Scene* scene) {
     stages::MapPictureOptions options;
     options.pixels_per_metre = p_.get_double("pixels_per_metre");
     options.north_up = p_.get_bool("north_up");
@@ -138,20 +142,24 @@ class MapWriterNode : public Node {
     const double extent = std::max(map.grid().cols, map.grid().rows) * map.grid().cell;
     if (extent * options.pixels_per_metre > kMaxPictureSide) {
       const double reduced = std::floor(kMaxPictureSide / extent);
-      log_->warn("map picture: {} px/m would give {:.0f} px; using {} px/m", options.pixels_per_metre,
-                 extent * options.pixels_per_metre, std::max(1.0, reduced));
+      log_->warn("map picture: {} px/m would give {:.0f} px; using {} px/m",
+                 options.pixels_per_metre, extent * options.pixels_per_metre,
+                 std::max(1.0, reduced));
       options.pixels_per_metre = std::max(1.0, reduced);
     }
     const auto* mosaic_ptr = run_.scene.find(slots::kFloorMosaic);
-    const stages::FloorMosaic* mosaic = mosaic_ptr && *mosaic_ptr && !(*mosaic_ptr)->empty() ? mosaic_ptr->get() : nullptr;
+    const stages::FloorMosaic* mosaic =
+        mosaic_ptr && *mosaic_ptr && !(*mosaic_ptr)->empty() ? mosaic_ptr->get() : nullptr;
     stages::MapLayers layers{map.grid(), map.observations(), map.dirty()};
     static const stages::DirtLabels kNoLabels;
-    const cv::Mat picture = stages::render_map_picture(mosaic, layers, scene ? scene->labels : kNoLabels, options);
+    const cv::Mat picture =
+        stages::render_map_picture(mosaic, layers, scene ? scene->labels : kNoLabels, options);
     const fs::path file = out / p_.get_string("picture_file");
     std::vector<uchar> bytes;
     if (!cv::imencode(file.extension().string(), picture, bytes))
       throw std::runtime_error("node '" + name_ + "': cannot encode " + file.string());
-    stages::write_file_atomically(file, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    stages::write_file_atomically(
+        file, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
     return file.filename().string();
   }
 
@@ -170,34 +178,50 @@ void register_map_writer(Registry& registry) {
   spec.kind = PluginKind::kSink;
   spec.stateful = true;
   spec.description =
-      "Writes the dirt map at the end: map_server .pgm/.yaml, the 2012 .map grids and a PNG picture.";
+      "Writes the dirt map at the end: map_server .pgm/.yaml, the 2012 .map grids and a PNG "
+      "picture.";
   spec.params = {
-      ParamSpec::boolean("map_server", true).doc("write <basename>.pgm and <basename>.yaml (ROS map_server)"),
-      ParamSpec::string("basename", "dirt_map").doc("file name (without extension) of the map_server files"),
-      ParamSpec::real("occupied_thresh", d.occupied_thresh).range(0, 1)
+      ParamSpec::boolean("map_server", true)
+          .doc("write <basename>.pgm and <basename>.yaml (ROS map_server)"),
+      ParamSpec::string("basename", "dirt_map")
+          .doc("file name (without extension) of the map_server files"),
+      ParamSpec::real("occupied_thresh", d.occupied_thresh)
+          .range(0, 1)
           .doc("map_server occupied_thresh written to the .yaml"),
-      ParamSpec::real("free_thresh", d.free_thresh).range(0, 1).doc("map_server free_thresh written to the .yaml"),
+      ParamSpec::real("free_thresh", d.free_thresh)
+          .range(0, 1)
+          .doc("map_server free_thresh written to the .yaml"),
       ParamSpec::boolean("text_maps", true)
-          .doc("write the 2012 .map grids: <scene>-dt<T_d>-pv.map, -no.map, and -gt.map when labels are known"),
+          .doc("write the 2012 .map grids: <scene>-dt<T_d>-pv.map, -no.map, and -gt.map when "
+               "labels are known"),
       ParamSpec::string("dirt_threshold_label", "0.15")
-          .doc("T_d in the .map names (a number, written the 2012 way: 0.15); set it to the threshold node's value"),
-      ParamSpec::string("scene", "").doc("scene name in the .map names; empty = the source's scene name"),
+          .doc("T_d in the .map names (a number, written the 2012 way: 0.15); set it to the "
+               "threshold node's value"),
+      ParamSpec::string("scene", "")
+          .doc("scene name in the .map names; empty = the source's scene name"),
       ParamSpec::enumeration("label_raster", "filled", {"filled", "ipa_cross"})
-          .doc("ground-truth cells of a label: its filled rectangle, or the 2012 tool's '+' of its axes"),
-      ParamSpec::boolean("picture", true).doc("write the map picture (floor mosaic, dirty cells, labels)"),
+          .doc("ground-truth cells of a label: its filled rectangle, or the 2012 tool's '+' of its "
+               "axes"),
+      ParamSpec::boolean("picture", true)
+          .doc("write the map picture (floor mosaic, dirty cells, labels)"),
       ParamSpec::string("picture_file", "map.png").doc("file name of the picture (.png or .jpg)"),
-      ParamSpec::real("pixels_per_metre", pic.pixels_per_metre).range(1, 1000).unit_of("px/m")
+      ParamSpec::real("pixels_per_metre", pic.pixels_per_metre)
+          .range(1, 1000)
+          .unit_of("px/m")
           .doc("picture resolution (reduced so that no side exceeds 8000 px)"),
       ParamSpec::boolean("north_up", pic.north_up).doc("world +y up in the picture, like RViz"),
   };
   spec.check = [](const Params& p) {
     if (auto why = check_file_name("basename", p.get_string("basename")); !why.empty()) return why;
-    if (auto why = check_file_name("picture_file", p.get_string("picture_file")); !why.empty()) return why;
+    if (auto why = check_file_name("picture_file", p.get_string("picture_file")); !why.empty())
+      return why;
     const std::string ext = fs::path(p.get_string("picture_file")).extension().string();
     if (ext != ".png" && ext != ".jpg" && ext != ".jpeg")
-      return "picture_file must end in .png, .jpg or .jpeg, got '" + p.get_string("picture_file") + "'";
+      return "picture_file must end in .png, .jpg or .jpeg, got '" + p.get_string("picture_file") +
+             "'";
     if (!parse_number(p.get_string("dirt_threshold_label")))
-      return "dirt_threshold_label must be a number such as 0.15, got '" + p.get_string("dirt_threshold_label") + "'";
+      return "dirt_threshold_label must be a number such as 0.15, got '" +
+             p.get_string("dirt_threshold_label") + "'";
     if (!p.get_string("scene").empty())
       if (auto why = check_file_name("scene", p.get_string("scene")); !why.empty()) return why;
     return map_server_params(p).validate();
@@ -219,7 +243,8 @@ class DetectionsWriterNode : public Node {
   explicit DetectionsWriterNode(const NodeContext& ctx) : log_(ctx.log) {
     std::error_code ec;
     fs::create_directories(ctx.run.output_dir, ec);
-    writer_ = std::make_unique<stages::DetectionsWriter>(ctx.run.output_dir / ctx.params.get_string("file"));
+    writer_ = std::make_unique<stages::DetectionsWriter>(ctx.run.output_dir /
+                                                         ctx.params.get_string("file"));
     file_ = ctx.run.output_dir / ctx.params.get_string("file");
   }
   void process(Frame& frame) override {
@@ -242,7 +267,8 @@ void register_detections_writer(Registry& registry) {
   spec.kind = PluginKind::kSink;
   spec.stateful = true;
   spec.description =
-      "Writes each frame's world detections as JSON Lines (frames skipped upstream are not written).";
+      "Writes each frame's world detections as JSON Lines (frames skipped upstream are not "
+      "written).";
   spec.params = {
       ParamSpec::string("file", "detections.jsonl").doc("file name in the run's output folder"),
   };
@@ -253,7 +279,9 @@ void register_detections_writer(Registry& registry) {
       "  - name: detections_out\n"
       "    plugin: detections_writer\n"
       "    params: {file: detections.jsonl}\n";
-  spec.create_node = [](const NodeContext& ctx) { return std::make_unique<DetectionsWriterNode>(ctx); };
+  spec.create_node = [](const NodeContext& ctx) {
+    return std::make_unique<DetectionsWriterNode>(ctx);
+  };
   registry.add(std::move(spec));
 }
 

@@ -17,8 +17,6 @@
 //   source:
 //     plugin: ros_bag
 //     params: {path: data/carpet-food.bag, cloud_topic: /cam3d/rgb/points, tf_topics: [/tf]}
-#include "io_plugins.h"
-
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -34,6 +32,7 @@
 #include "io/labels.h"
 #include "io/rgbd_reader.h"
 #include "io/sequence_folder.h"
+#include "io_plugins.h"
 
 namespace dirtflow::plugins::io {
 namespace {
@@ -47,13 +46,19 @@ ParamSchema common_params() {
   return {
       ParamSpec::string("path", "").doc("the recording to read (set by --input); required"),
       ParamSpec::string("labels", "")
-          .doc("ground-truth label file; empty = labels.xml in the folder / <scene>.xml beside the bag"),
+          .doc("ground-truth label file; empty = labels.xml in the folder / <scene>.xml beside the "
+               "bag"),
       ParamSpec::reals("grid_offset", {})
           .unit_of("m")
-          .doc("[x, y]: centre of the 2012 tool's evaluation grid when scene.yaml names none; [] = none"),
-      ParamSpec::real("grid_size_m", 10.0).range(0.1, 1000).unit_of("m")
+          .doc("[x, y]: centre of the 2012 tool's evaluation grid when scene.yaml names none; [] = "
+               "none"),
+      ParamSpec::real("grid_size_m", 10.0)
+          .range(0.1, 1000)
+          .unit_of("m")
           .doc("edge of the grid around grid_offset (2012 tool: 10)"),
-      ParamSpec::real("cell", 0.05).range(0.005, 10).unit_of("m")
+      ParamSpec::real("cell", 0.05)
+          .range(0.005, 10)
+          .unit_of("m")
           .doc("cell edge of the grid around grid_offset (2012 tool: 0.05)"),
   };
 }
@@ -69,7 +74,8 @@ std::string check_common(const Params& p) {
 const std::string& required_path(const NodeContext& ctx, const std::string& plugin) {
   const std::string& path = ctx.params.get_string("path");
   if (path.empty())
-    throw std::invalid_argument("source '" + plugin + "': parameter 'path' is empty (set it in the graph or give --input)");
+    throw std::invalid_argument(
+        "source '" + plugin + "': parameter 'path' is empty (set it in the graph or give --input)");
   return path;
 }
 
@@ -83,9 +89,11 @@ slots::Scene scene_for(const fs::path& path, const Params& p) {
     entry.name = scene.info.name;
     entry.path = path;
     entry.offset = {offset[0], offset[1]};
-    scene.info.grid = stages::grid_for_index_entry(entry, p.get_double("grid_size_m"), p.get_double("cell"));
+    scene.info.grid =
+        stages::grid_for_index_entry(entry, p.get_double("grid_size_m"), p.get_double("cell"));
   }
-  const fs::path labels = p.get_string("labels").empty() ? stages::labels_path_for(path) : fs::path(p.get_string("labels"));
+  const fs::path labels = p.get_string("labels").empty() ? stages::labels_path_for(path)
+                                                         : fs::path(p.get_string("labels"));
   std::error_code ec;
   if (fs::is_regular_file(labels, ec)) {
     scene.labels = stages::read_labels(labels);
@@ -99,17 +107,20 @@ slots::Scene scene_for(const fs::path& path, const Params& p) {
 /// A source over any RgbdReader.
 class ReaderSource : public Source {
  public:
-  ReaderSource(const NodeContext& ctx, const fs::path& path, std::unique_ptr<stages::RgbdReader> reader)
+  ReaderSource(const NodeContext& ctx, const fs::path& path,
+               std::unique_ptr<stages::RgbdReader> reader)
       : reader_(std::move(reader)) {
     slots::Scene scene = scene_for(path, ctx.params);
     const auto size = reader_->size();
     std::string grid = "no grid";
     if (scene.info.grid)
-      grid = "grid " + std::to_string(scene.info.grid->cols) + "x" + std::to_string(scene.info.grid->rows) +
-             " cells of " + stages::format_double(scene.info.grid->cell) + " m";
+      grid = "grid " + std::to_string(scene.info.grid->cols) + "x" +
+             std::to_string(scene.info.grid->rows) + " cells of " +
+             stages::format_double(scene.info.grid->cell) + " m";
     ctx.log->info("scene '{}' from {}: {} frames, {}, {}", scene.info.name, path.string(),
                   size ? std::to_string(*size) : std::string("?"), grid,
-                  scene.has_labels ? std::to_string(scene.labels.size()) + " labels" : std::string("no labels"));
+                  scene.has_labels ? std::to_string(scene.labels.size()) + " labels"
+                                   : std::string("no labels"));
     ctx.run.scene.set(slots::kScene, std::move(scene));
   }
 
@@ -130,7 +141,8 @@ class ReaderSource : public Source {
     std::vector<std::string> lines{r.summary()};
     for (const auto& example : r.examples) lines.push_back("  skipped: " + example);
     if (r.skipped > r.examples.size())
-      lines.push_back("  (" + std::to_string(r.skipped - r.examples.size()) + " more skips not listed)");
+      lines.push_back("  (" + std::to_string(r.skipped - r.examples.size()) +
+                      " more skips not listed)");
     return lines;
   }
 
@@ -153,10 +165,12 @@ void register_sequence_folder(Registry& registry) {
   PluginSpec spec;
   spec.name = "sequence_folder";
   spec.kind = PluginKind::kSource;
-  spec.description = "Reads a TUM RGB-D sequence folder (rgb.txt, depth.txt, groundtruth.txt, camera.yaml).";
+  spec.description =
+      "Reads a TUM RGB-D sequence folder (rgb.txt, depth.txt, groundtruth.txt, camera.yaml).";
   spec.params = common_params();
   spec.params.push_back(ParamSpec::real("max_time_difference", d.max_time_difference_s)
-                            .range(1e-6, 10).unit_of("s")
+                            .range(1e-6, 10)
+                            .unit_of("s")
                             .doc("rgb-depth and rgb-pose association window (TUM associate.py)"));
   spec.check = [](const Params& p) { return check_common(p); };
   spec.accepts_input = [](const fs::path& path) {
@@ -172,7 +186,8 @@ void register_sequence_folder(Registry& registry) {
     stages::ReaderOptions options;
     options.max_time_difference_s = ctx.params.get_double("max_time_difference");
     require_valid(options.validate(), ctx.node_name);
-    return std::make_unique<ReaderSource>(ctx, path, std::make_unique<stages::SequenceFolderReader>(path, options));
+    return std::make_unique<ReaderSource>(
+        ctx, path, std::make_unique<stages::SequenceFolderReader>(path, options));
   };
   registry.add(std::move(spec));
 }
@@ -185,20 +200,28 @@ void register_ros_bag(Registry& registry) {
   PluginSpec spec;
   spec.name = "ros_bag";
   spec.kind = PluginKind::kSource;
-  spec.description = "Reads a ROS 1 bag of PointCloud2 clouds with poses from tf (the IPA dirt database).";
+  spec.description =
+      "Reads a ROS 1 bag of PointCloud2 clouds with poses from tf (the IPA dirt database).";
   spec.params = common_params();
-  spec.params.push_back(ParamSpec::string("cloud_topic", d.cloud_topic).doc("sensor_msgs/PointCloud2 topic"));
+  spec.params.push_back(
+      ParamSpec::string("cloud_topic", d.cloud_topic).doc("sensor_msgs/PointCloud2 topic"));
   spec.params.push_back(ParamSpec::strings("tf_topics", d.tf_topics)
                             .doc("tf topics; one named tf_static is loaded as static"));
-  spec.params.push_back(ParamSpec::string("map_frame", d.map_frame).doc("world frame ('/map' and 'map' alike)"));
-  spec.params.push_back(ParamSpec::boolean("strict_transforms", d.strict_transforms)
-                            .doc("a cloud without a transform fails the run instead of being skipped"));
-  spec.params.push_back(ParamSpec::real("tf_wait_s", d.tf_wait_s).range(0, 3600).unit_of("s")
-                            .doc("how far tf may run past a cloud's stamp before its transform counts as missing"));
+  spec.params.push_back(
+      ParamSpec::string("map_frame", d.map_frame).doc("world frame ('/map' and 'map' alike)"));
+  spec.params.push_back(
+      ParamSpec::boolean("strict_transforms", d.strict_transforms)
+          .doc("a cloud without a transform fails the run instead of being skipped"));
+  spec.params.push_back(
+      ParamSpec::real("tf_wait_s", d.tf_wait_s)
+          .range(0, 3600)
+          .unit_of("s")
+          .doc("how far tf may run past a cloud's stamp before its transform counts as missing"));
   spec.check = [](const Params& p) {
     if (auto why = check_common(p); !why.empty()) return why;
     if (p.get_string("cloud_topic").empty()) return std::string("cloud_topic must not be empty");
-    if (p.get_strings("tf_topics").empty()) return std::string("tf_topics must name at least one topic");
+    if (p.get_strings("tf_topics").empty())
+      return std::string("tf_topics must name at least one topic");
     if (p.get_string("map_frame").empty()) return std::string("map_frame must not be empty");
     return std::string();
   };
@@ -212,7 +235,8 @@ void register_ros_bag(Registry& registry) {
   spec.example =
       "source:\n"
       "  plugin: ros_bag\n"
-      "  params: {path: data/carpet-food.bag, cloud_topic: /cam3d/rgb/points, tf_topics: [/tf], map_frame: map}\n";
+      "  params: {path: data/carpet-food.bag, cloud_topic: /cam3d/rgb/points, tf_topics: [/tf], "
+      "map_frame: map}\n";
   spec.create_source = [](const NodeContext& ctx) -> std::unique_ptr<Source> {
     const fs::path path = required_path(ctx, "ros_bag");
     const Params& p = ctx.params;
@@ -223,7 +247,8 @@ void register_ros_bag(Registry& registry) {
     options.strict_transforms = p.get_bool("strict_transforms");
     options.tf_wait_s = p.get_double("tf_wait_s");
     require_valid(options.validate(), ctx.node_name);
-    return std::make_unique<ReaderSource>(ctx, path, std::make_unique<stages::BagReader>(path, options));
+    return std::make_unique<ReaderSource>(ctx, path,
+                                          std::make_unique<stages::BagReader>(path, options));
   };
   registry.add(std::move(spec));
 }
@@ -256,25 +281,29 @@ bool looks_like_database_index(const fs::path& path) {
   }
   if (meaningful.size() < 2) return false;
   const std::string& count = meaningful[1];
-  return !count.empty() && std::all_of(count.begin(), count.end(), [](unsigned char c) { return std::isdigit(c); });
+  return !count.empty() &&
+         std::all_of(count.begin(), count.end(), [](unsigned char c) { return std::isdigit(c); });
 }
 
 void register_database_index(Registry& registry) {
   InputListSpec spec;
   spec.name = "dirt_database_index";
   spec.description =
-      "The 2012 dirt_database.txt: a folder, a scene count, then 'scene x y' per line (grid offset, m)";
+      "The 2012 dirt_database.txt: a folder, a scene count, then 'scene x y' per line (grid "
+      "offset, m)";
   spec.accepts = looks_like_database_index;
   spec.expand = [](const fs::path& path) {
     stages::DatabaseIndexOptions options;
-    options.require_existing = false;  // a missing scene is reported when its run starts; the rest run
+    options.require_existing =
+        false;  // a missing scene is reported when its run starts; the rest run
     std::vector<InputEntry> entries;
     for (const stages::IndexEntry& e : stages::read_database_index(path, options)) {
       InputEntry entry;
       entry.name = e.name;
       entry.path = e.path.lexically_normal();  // "db/./x.bag" -> "db/x.bag" in messages
-      entry.source_params.emplace_back(
-          "grid_offset", "[" + stages::format_double(e.offset.x()) + ", " + stages::format_double(e.offset.y()) + "]");
+      entry.source_params.emplace_back("grid_offset",
+                                       "[" + stages::format_double(e.offset.x()) + ", " +
+                                           stages::format_double(e.offset.y()) + "]");
       entries.push_back(std::move(entry));
     }
     return entries;

@@ -3,20 +3,14 @@
 // frames, and the `dirtflow` executable run on a database index that lists both plus a
 // missing scene. Checks the outputs against the published dirt map: map_server files
 // (yaml-cpp + OpenCV), the 2012 .map grids, map.png and detections.jsonl.
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <dirtflow/graph.h>
 #include <dirtflow/plugin_loader.h>
 #include <dirtflow/runner.h>
-
-#include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <yaml-cpp/yaml.h>
-
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <array>
 #include <cstdio>
@@ -24,6 +18,9 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <sstream>
 #include <string>
@@ -45,7 +42,8 @@ using ::testing::HasSubstr;
 constexpr int kFrames = 8;
 constexpr int kBlankFrame = 3;  // written without depth: segmentation skips it
 
-stages::SynthParams small_scene(stages::FloorType floor, stages::DirtGroup dirt, std::uint64_t seed) {
+stages::SynthParams small_scene(stages::FloorType floor, stages::DirtGroup dirt,
+                                std::uint64_t seed) {
   stages::SynthParams p;
   p.seed = seed;
   p.floor = floor;
@@ -56,7 +54,7 @@ stages::SynthParams small_scene(stages::FloorType floor, stages::DirtGroup dirt,
   p.cx = 159.5;
   p.cy = 119.5;
   p.frame_count = kFrames;
-  p.start_time_s = 1305031102.0;  // ROS time must be positive (bags), like the database's stamps
+  p.start_time_s = 1305031102.0;   // ROS time must be positive (bags), like the database's stamps
   p.texture_resolution_m = 0.004;  // about a pixel's footprint at 320x240; halves the set-up time
   return p;
 }
@@ -81,7 +79,8 @@ void write_data(Data& d) {
   stages::SynthWorkspace ws;
   stages::SyntheticFrame f;
   {
-    const stages::SyntheticScene scene(small_scene(stages::FloorType::kOffice, stages::DirtGroup::kPaper2, 1));
+    const stages::SyntheticScene scene(
+        small_scene(stages::FloorType::kOffice, stages::DirtGroup::kPaper2, 1));
     d.folder = d.root / scene.scene_name();
     stages::CameraConfig camera{scene.intrinsics(), scene.depth_scale()};
     stages::SequenceFolderWriter writer(d.folder, camera);
@@ -93,7 +92,8 @@ void write_data(Data& d) {
     d.folder_labels = scene.labels();
     d.folder_grid = scene.grid();
     writer.write_labels(scene.labels());
-    stages::SceneInfo info{scene.scene_name(), scene.floor_name(), scene.dirt_group(), scene.grid()};
+    stages::SceneInfo info{scene.scene_name(), scene.floor_name(), scene.dirt_group(),
+                           scene.grid()};
     writer.write_scene(info);
     writer.close();
     // Drop the last depth entry: the reader skips that rgb entry and reports why.
@@ -103,18 +103,21 @@ void write_data(Data& d) {
     std::ofstream(d.folder / "depth.txt") << text;
   }
   {
-    const stages::SyntheticScene scene(small_scene(stages::FloorType::kKitchen, stages::DirtGroup::kFood, 2));
+    const stages::SyntheticScene scene(
+        small_scene(stages::FloorType::kKitchen, stages::DirtGroup::kFood, 2));
     d.bag = d.root / (scene.scene_name() + ".bag");
     stages::BagWriter writer(d.bag);
     double last = 0;
     for (int i = 0; i < kFrames; ++i) {
       scene.render(i, f, ws);
-      writer.write_tf("/tf", f.timestamp, {{"map", "cam3d_link", f.timestamp, f.world_from_camera}}, true);
+      writer.write_tf("/tf", f.timestamp, {{"map", "cam3d_link", f.timestamp, f.world_from_camera}},
+                      true);
       writer.write_cloud("/cam3d/rgb/points", f.timestamp, f.cloud, "/cam3d_link");
       last = f.timestamp;
     }
     // tf past the last cloud, so every cloud's transform is known to be complete.
-    writer.write_tf("/tf", last + 0.05, {{"map", "cam3d_link", last + 0.05, scene.pose(kFrames - 1)}}, true);
+    writer.write_tf("/tf", last + 0.05,
+                    {{"map", "cam3d_link", last + 0.05, scene.pose(kFrames - 1)}}, true);
     writer.close();
     d.bag_labels = scene.labels();
     stages::write_labels(d.root / (scene.scene_name() + ".xml"), scene.labels());
@@ -130,7 +133,8 @@ class IoPluginsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     g_data = new Data;
-    g_data->root = fs::temp_directory_path() / ("dirtflow_io_plugins_test_" + std::to_string(getpid()));
+    g_data->root =
+        fs::temp_directory_path() / ("dirtflow_io_plugins_test_" + std::to_string(getpid()));
     fs::remove_all(g_data->root);
     fs::create_directories(g_data->root);
     registry_ = new Registry;
@@ -150,7 +154,8 @@ class IoPluginsTest : public ::testing::Test {
   }
 
   static GraphConfig ipa2013_for(const fs::path& input) {
-    GraphConfig graph = load_graph_file(fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml", *loader_);
+    GraphConfig graph =
+        load_graph_file(fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml", *loader_);
     replace_source_for_input(graph, *registry_, input);
     return graph;
   }
@@ -206,7 +211,8 @@ void expect_map_server_matches(const fs::path& base, const stages::DirtMap& map)
   ASSERT_EQ(pgm.type(), CV_8UC1);
   ASSERT_EQ(pgm.cols, map.grid().cols);
   ASSERT_EQ(pgm.rows, map.grid().rows);
-  const cv::Mat expected = stages::map_server_image(map.grid(), map.dirty(), map.observations() > 0);
+  const cv::Mat expected =
+      stages::map_server_image(map.grid(), map.dirty(), map.observations() > 0);
   EXPECT_EQ(cv::norm(pgm, expected, cv::NORM_INF), 0.0);
   EXPECT_GT(cv::countNonZero(pgm != stages::kMapUnobserved), 0) << "no observed cell";
 }
@@ -229,7 +235,8 @@ struct Cli {
   std::string output;
 };
 Cli dirtflow_cli(const std::string& args) {
-  const std::string cmd = "DIRTFLOW_LOG_LEVEL=warn " + std::string(DIRTFLOW_EXE) + " " + args + " 2>&1";
+  const std::string cmd =
+      "DIRTFLOW_LOG_LEVEL=warn " + std::string(DIRTFLOW_EXE) + " " + args + " 2>&1";
   Cli r;
   FILE* pipe = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
@@ -273,7 +280,8 @@ TEST_F(IoPluginsTest, RegistersSourcesSinksAndTheIndexList) {
   EXPECT_EQ(list->name, "dirt_database_index");
   EXPECT_EQ(registry_->input_list_for(g_data->bag), nullptr);
   EXPECT_EQ(registry_->input_list_for(g_data->folder), nullptr);
-  EXPECT_EQ(registry_->input_list_for(g_data->folder / "rgb.txt"), nullptr);  // line 2 is not a count
+  EXPECT_EQ(registry_->input_list_for(g_data->folder / "rgb.txt"),
+            nullptr);  // line 2 is not a count
 }
 
 TEST_F(IoPluginsTest, IndexExpandsToOneEntryPerSceneWithItsGridOffset) {
@@ -281,9 +289,11 @@ TEST_F(IoPluginsTest, IndexExpandsToOneEntryPerSceneWithItsGridOffset) {
   const auto entries = registry_->input_list_for(g_data->index)->expand(g_data->index);
   ASSERT_EQ(entries.size(), 3u);
   EXPECT_EQ(entries[0].name, "office-paper2");
-  EXPECT_EQ(entries[0].path.lexically_normal(), (g_data->root / "office-paper2").lexically_normal());
+  EXPECT_EQ(entries[0].path.lexically_normal(),
+            (g_data->root / "office-paper2").lexically_normal());
   EXPECT_EQ(entries[1].name, "kitchen-food");
-  EXPECT_EQ(entries[1].path.lexically_normal(), (g_data->root / "kitchen-food.bag").lexically_normal());
+  EXPECT_EQ(entries[1].path.lexically_normal(),
+            (g_data->root / "kitchen-food.bag").lexically_normal());
   EXPECT_EQ(entries[2].name, "missing-scene");  // kept: reported when its run starts
   ASSERT_EQ(entries[1].source_params.size(), 1u);
   EXPECT_EQ(entries[1].source_params[0].first, "grid_offset");
@@ -311,8 +321,9 @@ TEST_F(IoPluginsTest, Ipa2013OnASequenceFolderWritesEveryOutput) {
   EXPECT_GE(r.stats.frames_skipped, 1u);  // the blank frame
   EXPECT_EQ(r.ok_frames.count(kBlankFrame), 0u);
   ASSERT_FALSE(r.stats.source_report.empty());
-  EXPECT_THAT(r.stats.source_report[0], HasSubstr(std::to_string(kFrames) + " entries, " +
-                                                  std::to_string(kFrames - 1) + " frames, 1 skipped"));
+  EXPECT_THAT(r.stats.source_report[0],
+              HasSubstr(std::to_string(kFrames) + " entries, " + std::to_string(kFrames - 1) +
+                        " frames, 1 skipped"));
   ASSERT_GE(r.stats.source_report.size(), 2u);
   EXPECT_THAT(r.stats.source_report[1], HasSubstr("no depth"));
   ASSERT_TRUE(r.intrinsics);  // from camera.yaml
@@ -337,11 +348,17 @@ TEST_F(IoPluginsTest, Ipa2013OnASequenceFolderWritesEveryOutput) {
 
   const auto names = stages::map_text_names("office-paper2", 0.15);
   EXPECT_EQ(names.detections, "office-paper2-dt0.15-pv.map");
-  EXPECT_EQ(cv::norm(stages::read_map_text(out / names.detections), as_double(map.detections()), cv::NORM_INF), 0.0);
-  EXPECT_EQ(cv::norm(stages::read_map_text(out / names.observations), as_double(map.observations()), cv::NORM_INF), 0.0);
-  const cv::Mat gt = stages::rasterise_labels(g_data->folder_labels, map.grid(), stages::LabelRaster::filled);
+  EXPECT_EQ(cv::norm(stages::read_map_text(out / names.detections), as_double(map.detections()),
+                     cv::NORM_INF),
+            0.0);
+  EXPECT_EQ(cv::norm(stages::read_map_text(out / names.observations), as_double(map.observations()),
+                     cv::NORM_INF),
+            0.0);
+  const cv::Mat gt =
+      stages::rasterise_labels(g_data->folder_labels, map.grid(), stages::LabelRaster::filled);
   EXPECT_GT(cv::countNonZero(gt), 0);
-  EXPECT_EQ(cv::norm(stages::read_map_text(out / names.ground_truth), as_double(gt), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(stages::read_map_text(out / names.ground_truth), as_double(gt), cv::NORM_INF),
+            0.0);
 
   const cv::Mat picture = cv::imread((out / "map.png").string(), cv::IMREAD_COLOR);
   ASSERT_FALSE(picture.empty());
@@ -396,8 +413,9 @@ TEST_F(IoPluginsTest, Ipa2013OnABagWithAGridOffset) {
 TEST_F(IoPluginsTest, CliRunsAnIndexSceneBySceneAndReportsTheMissingOne) {
   data();
   const fs::path out = g_data->root / "out_index";
-  const Cli r = dirtflow_cli("run " + (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string() +
-                             " --input " + g_data->index.string() + " --out " + out.string() + " --quiet");
+  const Cli r =
+      dirtflow_cli("run " + (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string() +
+                   " --input " + g_data->index.string() + " --out " + out.string() + " --quiet");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr("missing-scene"));
   EXPECT_THAT(r.output, HasSubstr("2 of 3 scenes"));
@@ -420,7 +438,8 @@ TEST_F(IoPluginsTest, CliRunsAnIndexSceneBySceneAndReportsTheMissingOne) {
 TEST_F(IoPluginsTest, MapWriterWithoutADirtMapIsARunError) {
   data();
   const std::string yaml = "name: no_map\nsource: {plugin: sequence_folder, params: {path: '" +
-                           g_data->folder.string() + "'}}\nsinks:\n  - {name: out, plugin: map_writer}\n";
+                           g_data->folder.string() +
+                           "'}}\nsinks:\n  - {name: out, plugin: map_writer}\n";
   const GraphConfig graph = load_graph_string(yaml, "no_map.yaml", *loader_);
   const Run r = run(graph, g_data->root / "out_no_map");
   ASSERT_EQ(r.stats.errors.size(), 1u);
@@ -428,8 +447,8 @@ TEST_F(IoPluginsTest, MapWriterWithoutADirtMapIsARunError) {
 }
 
 TEST_F(IoPluginsTest, SourceWithoutPathCannotStart) {
-  const GraphConfig graph =
-      load_graph_string("name: no_path\nsource: {plugin: sequence_folder}\n", "no_path.yaml", *loader_);
+  const GraphConfig graph = load_graph_string("name: no_path\nsource: {plugin: sequence_folder}\n",
+                                              "no_path.yaml", *loader_);
   RunOptions options;
   options.output_dir = g_data->root / "out_no_path";
   GraphRunner runner(graph, options);
@@ -455,25 +474,31 @@ TEST_F(IoPluginsTest, MissingBagNamesTheFile) {
 }
 
 TEST_F(IoPluginsTest, BadParametersFailGraphValidationWithPositions) {
-  const std::string base = "name: bad\nsource: {plugin: sequence_folder, params: {path: x, grid_offset: ";
+  const std::string base =
+      "name: bad\nsource: {plugin: sequence_folder, params: {path: x, grid_offset: ";
   auto error_of = [&](const std::string& yaml) {
     try {
       load_graph_string(yaml, "bad.yaml", *loader_);
     } catch (const ConfigError& e) {
-      return std::string(e.what()) + (e.diagnostics().empty() ? "" : " | " + e.diagnostics()[0].str());
+      return std::string(e.what()) +
+             (e.diagnostics().empty() ? "" : " | " + e.diagnostics()[0].str());
     }
     return std::string("no error");
   };
   EXPECT_THAT(error_of(base + "[1, 2, 3]}}\n"), HasSubstr("grid_offset must be [] or [x, y]"));
-  const std::string src = "name: bad\nsource: {plugin: sequence_folder, params: {path: x}}\nsinks:\n";
+  const std::string src =
+      "name: bad\nsource: {plugin: sequence_folder, params: {path: x}}\nsinks:\n";
   EXPECT_THAT(error_of(src + "  - {name: o, plugin: map_writer, params: {basename: a/b}}\n"),
               HasSubstr("basename must be a file name"));
-  EXPECT_THAT(error_of(src + "  - {name: o, plugin: map_writer, params: {dirt_threshold_label: high}}\n"),
-              HasSubstr("dirt_threshold_label must be a number"));
-  EXPECT_THAT(error_of(src + "  - {name: o, plugin: map_writer, params: {picture_file: map.gif}}\n"),
-              HasSubstr("picture_file must end in .png"));
-  EXPECT_THAT(error_of(src + "  - {name: o, plugin: detections_writer, params: {file: ../x.jsonl}}\n"),
-              HasSubstr("file must be a file name"));
+  EXPECT_THAT(
+      error_of(src + "  - {name: o, plugin: map_writer, params: {dirt_threshold_label: high}}\n"),
+      HasSubstr("dirt_threshold_label must be a number"));
+  EXPECT_THAT(
+      error_of(src + "  - {name: o, plugin: map_writer, params: {picture_file: map.gif}}\n"),
+      HasSubstr("picture_file must end in .png"));
+  EXPECT_THAT(
+      error_of(src + "  - {name: o, plugin: detections_writer, params: {file: ../x.jsonl}}\n"),
+      HasSubstr("file must be a file name"));
   EXPECT_THAT(error_of(src + "  - {name: o, plugin: map_writer, params: {free_thresh: 0.9}}\n"),
               HasSubstr("bad.yaml:"));
 }

@@ -33,18 +33,22 @@ nodes:
     plugin: birdseye_warp
     params: {pixels_per_metre: 300.0, max_distance: 3.0, homography: closed_form}
 
-  # Spectral residual, the paper's arithmetic (squared magnitude summed over the
-  # channels): on a clean floor it stays below T_d where the reference's
-  # unsquared |Re| does not; log guard on.
+  # Spectral residual with the reference arithmetic (unsquared |Re|); log guard on.
+  # Measured (`dirtflow eval`, 20 synthetic scenes, 4 floors x fuzz/stones/paper2/
+  # clean, 25 frames): the paper's squared variant puts dirt far below the
+  # artificial dots, so at T_d 0.15 it found 15 % of the items (IPA R 0.22 at
+  # T_c 25); this variant at T_d 0.15, T_c 50: IPA R 0.81, P 0.54, 65 % of items.
+  # 6 blur passes (P 0.95 but R 0.69) and ratio 0.125 / 0.5 were worse.
   - name: saliency
     plugin: spectral_residual_saliency
-    params: {variant: paper, image_size_ratio: 0.25, blur_iterations: 3, log_epsilon: 1.0e-9}
+    params: {variant: reference, image_size_ratio: 0.25, blur_iterations: 3, log_epsilon: 1.0e-9}
 
-  # Normalisation against four artificial dots, the paper's eq. 15-17; M is the
-  # measured default for the paper variant.
+  # Normalisation against four artificial dots: D / max(max D_a, M), M the
+  # variant's measured default. The paper's eq. 15-17 scale (mode: paper) gives
+  # the same ranking; reference mode goes with the reference variant above (eval).
   - name: normalise
     plugin: artificial_dirt_normalise
-    params: {mode: paper}
+    params: {mode: reference}
 
   # Line removal beside the saliency branch (the paper's best system has it on).
   - name: lines
@@ -61,9 +65,11 @@ nodes:
 
   # 5 cm cells; a detection counts in every cell its rectangle covers; a cell is
   # observed only where a detection could have happened (the warped valid view).
+  # T_c 0.5 (eval, same 20 scenes, T_d 0.15): wood/tile texture is salient in
+  # fewer frames than dirt; T_c 0.25 gave R 0.87, P 0.36, T_c 0.5 R 0.81, P 0.54.
   - name: map
     plugin: dirt_map
-    params: {cell: 0.05, footprint: filled, observations: visible_view, dirty_ratio: 0.25}
+    params: {cell: 0.05, footprint: filled, observations: visible_view, dirty_ratio: 0.5}
 
   # A picture of the floor for the map picture (every 2nd frame is plenty).
   - name: mosaic

@@ -7,7 +7,8 @@
 //
 // Per graph, the dirt_threshold and dirt_map nodes are replaced by one multi_threshold_map
 // node configured from their parameters and the T_d list, sinks are dropped, and the graph
-// runs once per scene (in parallel, --jobs scenes at a time). Per scene and T_d the metrics
+// runs once per scene (in parallel, --jobs scenes at a time). The fixed T_d is each graph's
+// own dirt_threshold unless --fixed-threshold names one (it is added to the sweep). Per scene and T_d the metrics
 // of stages/eval; outputs in --out: curves.csv, objects.csv, scenes.csv, items.csv,
 // eval.json, summary.md, <graph>/<scene>/*.map (the 2012 files), <graph>/<scene>/map.png,
 // and the plots (plots/*.png, drawn by plot_eval.py with python3-matplotlib).
@@ -105,7 +106,7 @@ const ParamSpec* find_param(const PluginSpec& spec, const std::string& name) {
 
 // The graph with its threshold and map replaced by one multi_threshold_map node.
 EvalGraph make_eval_graph(GraphConfig graph, const Registry& registry,
-                          const std::vector<double>& thresholds, double fixed) {
+                          std::vector<double> thresholds, std::optional<double> fixed_arg) {
   const PluginSpec* multi = registry.find("multi_threshold_map");
   if (!multi) throw std::runtime_error("plugin multi_threshold_map not registered");
   auto find = [&](const std::string& plugin) -> const NodeConfig* {
@@ -122,6 +123,12 @@ EvalGraph make_eval_graph(GraphConfig graph, const Registry& registry,
   };
   const NodeConfig threshold = *find("dirt_threshold");
   const NodeConfig map = *find("dirt_map");
+  // The fixed T_d: --fixed-threshold, else the graph's own (0.15 in the reference graphs).
+  const double fixed = fixed_arg ? *fixed_arg : threshold.params.get_double("dirt_threshold");
+  if (std::none_of(thresholds.begin(), thresholds.end(),
+                   [&](double t) { return std::abs(t - fixed) < 1e-9; }))
+    thresholds.push_back(fixed);
+  std::sort(thresholds.begin(), thresholds.end());
 
   NodeConfig node;
   node.name = map.name;  // keeps the name people know from the graph
@@ -424,7 +431,7 @@ int run_eval(CommandContext& ctx) {
   std::string floors_text, groups_text, seeds_text = "1", log_level = "warn";
   std::vector<std::string> compare, inputs, sets;
   bool synthetic = false, no_plots = false, no_maps = false, no_pictures = false;
-  double fixed = 0.15;
+  double fixed = -1;
   long long frames = 0;
   int jobs = 0;
   app.add_option("--graph,-g", graph_file, "graph to evaluate")->capture_default_str();
@@ -437,7 +444,7 @@ int run_eval(CommandContext& ctx) {
   app.add_option("--seeds", seeds_text, "synthetic: comma-separated seeds")->capture_default_str();
   app.add_option("--out,-o", out, "output folder")->required();
   app.add_option("--thresholds", thresholds_text, "dirt thresholds T_d to sweep")->capture_default_str();
-  app.add_option("--fixed-threshold", fixed, "the fixed T_d of the summary")->capture_default_str();
+  app.add_option("--fixed-threshold", fixed, "the fixed T_d of the summary (default: each graph's own dirt_threshold)");
   app.add_option("--jobs,-j", jobs, "scenes at a time (default: cores, 1 thread each)");
   app.add_option("--set", sets, "node.param=value for every graph (as in `dirtflow run`)");
   app.add_option("--log-level", log_level, "engine log level")->capture_default_str();
@@ -460,10 +467,8 @@ int run_eval(CommandContext& ctx) {
   std::vector<double> thresholds;
   try {
     thresholds = parse_thresholds(thresholds_text);
-    if (!(fixed >= 0 && fixed <= 1)) throw std::invalid_argument("--fixed-threshold must be in [0, 1]");
-    if (std::none_of(thresholds.begin(), thresholds.end(), [&](double t) { return std::abs(t - fixed) < 1e-9; }))
-      thresholds.push_back(fixed);
-    std::sort(thresholds.begin(), thresholds.end());
+    if (fixed != -1 && !(fixed >= 0 && fixed <= 1))
+      throw std::invalid_argument("--fixed-threshold must be in [0, 1]");
   } catch (const std::invalid_argument& e) {
     std::cerr << "dirtflow eval: " << e.what() << "\n";
     return kUsage;
@@ -514,7 +519,7 @@ int run_eval(CommandContext& ctx) {
     for (const auto& s : sets) overrides.push_back(parse_override(s));
     for (const auto& file : graph_files)
       graphs.push_back(make_eval_graph(load_graph_file(file, ctx.loader, overrides), registry,
-                                       thresholds, fixed));
+                                       thresholds, fixed == -1 ? std::nullopt : std::optional<double>(fixed)));
   } catch (const ConfigError& e) {
     for (const auto& d : e.diagnostics()) std::cerr << d.str() << "\n";
     return kUsage;

@@ -310,22 +310,24 @@ std::string summary_markdown(const std::vector<GraphEval>& graphs) {
   const EvalParams& p0 = graphs.front().params;
   o << "Cell metric: the 2012 IPA tool's (T_c = 1 ... 100 %, +-" << p0.tolerance_cells
     << " cells for TP/FP, none for FN, unobserved cells skipped) and strict (tolerance 0). "
-    << "Operating point: fixed T_d = " << format_double(p0.fixed_dirt_threshold)
-    << ", T_c = " << p0.cell_threshold << " %. Objects: an item is found when a dirty cell at "
+    << "Operating point: the fixed T_d and T_c of each graph (first graph: T_d = "
+    << format_double(p0.fixed_dirt_threshold) << ", T_c = " << p0.cell_threshold
+    << " %). Objects: an item is found when a dirty cell at "
     << "the operating point lies within " << p0.tolerance_cells
     << " cells of its footprint; a false alarm is a dirty region near no item.\n\n";
 
   if (graphs.size() > 1) {
     o << "## Comparison (all counted scenes, fixed T_d)\n\n"
-      << "| graph | scenes | frames | IPA R | IPA P | IPA P @ R " << fmt(p0.target_recall * 100, 0)
+      << "| graph | T_d, T_c | scenes | frames | IPA R | IPA P | IPA P @ R " << fmt(p0.target_recall * 100, 0)
       << " % | IPA R @ best F1 | strict P @ R " << fmt(p0.target_recall * 100, 0)
       << " % | strict R @ best F1 | items found | false alarms / m^2 |\n"
-      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+      << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& g : graphs) {
       const std::size_t f = g.fixed_index();
       const GroupEval& a = g.groups.front();
       const CurvePoint op = curve_point(a.ipa[f], g.params.cell_threshold);
-      o << "| " << g.graph << " | " << a.scenes << " | " << a.frames << " | " << fmt(op.recall, 3)
+      o << "| " << g.graph << " | " << format_double(g.dirt_thresholds[f]) << ", "
+        << g.params.cell_threshold << " % | " << a.scenes << " | " << a.frames << " | " << fmt(op.recall, 3)
         << " | " << fmt(op.precision, 3) << " | "
         << pr(precision_at_recall(a.ipa[f], g.params.target_recall)) << " | "
         << pr(best_f1(a.ipa[f]), true) << " | "
@@ -346,7 +348,8 @@ std::string summary_markdown(const std::vector<GraphEval>& graphs) {
       else ++failed;
     }
     o << "## " << g.graph << "\n\n"
-      << counted << " of " << g.scenes.size() << " scenes counted, " << frames
+      << "Fixed T_d = " << format_double(g.dirt_thresholds[f]) << ", T_c = "
+      << g.params.cell_threshold << " %. " << counted << " of " << g.scenes.size() << " scenes counted, " << frames
       << " frames mapped.\n\n";
     if (failed > 0) {
       o << "Scenes not counted:\n\n";

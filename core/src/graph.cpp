@@ -111,6 +111,15 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
       best = c;
     }
   }
+  if (!best.empty() || word.size() < 3) return best;
+  // A name left unfinished ("camera_tilt" for "camera_tilt_deg"): the one candidate
+  // it begins.
+  for (const auto& c : candidates) {
+    if (c.size() > word.size() && c.compare(0, word.size(), word) == 0) {
+      if (!best.empty()) return {};  // more than one: no guess
+      best = c;
+    }
+  }
   return best;
 }
 

@@ -181,6 +181,9 @@ TEST(DidYouMean, FindsCloseWordsOnly) {
   EXPECT_EQ(did_you_mean("ground_ransack", {"ground_ransac", "threshold"}), "ground_ransac");
   EXPECT_EQ(did_you_mean("xyz", {"threads", "max_in_flight"}), "");
   EXPECT_EQ(did_you_mean("a", {"b"}), "");  // a full replacement is not a typo
+  // An unfinished name: the one candidate it begins, none if several.
+  EXPECT_EQ(did_you_mean("camera_tilt", {"camera_tilt_deg", "camera_height_m"}), "camera_tilt_deg");
+  EXPECT_EQ(did_you_mean("camera", {"camera_tilt_deg", "camera_height_m"}), "");
 }
 
 TEST(ParseOverride, SplitsAtFirstDotAndEquals) {

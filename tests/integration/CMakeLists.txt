@@ -23,3 +23,29 @@ if(TARGET dirtflow_plugin_io AND TARGET dirtflow_stage_synth)
   endforeach()
   add_dependencies(io_plugins_test dirtflow)
 endif()
+
+
+# The detection plugins on good and bad frames, parameter checks, every shipped
+# graph validates; `dirtflow synth` writes scenes that read back.
+if(TARGET dirtflow_stage_synth AND TARGET dirtflow_stage_io)
+  dirtflow_gtest(pipeline_test SOURCES pipeline_test.cpp
+    LIBS dirtflow::core dirtflow_plugin_common dirtflow::stage_synth dirtflow::stage_dirt_map
+    LABELS integration)
+  target_compile_definitions(pipeline_test PRIVATE
+    DIRTFLOW_PLUGIN_DIR="${DIRTFLOW_PLUGIN_OUTPUT_DIR}" DIRTFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  dirtflow_gtest(synth_command_test SOURCES synth_command_test.cpp
+    LIBS dirtflow::stage_synth dirtflow::stage_io LABELS integration)
+  target_compile_definitions(synth_command_test PRIVATE DIRTFLOW_EXE="$<TARGET_FILE:dirtflow>")
+  foreach(t pipeline_test synth_command_test)
+    foreach(plugin ${dirtflow_ipa2013_plugins})
+      if(TARGET ${plugin})
+        add_dependencies(${t} ${plugin})
+      endif()
+    endforeach()
+    add_dependencies(${t} dirtflow)
+  endforeach()
+endif()
+
+
+# `dirtflow eval` end to end (tests/integration/eval_tests.cmake, owned by the eval work).
+include(${CMAKE_CURRENT_SOURCE_DIR}/eval_tests.cmake OPTIONAL)

@@ -1,0 +1,197 @@
+// The detection plugins in the real graphs, fed with good and bad frames: bad
+// input is a skip with a clear reason (never a crash, never a silent wrong map),
+// and bad parameters are validation errors with their position.
+#include <dirtflow/graph.h>
+#include <dirtflow/plugin_loader.h>
+#include <dirtflow/runner.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include <unistd.h>
+
+#include <limits>
+
+#include "common/slots.h"
+#include "dirt_map/dirt_map.h"
+#include "synth/synthetic_scene.h"
+
+namespace dirtflow {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// Frame k of a small synthetic scene, made bad in the way `kind` says.
+enum class Bad { kNone, kEmpty, kAllNaN, kColourSize, kNaNPose, kLookingUp };
+
+struct Case {
+  Bad bad;
+  const char* expected_reason;  // substring of the skip reason ("" = processed)
+};
+
+const Case kCases[] = {
+    {Bad::kNone, ""},
+    {Bad::kEmpty, "empty point cloud"},
+    {Bad::kAllNaN, "no floor"},
+    {Bad::kColourSize, "differs from the cloud"},
+    {Bad::kNaNPose, "pose"},
+    {Bad::kLookingUp, "no floor"},
+    {Bad::kNone, ""},
+};
+
+const stages::SyntheticScene& scene() {
+  static const stages::SyntheticScene s = [] {
+    stages::SynthParams p;
+    p.floor = stages::FloorType::kKitchen;
+    p.dirt = stages::DirtGroup::kPaper1;
+    p.frame_count = 20;
+    p.texture_resolution_m = 0.004;
+    return stages::SyntheticScene(p);
+  }();
+  return s;
+}
+
+class BadFrameSource : public Source {
+ public:
+  bool next(Frame& frame) override {
+    if (next_ >= std::size(kCases)) return false;
+    const Case& c = kCases[next_];
+    stages::SyntheticFrame f;
+    scene().render(int(next_) + 5, f);
+    ++next_;
+    frame.timestamp = f.timestamp;
+    frame.world_from_camera = f.world_from_camera;
+    frame.cloud = f.cloud;
+    frame.intrinsics = scene().intrinsics();
+    switch (c.bad) {
+      case Bad::kNone: break;
+      case Bad::kEmpty: frame.cloud = OrganizedCloud{}; break;
+      case Bad::kAllNaN: frame.cloud.points.setTo(cv::Scalar::all(kNaN)); break;
+      case Bad::kColourSize: cv::resize(f.cloud.colour, frame.cloud.colour, cv::Size(320, 240)); break;
+      case Bad::kNaNPose: frame.world_from_camera.matrix()(0, 3) = kNaN; break;
+      case Bad::kLookingUp:
+        // The same cloud seen by a camera whose pose says it looks at the ceiling:
+        // no plane passes the world-frame tests.
+        frame.world_from_camera.linear() =
+            frame.world_from_camera.linear() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).matrix() *
+            Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).matrix();
+        break;
+    }
+    return true;
+  }
+
+ private:
+  std::size_t next_ = 0;
+};
+
+class PipelineTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    loader_.load_directory(DIRTFLOW_PLUGIN_DIR);
+    if (!registry_.find("bad_frames")) {
+      PluginSpec spec;
+      spec.name = "bad_frames";
+      spec.kind = PluginKind::kSource;
+      spec.create_source = [](const NodeContext&) { return std::make_unique<BadFrameSource>(); };
+      registry_.add(std::move(spec));
+    }
+    out_ = fs::temp_directory_path() / ("dirtflow_pipeline_test_" + std::to_string(::getpid()));
+  }
+  void TearDown() override { fs::remove_all(out_); }
+
+  GraphConfig graph(const std::string& name) {
+    GraphConfig g = load_graph_file(fs::path(DIRTFLOW_SOURCE_DIR) / "graphs" / (name + ".yaml"), loader_);
+    g.source.plugin = "bad_frames";
+    g.source.spec = registry_.find("bad_frames");
+    g.source.params = Params{};
+    return g;
+  }
+
+  Registry registry_;
+  PluginLoader loader_{registry_};
+  fs::path out_;
+};
+
+TEST_F(PipelineTest, BadFramesAreSkippedWithReasonsAndGoodOnesMapped) {
+  for (const char* name : {"default", "ipa2013"}) {
+    SCOPED_TRACE(name);
+    const GraphConfig g = graph(name);
+    RunOptions options;
+    options.threads = 2;
+    options.output_dir = out_;
+    std::vector<std::pair<std::uint64_t, std::string>> skips;
+    options.on_frame = [&](const Frame& f) {
+      if (f.status() == FrameStatus::kSkipped) skips.emplace_back(f.index, f.status_reason());
+      EXPECT_NE(f.status(), FrameStatus::kFailed) << "frame " << f.index << ": " << f.status_reason();
+    };
+    GraphRunner runner(g, options);
+    const RunStats stats = runner.run();
+    EXPECT_EQ(stats.frames_in, std::size(kCases));
+    EXPECT_EQ(stats.frames_failed, 0u);
+    EXPECT_EQ(stats.frames_done, 2u);
+    EXPECT_TRUE(stats.errors.empty());
+    ASSERT_EQ(skips.size(), std::size(kCases) - 2);
+    for (const auto& [index, reason] : skips) {
+      EXPECT_THAT(reason, HasSubstr(kCases[index].expected_reason)) << "frame " << index;
+    }
+    // The map counted the two good frames only.
+    const auto* map = runner.context().scene.find(slots::kDirtMap);
+    ASSERT_NE(map, nullptr);
+    EXPECT_EQ((*map)->frames(), 2);
+  }
+}
+
+TEST_F(PipelineTest, DirtThresholdOutsideTheUnitIntervalIsAValidationError) {
+  const std::string yaml =
+      "source: {plugin: synthetic_scene}\n"
+      "nodes:\n"
+      "  - {name: segmentation, plugin: ground_segmentation}\n"
+      "  - {name: warp, plugin: birdseye_warp}\n"
+      "  - {name: saliency, plugin: spectral_residual_saliency}\n"
+      "  - {name: normalise, plugin: artificial_dirt_normalise}\n"
+      "  - name: threshold\n"
+      "    plugin: dirt_threshold\n"
+      "    params: {dirt_threshold: 1.5, remove_lines: false}\n";
+  try {
+    load_graph_string(yaml, "t.yaml", loader_);
+    FAIL() << "accepted T_d = 1.5";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("t.yaml:9:30: error: node 'threshold': parameter 'dirt_threshold': "
+                                    "1.5 is above the maximum 1"));
+  }
+}
+
+TEST_F(PipelineTest, CrossParameterRulesAreCheckedAtValidation) {
+  const std::string yaml =
+      "source: {plugin: synthetic_scene, params: {min_items: 9, max_items: 3}}\n"
+      "nodes:\n"
+      "  - {name: segmentation, plugin: ground_segmentation}\n"
+      "  - {name: warp, plugin: birdseye_warp}\n"
+      "  - name: lines\n"
+      "    plugin: hough_line_mask\n"
+      "    params: {canny_low: 200, canny_high: 100}\n";
+  try {
+    load_graph_string(yaml, "t.yaml", loader_);
+    FAIL() << "accepted canny_low > canny_high";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("t.yaml:5:5: error: node 'lines': canny_high must be >= canny_low"));
+    EXPECT_THAT(e.what(), HasSubstr("t.yaml:1:"));
+    EXPECT_THAT(e.what(), HasSubstr("max_items"));
+  }
+}
+
+TEST_F(PipelineTest, EveryShippedGraphValidates) {
+  for (const auto& entry : fs::directory_iterator(fs::path(DIRTFLOW_SOURCE_DIR) / "graphs")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW(load_graph_file(entry.path(), loader_));
+  }
+}
+
+}  // namespace
+}  // namespace dirtflow

@@ -34,11 +34,12 @@ nodes:
     params: {pixels_per_metre: 300.0, max_distance: 3.0, homography: closed_form}
 
   # Spectral residual with the reference arithmetic (unsquared |Re|); log guard on.
-  # Measured (`dirtflow eval`, 20 synthetic scenes, 4 floors x fuzz/stones/paper2/
-  # clean, 25 frames): the paper's squared variant puts dirt far below the
-  # artificial dots, so at T_d 0.15 it found 15 % of the items (IPA R 0.22 at
-  # T_c 25); this variant at T_d 0.15, T_c 50: IPA R 0.81, P 0.54, 65 % of items.
-  # 6 blur passes (P 0.95 but R 0.69) and ratio 0.125 / 0.5 were worse.
+  # Measured with `dirtflow eval` (benchmarks/results/eval/README.md): the paper's
+  # squared variant puts dirt far below the artificial dots: at T_d 0.15 it found
+  # 15 % of the items (IPA R 0.22; 25 scenes, 40 frames). This variant, T_d 0.15,
+  # T_c 50 %: IPA R 0.81, P 0.54, 65 % of items (16 scenes: 4 floors x fuzz/stones/
+  # paper2/clean, 25 frames). 6 blur passes (P 0.95 but R 0.69) and ratio 0.125 /
+  # 0.5 were worse. All 50 scenes, 20 frames: R 0.80, P 0.55, 61 % of items.
   - name: saliency
     plugin: spectral_residual_saliency
     params: {variant: reference, image_size_ratio: 0.25, blur_iterations: 3, log_epsilon: 1.0e-9}
@@ -65,7 +66,7 @@ nodes:
 
   # 5 cm cells; a detection counts in every cell its rectangle covers; a cell is
   # observed only where a detection could have happened (the warped valid view).
-  # T_c 0.5 (eval, same 20 scenes, T_d 0.15): wood/tile texture is salient in
+  # T_c 0.5 (eval, the same 16 scenes, T_d 0.15): wood/tile texture is salient in
   # fewer frames than dirt; T_c 0.25 gave R 0.87, P 0.36, T_c 0.5 R 0.81, P 0.54.
   - name: map
     plugin: dirt_map

@@ -17,3 +17,13 @@ if(TARGET dirtflow_plugin_eval)
     add_dependencies(${variant} dirtflow dirtflow_plugin_eval ${dirtflow_ipa2013_plugins})
   endforeach()
 endif()
+
+# multi_threshold_map maps exactly what dirt_threshold + dirt_map map (default label).
+if(TARGET dirtflow_plugin_eval)
+  dirtflow_gtest(eval_multi_map_test SOURCES eval_multi_map_test.cpp
+    LIBS dirtflow::core dirtflow_plugin_common dirtflow::stage_dirt_map dirtflow::stage_io)
+  target_compile_definitions(eval_multi_map_test PRIVATE
+    DIRTFLOW_PLUGIN_DIR="${DIRTFLOW_PLUGIN_OUTPUT_DIR}" DIRTFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DIRTFLOW_EXE="$<TARGET_FILE:dirtflow>")
+  add_dependencies(eval_multi_map_test dirtflow dirtflow_plugin_eval ${dirtflow_ipa2013_plugins})
+endif()

@@ -8,10 +8,12 @@
 // Counters: frames_per_s (whole graph), <node>_ms (mean process() time of each
 // node, from the runner's statistics), e2e_p99_ms (source to end of graph).
 #include <dirtflow/graph.h>
+#include <dirtflow/log.h>
 #include <dirtflow/plugin_loader.h>
 #include <dirtflow/runner.h>
 
 #include <benchmark/benchmark.h>
+#include <opencv2/core/utility.hpp>
 
 #include <unistd.h>
 
@@ -142,6 +144,75 @@ void run_graph(benchmark::State& state, const std::string& name, double rate_hz 
 }
 
 void BM_Pipeline_Default(benchmark::State& state) { run_graph(state, "default"); }
+
+// The same nodes of the same graph called one after another in a plain loop on
+// one thread, without the flow graph, doing everything a run does: create the
+// nodes, process every frame through every node, finish (writers write files).
+// Returns the frames processed.
+std::uint64_t plain_loop(const GraphConfig& g) {
+  // One thread, as in the graph run: no OpenCV worker threads either.
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(0);
+  RunContext run;
+  run.output_dir = fs::temp_directory_path() / "dirtflow_pipeline_benchmark";
+  fs::create_directories(run.output_dir);
+  std::vector<std::unique_ptr<Node>> nodes;
+  for (const auto& n : g.nodes)
+    nodes.push_back(n.spec->create_node(NodeContext{n.name, n.params, node_logger(n.name), run}));
+  MemorySource replay(kFramesPerRun, 0.0);
+  std::uint64_t frames = 0;
+  for (;; ++frames) {
+    auto frame = std::make_shared<Frame>();
+    if (!replay.next(*frame)) break;
+    frame->index = frames;
+    for (auto& n : nodes)
+      if (frame->ok()) n->process(*frame);
+  }
+  for (auto& n : nodes) n->finish();
+  cv::setNumThreads(opencv_threads);
+  return frames;
+}
+
+void BM_Pipeline_Default_PlainLoop(benchmark::State& state) {
+  GraphConfig g;
+  try {
+    recorded_frames();
+    g = graph_with_memory_source("default");
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  std::uint64_t frames = 0;
+  for (auto _ : state) frames += plain_loop(g);
+  state.counters["frames_per_s"] = benchmark::Counter(double(frames), benchmark::Counter::kIsRate);
+}
+
+// The graph on one thread and the plain loop, alternated within each iteration
+// so that machine noise (up to 60 % here) hits both alike.
+void BM_Pipeline_Default_EngineOverhead(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  recorded_frames();
+  const GraphConfig g = graph_with_memory_source("default");
+  double graph_s = 0, loop_s = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    RunOptions options;
+    options.threads = 1;
+    options.max_in_flight = 4;
+    options.output_dir = fs::temp_directory_path() / "dirtflow_pipeline_benchmark";
+    GraphRunner(g, options).run();
+    const auto t1 = Clock::now();
+    plain_loop(g);
+    const auto t2 = Clock::now();
+    graph_s += std::chrono::duration<double>(t1 - t0).count();
+    loop_s += std::chrono::duration<double>(t2 - t1).count();
+  }
+  state.counters["graph_ms_per_frame"] = graph_s / double(state.iterations() * kFramesPerRun) * 1e3;
+  state.counters["loop_ms_per_frame"] = loop_s / double(state.iterations() * kFramesPerRun) * 1e3;
+  state.counters["overhead_pct"] = 100.0 * (graph_s - loop_s) / loop_s;
+}
+BENCHMARK(BM_Pipeline_Default_EngineOverhead)->Unit(benchmark::kMillisecond)->Iterations(6);
+BENCHMARK(BM_Pipeline_Default_PlainLoop)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 void BM_Pipeline_Ipa2013(benchmark::State& state) { run_graph(state, "ipa2013"); }
 // Sensor rate (30 Hz): what matters is the latency, not the throughput.
 void BM_Pipeline_Default_30Hz(benchmark::State& state) { run_graph(state, "default", 30.0); }

@@ -1,5 +1,7 @@
 #include "segmentation/ground_segmentation.h"
 
+#include "common/buffer_reuse.h"
+
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
 #include <pcl/common/centroid.h>
@@ -31,13 +33,6 @@ std::string fmt(double value, int precision = 3) {
   out.precision(precision);
   out << value;
   return out.str();
-}
-
-// Reuse `buffer` unless a previous result still shares it (the frame it went out with is
-// still in flight): then allocate a fresh one, so nothing downstream is overwritten.
-void reuse_or_create(cv::Mat& buffer, cv::Size size, int type) {
-  if (buffer.u != nullptr && buffer.u->refcount > 1) buffer.release();
-  buffer.create(size, type);
 }
 
 // Empty string if the cloud and pose can be processed.

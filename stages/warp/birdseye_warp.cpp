@@ -1,5 +1,8 @@
 #include "warp/birdseye_warp.h"
 
+#include "common/buffer_reuse.h"
+#include "warp/view_inputs.h"
+
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
@@ -16,23 +19,9 @@ namespace {
 // mirrored camera pixel from behind the camera.
 constexpr double kMinForwardDepth = 0.05;  // m
 
-std::string fmt(double value, int precision = 3) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(precision);
-  out << value;
-  return out.str();
-}
-
-std::string size_text(cv::Size s) {
-  return std::to_string(s.width) + "x" + std::to_string(s.height);
-}
-
-// Reuse `buffer` unless a previous result still shares it (its frame is still in flight).
-void reuse_or_create(cv::Mat& buffer, cv::Size size, int type) {
-  if (buffer.u != nullptr && buffer.u->refcount > 1) buffer.release();
-  buffer.create(size, type);
-}
+using warp_detail::check_view_inputs;
+using warp_detail::size_text;
+std::string fmt(double value, int precision = 3) { return warp_detail::fixed(value, precision); }
 
 cv::Matx33d to_matx(const Eigen::Matrix3d& m) {
   cv::Matx33d out;
@@ -181,27 +170,10 @@ BirdseyeView warp_to_birdseye(const OrganizedCloud& cloud, const cv::Mat& floor_
   };
   if (std::string error = params.validate(); !error.empty())
     return fail("invalid parameters: " + error);
-  if (cloud.points.empty()) return fail("empty point cloud");
-  if (cloud.points.type() != CV_32FC3)
-    return fail("point cloud must be CV_32FC3 (x, y, z float metres)");
+  if (std::string problem = check_view_inputs(cloud, floor_mask, intrinsics, world_from_camera);
+      !problem.empty())
+    return fail(problem);
   const cv::Size in_size = cloud.points.size();
-  if (cloud.colour.empty() || cloud.colour.type() != CV_8UC3)
-    return fail("colour image must be a non-empty CV_8UC3 (BGR) image");
-  if (cloud.colour.size() != in_size)
-    return fail("colour image size " + size_text(cloud.colour.size()) +
-                " differs from point cloud size " + size_text(in_size));
-  if (floor_mask.empty() || floor_mask.type() != CV_8U)
-    return fail("floor mask must be a non-empty CV_8U image");
-  if (floor_mask.size() != in_size)
-    return fail("floor mask size " + size_text(floor_mask.size()) +
-                " differs from point cloud size " + size_text(in_size));
-  if (!is_valid_pose(world_from_camera))
-    return fail("camera pose is not a finite rigid transform (NaN or non-orthonormal rotation)");
-  if (intrinsics && !intrinsics->valid()) return fail("camera intrinsics are invalid");
-  if (intrinsics && (intrinsics->width != in_size.width || intrinsics->height != in_size.height))
-    return fail("camera intrinsics size " + std::to_string(intrinsics->width) + "x" +
-                std::to_string(intrinsics->height) + " differs from point cloud size " +
-                size_text(in_size));
 
   const auto frame = plane_frame(plane);
   if (!frame)

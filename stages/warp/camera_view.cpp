@@ -1,5 +1,8 @@
 #include "warp/camera_view.h"
 
+#include "common/buffer_reuse.h"
+#include "warp/view_inputs.h"
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -13,22 +16,9 @@ namespace {
 // largest w in the image, are treated as at or beyond the horizon (not valid).
 constexpr double kMinRelativeW = 1e-6;
 
-std::string fmt(double value, int precision = 3) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(precision);
-  out << value;
-  return out.str();
-}
-
-std::string size_text(cv::Size s) {
-  return std::to_string(s.width) + "x" + std::to_string(s.height);
-}
-
-void reuse_or_create(cv::Mat& buffer, cv::Size size, int type) {
-  if (buffer.u != nullptr && buffer.u->refcount > 1) buffer.release();
-  buffer.create(size, type);
-}
+using warp_detail::check_view_inputs;
+using warp_detail::size_text;
+std::string fmt(double value, int precision = 3) { return warp_detail::fixed(value, precision); }
 
 }  // namespace
 
@@ -57,27 +47,10 @@ BirdseyeView camera_view(const OrganizedCloud& cloud, const cv::Mat& floor_mask,
   };
   if (std::string error = params.validate(); !error.empty())
     return fail("invalid parameters: " + error);
-  if (cloud.points.empty()) return fail("empty point cloud");
-  if (cloud.points.type() != CV_32FC3)
-    return fail("point cloud must be CV_32FC3 (x, y, z float metres)");
+  if (std::string problem = check_view_inputs(cloud, floor_mask, intrinsics, world_from_camera);
+      !problem.empty())
+    return fail(problem);
   const cv::Size size = cloud.points.size();
-  if (cloud.colour.empty() || cloud.colour.type() != CV_8UC3)
-    return fail("colour image must be a non-empty CV_8UC3 (BGR) image");
-  if (cloud.colour.size() != size)
-    return fail("colour image size " + size_text(cloud.colour.size()) +
-                " differs from point cloud size " + size_text(size));
-  if (floor_mask.empty() || floor_mask.type() != CV_8U)
-    return fail("floor mask must be a non-empty CV_8U image");
-  if (floor_mask.size() != size)
-    return fail("floor mask size " + size_text(floor_mask.size()) +
-                " differs from point cloud size " + size_text(size));
-  if (!is_valid_pose(world_from_camera))
-    return fail("camera pose is not a finite rigid transform (NaN or non-orthonormal rotation)");
-  if (intrinsics && !intrinsics->valid()) return fail("camera intrinsics are invalid");
-  if (intrinsics && (intrinsics->width != size.width || intrinsics->height != size.height))
-    return fail("camera intrinsics size " + std::to_string(intrinsics->width) + "x" +
-                std::to_string(intrinsics->height) + " differs from point cloud size " +
-                size_text(size));
 
   const auto frame = plane_frame(plane);
   if (!frame)

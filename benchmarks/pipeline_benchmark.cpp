@@ -247,6 +247,9 @@ void BM_Pipeline_Default_Soak10k(benchmark::State& state) {
   recorded_frames();
   GraphConfig g = graph_with_memory_source("default");
   g.source.params.set("frames", std::int64_t(10000));
+  // The recorded frames are the benchmark's input (48 x 4.6 MB), not the
+  // pipeline's memory: measure the run against what the process held before it.
+  const double before = resident_mb();
   double warm = 0, peak = 0;
   for (auto _ : state) {
     RunOptions options;
@@ -263,6 +266,9 @@ void BM_Pipeline_Default_Soak10k(benchmark::State& state) {
     runner.run();
   }
   const double end = resident_mb();
+  state.counters["rss_mb_before_run"] = before;
+  state.counters["run_mb_at_1000"] = warm - before;
+  state.counters["run_mb_peak"] = peak - before;
   state.counters["rss_mb_at_1000"] = warm;
   state.counters["rss_mb_peak"] = peak;
   state.counters["rss_mb_end"] = end;

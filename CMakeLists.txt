@@ -16,6 +16,11 @@ endif()
 
 option(DIRTFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DIRTFLOW_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+# glibc malloc keeps growing its arenas under the pipeline's pattern (frames
+# allocated on one worker, freed on another): +12 MB over 9000 frames in the soak
+# benchmark, none with oneTBB's scalable allocator. The programs that run graphs
+# (dirtflow, pipeline_benchmark) link its malloc replacement.
+option(DIRTFLOW_SCALABLE_MALLOC "Replace malloc with oneTBB's scalable allocator in dirtflow" ON)
 
 # Every binary lands in build/bin, every plugin in build/plugins: the engine
 # finds its plugins relative to its own executable, so a build tree runs as is.
@@ -31,7 +36,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 find_package(Threads REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
-find_package(TBB REQUIRED COMPONENTS tbb)
+find_package(TBB REQUIRED COMPONENTS tbb tbbmalloc tbbmalloc_proxy)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -26,3 +26,6 @@ target_link_libraries(dirtflow_core
 # The command line.
 add_executable(dirtflow cli/main.cpp)
 target_link_libraries(dirtflow PRIVATE dirtflow::core CLI11::CLI11 spdlog::spdlog)
+if(DIRTFLOW_SCALABLE_MALLOC)
+  target_link_libraries(dirtflow PRIVATE TBB::tbbmalloc_proxy)
+endif()

@@ -77,7 +77,7 @@ struct GraphRunner::Impl {
   std::atomic<std::int64_t> in_flight{0};
   std::atomic<std::int64_t> peak_in_flight{0};
   std::uint64_t done = 0, skipped = 0, failed = 0;
-  std::vector<double> end_to_end;
+  LatencyRecorder end_to_end;
   std::vector<FrameFailure> failures;
   std::map<std::string, std::uint64_t> skip_reasons;
   std::string source_error;
@@ -132,7 +132,7 @@ void GraphRunner::Impl::create_nodes() {
 }
 
 void GraphRunner::Impl::exit_frame(const FramePtr& frame, Clock::time_point start) {
-  end_to_end.push_back(seconds_since(frame->created_at));
+  end_to_end.add(seconds_since(frame->created_at));
   switch (frame->status()) {
     case FrameStatus::kOk: ++done; break;
     case FrameStatus::kSkipped:
@@ -353,7 +353,7 @@ RunStats GraphRunner::run() {
   stats.max_frames_in_flight = static_cast<std::uint64_t>(m.peak_in_flight.load());
   stats.wall_seconds = wall;
   stats.frames_per_second = wall > 0 ? double(m.frames_in) / wall : 0;
-  stats.end_to_end = LatencySummary::of(m.end_to_end);
+  stats.end_to_end = m.end_to_end.summary();
   for (auto& rt : m.nodes) {
     NodeStats n;
     n.name = rt->config->name;
@@ -362,7 +362,7 @@ RunStats GraphRunner::run() {
     n.skipped = rt->skipped;
     n.failed = rt->failed;
     n.passed_through = rt->passed_through;
-    n.latency = LatencySummary::of(rt->latency.samples());
+    n.latency = rt->latency.summary();
     n.busy_seconds = double(rt->busy_ns.load()) * 1e-9;
     stats.nodes.push_back(std::move(n));
   }

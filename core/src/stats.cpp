@@ -12,12 +12,42 @@ namespace dirtflow {
 
 void LatencyRecorder::add(double seconds) {
   std::lock_guard lock(mutex_);
-  samples_.push_back(seconds);
+  ++count_;
+  sum_ += seconds;
+  max_ = std::max(max_, seconds);
+  if (reservoir_.size() < capacity_) {
+    reservoir_.push_back(seconds);
+    return;
+  }
+  // Keep the new sample with probability capacity / count, in a random slot.
+  rng_ ^= rng_ << 13;
+  rng_ ^= rng_ >> 7;
+  rng_ ^= rng_ << 17;
+  const std::size_t slot = static_cast<std::size_t>(rng_ % count_);
+  if (slot < capacity_) reservoir_[slot] = seconds;
 }
 
-std::vector<double> LatencyRecorder::samples() const {
+std::size_t LatencyRecorder::count() const {
   std::lock_guard lock(mutex_);
-  return samples_;
+  return count_;
+}
+
+LatencySummary LatencyRecorder::summary() const {
+  std::vector<double> samples;
+  std::size_t count;
+  double sum, max;
+  {
+    std::lock_guard lock(mutex_);
+    samples = reservoir_;
+    count = count_;
+    sum = sum_;
+    max = max_;
+  }
+  LatencySummary s = LatencySummary::of(std::move(samples));
+  s.count = count;
+  s.mean = count ? sum / double(count) : 0.0;
+  s.max = max;
+  return s;
 }
 
 LatencySummary LatencySummary::of(std::vector<double> samples) {

@@ -9,21 +9,31 @@
 
 namespace dirtflow {
 
-/// Latency samples of one node (seconds), safe to add from several threads.
-class LatencyRecorder {
- public:
-  void add(double seconds);
-  std::vector<double> samples() const;
-
- private:
-  mutable std::mutex mutex_;
-  std::vector<double> samples_;
-};
-
 struct LatencySummary {
   std::size_t count = 0;
   double mean = 0, p50 = 0, p95 = 0, p99 = 0, max = 0;  ///< seconds
+  /// Exact summary of a list of samples.
   static LatencySummary of(std::vector<double> samples);
+};
+
+/// Latency samples of one node (seconds), safe to add from several threads.
+/// Memory is bounded for runs of any length: count, mean and max are exact; the
+/// percentiles come from every sample up to `capacity`, then from a uniform
+/// random subset of that size (reservoir sampling, Vitter's algorithm R).
+class LatencyRecorder {
+ public:
+  explicit LatencyRecorder(std::size_t capacity = 1 << 16) : capacity_(capacity) {}
+  void add(double seconds);
+  LatencySummary summary() const;
+  std::size_t count() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::size_t capacity_;
+  std::size_t count_ = 0;
+  double sum_ = 0, max_ = 0;
+  std::uint64_t rng_ = 0x9E3779B97F4A7C15ull;  // xorshift state
+  std::vector<double> reservoir_;
 };
 
 struct NodeStats {

@@ -16,10 +16,12 @@ endif()
 
 option(DIRTFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DIRTFLOW_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
-# glibc malloc keeps growing its arenas under the pipeline's pattern (frames
-# allocated on one worker, freed on another): +12 MB over 9000 frames in the soak
-# benchmark, none with oneTBB's scalable allocator. The programs that run graphs
-# (dirtflow, pipeline_benchmark) link its malloc replacement.
+# glibc malloc grows its arenas under the pipeline's pattern (frames allocated on
+# one worker, freed on another): +12 MB over 9000 frames in the soak benchmark,
+# none with oneTBB's scalable allocator, which this option links into the
+# programs that run graphs (dirtflow, pipeline_benchmark). Throughput is the same
+# within the noise (interleaved runs: 2398 vs 2418 ms, 2958 vs 3033 ms per 240
+# frames, glibc vs scalable); see README "Performance".
 option(DIRTFLOW_SCALABLE_MALLOC "Replace malloc with oneTBB's scalable allocator in dirtflow" ON)
 
 # Every binary lands in build/bin, every plugin in build/plugins: the engine

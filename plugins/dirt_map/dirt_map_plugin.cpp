@@ -6,6 +6,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/dirt_map_params.h"
 #include "common/plugin_support.h"
 #include "common/slots.h"
 #include "dirt_map/dirt_map.h"
@@ -22,12 +23,7 @@ class DirtMapNode : public Node {
   explicit DirtMapNode(const NodeContext& ctx) : name_(ctx.node_name), run_(ctx.run), log_(ctx.log) {
     const Params& p = ctx.params;
     DirtMapParams params;
-    params.cell = p.get_double("cell");
-    params.grow_to_fit = p.get_bool("grow_to_fit");
-    params.grow_margin_m = p.get_double("grow_margin");
-    params.max_extent_m = p.get_double("max_extent");
-    params.footprint = parse_enum(p, "footprint", stages::parse_footprint);
-    params.observations = parse_enum(p, "observations", stages::parse_observation_rule);
+    read_dirt_map_common_params(p, params);
     params.dirty_ratio = p.get_double("dirty_ratio");
     params.history_frames = int(p.get_int("history_frames"));
     params.history_dirty_fraction = p.get_double("history_dirty_fraction");
@@ -83,26 +79,19 @@ void register_plugins(Registry& registry) {
   spec.kind = PluginKind::kStage;
   spec.stateful = true;
   spec.description = "World grid of detection and observation counters; dirty where their ratio >= T_c.";
-  spec.params = {
-      ParamSpec::real("cell", d.cell).range(0.005, 10).unit_of("m").doc("cell edge (reference 0.05)"),
+  spec.params = dirt_map_common_params();
+  const ParamSchema own = {
       ParamSpec::reals("grid_origin", {0.0, 0.0}).size(2).unit_of("m")
           .doc("world x, y of cell (0, 0)'s corner, with grid_size"),
       ParamSpec::integers("grid_size", {0, 0}).size(2).range(0, 100000)
           .doc("[cols, rows] of a fixed grid; [0, 0] = the scene's grid if it has one, else grow"),
-      ParamSpec::boolean("grow_to_fit", d.grow_to_fit).doc("grow the grid to cover what each frame sees"),
-      ParamSpec::real("grow_margin", d.grow_margin_m).range(0, 100).unit_of("m").doc("extent added when growing"),
-      ParamSpec::real("max_extent", d.max_extent_m).range(1, 10000).unit_of("m")
-          .doc("refuse to grow beyond this per axis (a bad pose, usually)"),
-      ParamSpec::enumeration("footprint", stages::to_string(d.footprint), {"filled", "cross"})
-          .doc("cells a detection counts in: its filled rectangle, or the '+' of its axes (reference)"),
-      ParamSpec::enumeration("observations", stages::to_string(d.observations), {"visible_view", "floor_inliers"})
-          .doc("cells observed: inside the warped valid view, or every floor inlier (reference)"),
       ParamSpec::real("dirty_ratio", d.dirty_ratio).range(0, 1).doc("T_c: dirty when detections/observations >= it"),
       ParamSpec::integer("history_frames", d.history_frames).range(0, 64)
           .doc("sliding window per cell, so cleaned spots disappear; 0 = off"),
       ParamSpec::real("history_dirty_fraction", d.history_dirty_fraction).range(0, 1)
           .doc("with history: dirty when more than this fraction of the window saw dirt"),
   };
+  spec.params.insert(spec.params.end(), own.begin(), own.end());
   spec.contract = [](const Params& p) {
     SlotContract c;
     c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDetections)};

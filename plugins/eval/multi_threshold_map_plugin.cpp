@@ -13,6 +13,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/dirt_map_params.h"
 #include "common/plugin_support.h"
 #include "common/slots.h"
 #include "multi_threshold_map.h"
@@ -39,12 +40,7 @@ class MultiThresholdMapNode : public Node {
     require_valid(threshold_.validate(), name_);
 
     DirtMapParams params;
-    params.cell = p.get_double("cell");
-    params.grow_to_fit = p.get_bool("grow_to_fit");
-    params.grow_margin_m = p.get_double("grow_margin");
-    params.max_extent_m = p.get_double("max_extent");
-    params.footprint = parse_enum(p, "footprint", stages::parse_footprint);
-    params.observations = parse_enum(p, "observations", stages::parse_observation_rule);
+    read_dirt_map_common_params(p, params);
     params.dirty_ratio = p.get_double("dirty_ratio");
     auto fixed_grid = [&](const char* origin, const char* size) -> std::optional<stages::GridSpec> {
       const auto& s = p.get_ints(size);
@@ -137,7 +133,6 @@ void register_multi_threshold_map(Registry& registry) {
       ParamSpec::boolean("pixel_area_rect", t.pixel_area_rect)
           .doc("rectangles cover whole pixels (reference: through pixel centres)"),
       ParamSpec::boolean("remove_lines", true).doc("zero the Hough line mask (slot line_mask) first"),
-      ParamSpec::real("cell", d.cell).range(0.005, 10).unit_of("m").doc("cell edge (reference 0.05)"),
       ParamSpec::reals("grid_origin", {0.0, 0.0}).size(2).unit_of("m")
           .doc("world x, y of cell (0, 0)'s corner, with grid_size"),
       ParamSpec::integers("grid_size", {0, 0}).size(2).range(0, 100000)
@@ -146,17 +141,10 @@ void register_multi_threshold_map(Registry& registry) {
           .doc("grid corner when the scene names no grid (the 2012 index's offset - 5 m)"),
       ParamSpec::integers("fallback_grid_size", {0, 0}).size(2).range(0, 100000)
           .doc("[cols, rows] when the scene names no grid; [0, 0] = grow"),
-      ParamSpec::boolean("grow_to_fit", d.grow_to_fit).doc("grow the grid to cover what each frame sees"),
-      ParamSpec::real("grow_margin", d.grow_margin_m).range(0, 100).unit_of("m").doc("extent added when growing"),
-      ParamSpec::real("max_extent", d.max_extent_m).range(1, 10000).unit_of("m")
-          .doc("refuse to grow beyond this per axis (a bad pose, usually)"),
-      ParamSpec::enumeration("footprint", stages::to_string(d.footprint), {"filled", "cross"})
-          .doc("cells a detection counts in: its filled rectangle, or the '+' of its axes (reference)"),
-      ParamSpec::enumeration("observations", stages::to_string(d.observations), {"visible_view", "floor_inliers"})
-          .doc("cells observed: inside the warped valid view, or every floor inlier (reference)"),
       ParamSpec::real("dirty_ratio", d.dirty_ratio).range(0, 1)
           .doc("T_c of the maps (the evaluation sweeps 1 ... 100 % anyway)"),
   };
+  for (auto& s : dirt_map_common_params()) spec.params.push_back(std::move(s));
   spec.check = [](const Params& p) -> std::string {
     if (p.get_doubles("dirt_thresholds").empty()) return "dirt_thresholds is empty";
     return {};

@@ -10,7 +10,7 @@
 #                                   +-> lines -----------------+
 #                                   +-> mosaic (picture of the floor)
 name: default
-description: dirtflow's default dirt detector (subsampled RANSAC, closed-form warp, hole-free floor mask, normalised spectral residual, line removal, filled footprints)
+description: dirtflow's default dirt detector (subsampled RANSAC, closed-form warp, hole-free floor mask, anti-aliased phase-only saliency, local sigma normalisation, line removal, filled footprints, undecided fringe cells)
 threads: 0          # all cores
 max_in_flight: 4    # frames in the pipeline at once: enough to keep 2 cores busy
 
@@ -33,44 +33,52 @@ nodes:
     plugin: birdseye_warp
     params: {pixels_per_metre: 300.0, max_distance: 3.0, homography: closed_form}
 
-  # Spectral residual with the reference arithmetic (unsquared |Re|); log guard on.
-  # Measured with `dirtflow eval` (benchmarks/results/eval/README.md): the paper's
-  # squared variant puts dirt far below the artificial dots: at T_d 0.15 it found
-  # 15 % of the items (IPA R 0.22; 25 scenes, 40 frames). This variant, T_d 0.15,
-  # T_c 50 %: IPA R 0.81, P 0.54, 65 % of items (16 scenes: 4 floors x fuzz/stones/
-  # paper2/clean, 25 frames). 6 blur passes (P 0.95 but R 0.69) and ratio 0.125 /
-  # 0.5 were worse. All 50 scenes, 20 frames: R 0.80, P 0.55, 61 % of items.
+  # Phase-only spectral transform (PFT: the spectral residual without the residual)
+  # at 1/4 size, downscaled by area averaging (anti-aliased: fine texture and
+  # sensor noise of the sharp near field do not alias into blobs), 2 blur passes.
+  # Measured with `dirtflow eval` (benchmarks/results/eval/README.md, 25 scenes:
+  # 5 floors x paper1/fuzz/food/stones/clean, 60 frames, with the local
+  # normalisation below) at T_d 0.15: PFT + area IPA R 0.91, P 0.58, 84 % of the
+  # items; PFT + bilinear R 0.90, P 0.62, 82 %; the reference arithmetic + area
+  # R 0.85, P 0.64, 75 %.
   - name: saliency
     plugin: spectral_residual_saliency
-    params: {variant: reference, image_size_ratio: 0.25, blur_iterations: 3, log_epsilon: 1.0e-9}
+    params: {variant: phase_only, image_size_ratio: 0.25, downscale: area, blur_iterations: 2, log_epsilon: 1.0e-9}
 
-  # Normalisation against four artificial dots: D / max(max D_a, M), M the
-  # variant's measured default. The paper's eq. 15-17 scale (mode: paper) gives
-  # the same ranking; reference mode goes with the reference variant above (eval).
+  # Local (texture-aware) normalisation instead of the artificial dots: how many
+  # standard deviations each pixel stands above the ring of floor 12-27 cm around
+  # it. The saliency of a bird's-eye view is far stronger in the sharp near field
+  # and on grain/grooves than on the blurred far field: one global scale (the
+  # dots) lets that texture through and hides faint dirt far away. 0.04 per
+  # sigma: T_d 0.15 = 3.75 sigma.
   - name: normalise
     plugin: artificial_dirt_normalise
-    params: {mode: reference}
+    params: {mode: local, local_window_px: 81, local_guard_px: 35, local_sigma_scale: 0.04}
 
-  # Line removal beside the saliency branch (the paper's best system has it on).
+  # Line removal beside the saliency branch. Lower Canny thresholds than the
+  # reference (40/90 vs 90/170) find the faint tile grooves and plank seams of the
+  # far field too; at least 60 px (20 cm) long, so the edges of a 6 cm item never
+  # make a line; 7 px wide.
   - name: lines
     plugin: hough_line_mask
     after: [warp]
-    params: {canny_low: 90.0, canny_high: 170.0, votes: 80, min_length_px: 30.0, max_gap_px: 10.0, thickness_px: 13}
+    params: {canny_low: 40.0, canny_high: 90.0, votes: 80, min_length_px: 60.0, max_gap_px: 10.0, thickness_px: 7}
 
-  # T_d = 0.15; external contours only and at least 4 px (1.3 mm x 1.3 mm...
-  # single noise pixels are not dirt).
+  # T_d = 0.15 (3.75 sigma); external contours only; every blob counts (the
+  # local normalisation already rejects isolated noise; 1 vs 4 px: same or better).
   - name: threshold
     plugin: dirt_threshold
     after: [normalise, lines]
-    params: {dirt_threshold: 0.15, min_area_px: 4.0, include_holes: false, remove_lines: true}
+    params: {dirt_threshold: 0.15, min_area_px: 1.0, include_holes: false, remove_lines: true}
 
-  # 5 cm cells; a detection counts in every cell its rectangle covers; a cell is
-  # observed only where a detection could have happened (the warped valid view).
-  # T_c 0.5 (eval, the same 16 scenes, T_d 0.15): wood/tile texture is salient in
-  # fewer frames than dirt; T_c 0.25 gave R 0.87, P 0.36, T_c 0.5 R 0.81, P 0.54.
+  # 5 cm cells; a detection counts in every cell its rectangle covers that was
+  # observed in the same frame; a cell is observed only where a detection could
+  # have happened (the warped valid view); a cell seen in fewer than 4 frames is
+  # undecided (reported as not observed): at the fringe of the path one detection
+  # in one or two observations made 41 % of the false cells (measured). T_c 0.5.
   - name: map
     plugin: dirt_map
-    params: {cell: 0.05, footprint: filled, observations: visible_view, dirty_ratio: 0.5}
+    params: {cell: 0.05, footprint: filled, observations: visible_view, min_observations: 4, detections_need_observation: true, dirty_ratio: 0.5}
 
   # A picture of the floor for the map picture (every 2nd frame is plenty).
   - name: mosaic

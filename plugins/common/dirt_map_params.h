@@ -9,7 +9,8 @@
 
 namespace dirtflow::plugins {
 
-/// cell, grow_to_fit, grow_margin, max_extent, footprint, observations.
+/// cell, grow_to_fit, grow_margin, max_extent, footprint, observations, min_observations,
+/// detections_need_observation.
 inline ParamSchema dirt_map_common_params() {
   const stages::DirtMapParams d;
   return {
@@ -22,6 +23,10 @@ inline ParamSchema dirt_map_common_params() {
           .doc("cells a detection counts in: its filled rectangle, or the '+' of its axes (reference)"),
       ParamSpec::enumeration("observations", stages::to_string(d.observations), {"visible_view", "floor_inliers"})
           .doc("cells observed: inside the warped valid view, or every floor inlier (reference)"),
+      ParamSpec::integer("min_observations", d.min_observations).range(1, 1000000).unit_of("frames")
+          .doc("cells observed fewer times stay undecided (not dirty, reported as unobserved); 1 = reference"),
+      ParamSpec::boolean("detections_need_observation", d.detections_need_observation)
+          .doc("a detection counts only in cells observed in the same frame (detections <= observations)"),
   };
 }
 
@@ -33,6 +38,8 @@ inline void read_dirt_map_common_params(const Params& p, stages::DirtMapParams& 
   out.max_extent_m = p.get_double("max_extent");
   out.footprint = parse_enum(p, "footprint", stages::parse_footprint);
   out.observations = parse_enum(p, "observations", stages::parse_observation_rule);
+  out.min_observations = static_cast<int>(p.get_int("min_observations"));
+  out.detections_need_observation = p.get_bool("detections_need_observation");
 }
 
 }  // namespace dirtflow::plugins

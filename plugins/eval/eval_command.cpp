@@ -33,6 +33,7 @@
 #include <sstream>
 #include <thread>
 
+#include "common/dirt_map_params.h"
 #include "common/plugin_support.h"
 #include "common/slots.h"
 #include "eval/eval_report.h"
@@ -140,9 +141,9 @@ EvalGraph make_eval_graph(GraphConfig graph, const Registry& registry,
   node.params.set("dirt_thresholds", thresholds);
   for (const char* p : {"min_area_px", "include_holes", "pixel_area_rect", "remove_lines"})
     node.params.set(p, threshold.params.at(p));
-  for (const char* p : {"cell", "grid_origin", "grid_size", "grow_to_fit", "grow_margin",
-                        "max_extent", "footprint", "observations", "dirty_ratio"})
+  for (const char* p : {"grid_origin", "grid_size", "dirty_ratio"})
     node.params.set(p, map.params.at(p));
+  for (const ParamSpec& p : dirt_map_common_params()) node.params.set(p.name, map.params.at(p.name));
   if (multi->check)
     if (auto e = multi->check(node.params); !e.empty()) throw std::invalid_argument(e);
   node.slots = multi->contract_for(node.params);
@@ -338,7 +339,7 @@ stages::SceneEval run_scene(const EvalGraph& g, const SceneJob& job, const Regis
     std::vector<stages::ThresholdGrids> grids;
     for (std::size_t i = 0; i < (*maps)->maps.size(); ++i) {
       const auto& m = *(*maps)->maps[i];
-      grids.push_back({(*maps)->dirt_thresholds[i], m.grid(), m.detections(), m.observations()});
+      grids.push_back({(*maps)->dirt_thresholds[i], m.grid(), m.detections(), m.decided_observations()});
     }
     scene = stages::evaluate_scene(scene, grids, labels, g.raster, g.eval.params);
     if (write_maps) {

@@ -97,7 +97,7 @@ class MapWriterNode : public Node {
     std::error_code ec;
     fs::create_directories(out, ec);
     const cv::Mat dirty = map.dirty();
-    const cv::Mat observed = map.observations() > 0;
+    const cv::Mat observed = map.decided_observations() > 0;
     std::vector<std::string> written;
 
     if (p_.get_bool("map_server")) {
@@ -109,7 +109,7 @@ class MapWriterNode : public Node {
       const double t_d = *parse_number(p_.get_string("dirt_threshold_label"));
       const stages::MapTextNames names = stages::map_text_names(scene_name, t_d);
       stages::write_map_text(out / names.detections, map.detections());
-      stages::write_map_text(out / names.observations, map.observations());
+      stages::write_map_text(out / names.observations, map.decided_observations());
       written.push_back(names.detections);
       written.push_back(names.observations);
       if (scene && scene->has_labels) {
@@ -150,7 +150,7 @@ class MapWriterNode : public Node {
     const auto* mosaic_ptr = run_.scene.find(slots::kFloorMosaic);
     const stages::FloorMosaic* mosaic =
         mosaic_ptr && *mosaic_ptr && !(*mosaic_ptr)->empty() ? mosaic_ptr->get() : nullptr;
-    stages::MapLayers layers{map.grid(), map.observations(), map.dirty()};
+    stages::MapLayers layers{map.grid(), map.decided_observations(), map.dirty()};
     static const stages::DirtLabels kNoLabels;
     const cv::Mat picture =
         stages::render_map_picture(mosaic, layers, scene ? scene->labels : kNoLabels, options);

@@ -1,6 +1,7 @@
 // Plugin `artificial_dirt_normalise`: calibrates the saliency map against the
 // response to four artificial dirt dots drawn on the same image, so that one
-// dirt threshold works on clean and dirty floors alike. Adapter over
+// dirt threshold works on clean and dirty floors alike (modes reference, paper),
+// or against the floor around each pixel (mode local, no dots). Adapter over
 // stages/normalise; works with any saliency plugin (it re-runs the upstream
 // saliency through SaliencyOutput::raw_saliency).
 #include <dirtflow/plugin.h>
@@ -22,6 +23,9 @@ stages::ArtificialDirtParams to_stage_params(const Params& p) {
   s.dot_radius_px = p.get_double("dot_radius_px");
   s.scale_dots_with_width = p.get_bool("scale_dots_with_width");
   s.dot_shape = parse_enum(p, "dot_shape", stages::parse_dot_shape);
+  s.local_window_px = p.get_double("local_window_px");
+  s.local_guard_px = p.get_double("local_guard_px");
+  s.local_sigma_scale = p.get_double("local_sigma_scale");
   return s;
 }
 
@@ -58,8 +62,9 @@ void register_plugins(Registry& registry) {
   spec.name = "artificial_dirt_normalise";
   spec.description = "Normalises saliency against the response to artificial dirt dots (paper eq. 15-17).";
   spec.params = {
-      ParamSpec::enumeration("mode", stages::to_string(d.mode), {"reference", "paper"})
-          .doc("reference: D / max(max D_a, M); paper: min(s (D - min D), r), eq. 15-17"),
+      ParamSpec::enumeration("mode", stages::to_string(d.mode), {"reference", "paper", "local"})
+          .doc("reference: D / max(max D_a, M); paper: min(s (D - min D), r), eq. 15-17; "
+               "local: sigmas above the ring of floor around each pixel (no dots)"),
       ParamSpec::real("max_expected_response", d.max_expected_response).range(0, 1e15)
           .doc("M in the saliency's raw units; 0 = the saliency plugin's value for its variant"),
       ParamSpec::real("dot_radius_px", d.dot_radius_px).range(0.5, 100).unit_of("px")
@@ -67,6 +72,12 @@ void register_plugins(Registry& registry) {
       ParamSpec::boolean("scale_dots_with_width", d.scale_dots_with_width).doc("scale the radius by width/640"),
       ParamSpec::enumeration("dot_shape", stages::to_string(d.dot_shape), {"disc", "square"})
           .doc("disc (reference) or square (paper)"),
+      ParamSpec::real("local_window_px", d.local_window_px).range(3, 10000).unit_of("px")
+          .doc("local mode: outer side of the ring of floor around each pixel, per 640 px of width"),
+      ParamSpec::real("local_guard_px", d.local_guard_px).range(0, 10000).unit_of("px")
+          .doc("local mode: inner side of that ring (left out: the item itself), per 640 px of width"),
+      ParamSpec::real("local_sigma_scale", d.local_sigma_scale).range(1e-6, 10)
+          .doc("local mode: D_s per standard deviation of the ring (0.04: T_d 0.15 = 3.75 sigma)"),
   };
   spec.check = check_with(to_stage_params);
   spec.slots.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kSaliency)};

@@ -47,6 +47,7 @@ SpectralResidualParams to_spectral_params(const Params& p) {
   SpectralResidualParams s;
   s.variant = parse_enum(p, "variant", stages::parse_saliency_variant);
   s.image_size_ratio = p.get_double("image_size_ratio");
+  s.downscale = parse_enum(p, "downscale", stages::parse_downscale_method);
   s.blur_iterations = int(p.get_int("blur_iterations"));
   s.blur_sigma = p.get_double("blur_sigma");
   s.log_epsilon = p.get_double("log_epsilon");
@@ -138,6 +139,8 @@ void register_plugins(Registry& registry) {
                "phase_only: PFT (no residual)"),
       ParamSpec::real("image_size_ratio", d.image_size_ratio).range(0.01, 1)
           .doc("downscale before the DFT (reference 0.25: 640x480 -> 160x120)"),
+      ParamSpec::enumeration("downscale", stages::to_string(d.downscale), {"bilinear", "area"})
+          .doc("bilinear (reference) or area: anti-aliased, fine texture and noise average out"),
       ParamSpec::integer("blur_iterations", d.blur_iterations).range(0, 100)
           .doc("3x3 Gaussian passes at the small size"),
       ParamSpec::real("blur_sigma", d.blur_sigma).range(0.01, 10).unit_of("px").doc("sigma of the 3x3 Gaussian"),

@@ -39,6 +39,8 @@ std::string DirtMapParams::validate() const {
   if (!finite_pos(max_extent_m)) err << "max_extent_m must be > 0 (got " << max_extent_m << "); ";
   if (!(std::isfinite(dirty_ratio) && dirty_ratio > 0 && dirty_ratio <= 1))
     err << "dirty_ratio must be in (0, 1] (got " << dirty_ratio << "); ";
+  if (min_observations < 1)
+    err << "min_observations must be >= 1 (got " << min_observations << "); ";
   if (history_frames < 0 || history_frames > 64)
     err << "history_frames must be in [0, 64] (got " << history_frames << "); ";
   if (!(std::isfinite(history_dirty_fraction) && history_dirty_fraction >= 0 &&
@@ -371,8 +373,9 @@ DirtMapUpdate DirtMap::add_frame(const WorldDetections& detections, const Birdse
     }
     ++up.detections_used;
     for (const auto& c : cells) {
-      ++detections_.at<int>(c.y(), c.x());
       const int idx = c.y() * grid_.cols + c.x();
+      if (params_.detections_need_observation && observed_stamp_[idx] != stamp) continue;
+      ++detections_.at<int>(c.y(), c.x());
       if (detected_stamp_[idx] != stamp && observed_stamp_[idx] != stamp) touched_.push_back(idx);
       detected_stamp_[idx] = stamp;
     }
@@ -390,12 +393,19 @@ DirtMapUpdate DirtMap::add_frame(const WorldDetections& detections, const Birdse
   return up;
 }
 
+cv::Mat DirtMap::decided_observations() const {
+  if (params_.min_observations <= 1) return observations_.clone();
+  cv::Mat decided = observations_.clone();
+  decided.setTo(0, observations_ < params_.min_observations);
+  return decided;
+}
+
 cv::Mat DirtMap::ratio() const {
   cv::Mat r(detections_.size(), CV_32F);
   for (int row = 0; row < r.rows; ++row)
     for (int col = 0; col < r.cols; ++col) {
       const int o = observations_.at<int>(row, col);
-      r.at<float>(row, col) = o > 0 ? static_cast<float>(detections_.at<int>(row, col)) / o
+      r.at<float>(row, col) = o > 0 && o >= params_.min_observations ? static_cast<float>(detections_.at<int>(row, col)) / o
                                     : std::numeric_limits<float>::quiet_NaN();
     }
   return r;
@@ -429,7 +439,8 @@ cv::Mat DirtMap::dirty() const {
   for (int row = 0; row < d.rows; ++row)
     for (int col = 0; col < d.cols; ++col) {
       const int o = observations_.at<int>(row, col);
-      if (o > 0 && detections_.at<int>(row, col) >= params_.dirty_ratio * o)
+      if (o > 0 && o >= params_.min_observations &&
+          detections_.at<int>(row, col) >= params_.dirty_ratio * o)
         d.at<std::uint8_t>(row, col) = 255;
     }
   return d;

@@ -12,7 +12,14 @@
 //                  `birdseye_valid`); exact and cheap (the world -> bird's-eye map is affine);
 //                - floor_inliers (reference): every cell holding at least one floor inlier
 //                  point, even outside the warped view (lowers the ratio near the view edge).
-// A cell is dirty when observations > 0 and detections / observations >= dirty_ratio (T_c).
+// A cell is dirty when observations >= min_observations and detections / observations >=
+// dirty_ratio (T_c). Cells observed fewer than min_observations times (default 1: every
+// observed cell decides, as the reference) are undecided: not dirty, and reported as not
+// observed by decided_observations(), which the map writers and the evaluation use. A cell at
+// the fringe of the path, seen in one or two frames, otherwise turns dirty on one detection.
+// With detections_need_observation, a detection counts only in cells observed in the same
+// frame (so detections <= observations, and a footprint that pokes out of the view does not
+// raise the ratio of a cell it was never seen in).
 //
 // Optional sliding history (later reference versions, for online use): with history_frames
 // N > 0, each cell keeps the last N frames in which it was observed or detected, one bit each
@@ -39,7 +46,8 @@
 //   - name: dirt_map
 //     plugin: dirt_map
 //     params: {cell: 0.05, grow_to_fit: true, footprint: filled, observations: visible_view,
-//              dirty_ratio: 0.25, history_frames: 0, history_dirty_fraction: 0.25}
+//              dirty_ratio: 0.25, min_observations: 1, detections_need_observation: false,
+//              history_frames: 0, history_dirty_fraction: 0.25}
 #pragma once
 
 #include "common/birdseye_mapping.h"
@@ -73,6 +81,8 @@ struct DirtMapParams {
   Footprint footprint = Footprint::filled;  ///< reference: cross
   ObservationRule observations = ObservationRule::visible_view;  ///< reference: floor_inliers
   double dirty_ratio = 0.25;      ///< T_c: dirty when detections/observations >= it ([0, 1])
+  int min_observations = 1;       ///< cells observed fewer times stay undecided (frames, >= 1)
+  bool detections_need_observation = false;  ///< count detections only in cells seen this frame
   int history_frames = 0;         ///< sliding window length (frames, 0 = off, max 64)
   double history_dirty_fraction = 0.25;  ///< dirty when > this fraction of the window ([0, 1])
 
@@ -116,7 +126,10 @@ class DirtMap {
   const cv::Mat& detections() const { return detections_; }
   /// CV_32S rows x cols.
   const cv::Mat& observations() const { return observations_; }
-  /// CV_32F detections / observations; NaN where never observed.
+  /// CV_32S: observations() where a cell was observed at least min_observations times, else 0
+  /// (undecided cells are reported as not observed).
+  cv::Mat decided_observations() const;
+  /// CV_32F detections / observations; NaN where not decided (observed < min_observations).
   cv::Mat ratio() const;
   /// CV_8U, 255 = dirty (ratio rule, or the history rule when history_frames > 0), else 0.
   cv::Mat dirty() const;

@@ -118,7 +118,7 @@ cv::Mat render_map_picture(const FloorMosaic* mosaic, const MapLayers& L, const 
 
 cv::Mat render_map_picture(const FloorMosaic& mosaic, const DirtMap& map, const DirtLabels& labels,
                            const MapPictureOptions& options) {
-  MapLayers layers{map.grid(), map.observations(), map.dirty()};
+  MapLayers layers{map.grid(), map.decided_observations(), map.dirty()};
   return render_map_picture(&mosaic, layers, labels, options);
 }
 

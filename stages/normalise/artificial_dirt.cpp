@@ -12,6 +12,7 @@ namespace dirtflow::stages {
 std::optional<NormalisationMode> parse_normalisation_mode(std::string_view name) {
   if (name == "reference") return NormalisationMode::kReference;
   if (name == "paper") return NormalisationMode::kPaper;
+  if (name == "local") return NormalisationMode::kLocal;
   return std::nullopt;
 }
 
@@ -19,6 +20,7 @@ std::string to_string(NormalisationMode mode) {
   switch (mode) {
     case NormalisationMode::kReference: return "reference";
     case NormalisationMode::kPaper: return "paper";
+    case NormalisationMode::kLocal: return "local";
   }
   return "unknown";
 }
@@ -61,6 +63,13 @@ std::string ArtificialDirtParams::validate() const {
         << max_expected_response;
   else if (!(dot_radius_px > 0.0) || !std::isfinite(dot_radius_px))
     err << "dot_radius_px must be > 0, got " << dot_radius_px;
+  else if (!(local_window_px >= 3 && local_window_px <= 10000))
+    err << "local_window_px must be in [3, 10000], got " << local_window_px;
+  else if (!(local_guard_px >= 0 && local_guard_px < local_window_px))
+    err << "local_guard_px must be >= 0 and below local_window_px (" << local_window_px
+        << "), got " << local_guard_px;
+  else if (!(local_sigma_scale > 0 && local_sigma_scale <= 10))
+    err << "local_sigma_scale must be in (0, 10], got " << local_sigma_scale;
   else
     for (const cv::Point2d& p : dot_positions)
       if (!(p.x >= 0.0 && p.x <= 1.0 && p.y >= 0.0 && p.y <= 1.0)) {
@@ -111,6 +120,59 @@ void check_mask(const cv::Mat& mask, const cv::Size& size, const char* what) {
     throw std::invalid_argument(err.str());
   }
 }
+
+// Sum of `src` over a size x size window around each pixel, minus the sum over the centred
+// guard x guard window (guard 0 = none): the ring of background around a pixel.
+void ring_sum(const cv::Mat& src, int size, int guard, cv::Mat& out, cv::Mat& scratch) {
+  cv::boxFilter(src, out, CV_32F, cv::Size(size, size), cv::Point(-1, -1), false,
+                cv::BORDER_CONSTANT);
+  if (guard <= 0) return;
+  cv::boxFilter(src, scratch, CV_32F, cv::Size(guard, guard), cv::Point(-1, -1), false,
+                cv::BORDER_CONSTANT);
+  out -= scratch;
+}
+
+int odd_window(double px_per_640, double scale) {
+  if (px_per_640 <= 0) return 0;
+  return std::max(3, 2 * static_cast<int>(std::lround(px_per_640 * scale / 2)) + 1);
+}
+
+}  // namespace
+
+cv::Mat normalise_locally(const cv::Mat& saliency, const cv::Mat& restriction,
+                          const ArtificialDirtParams& params, NormaliseWorkspace& ws) {
+  const double scale = params.scale_dots_with_width ? saliency.cols / 640.0 : 1.0;
+  const int window = odd_window(params.local_window_px, scale);
+  const int guard = std::min(window - 2, odd_window(params.local_guard_px, scale));
+  restriction.convertTo(ws.floor_weight, CV_32F, 1.0 / 255.0);
+  // Ring statistics over the restricted floor only: sums of D, D^2 and of the floor weight.
+  cv::multiply(saliency, ws.floor_weight, ws.scratch2);
+  ring_sum(ws.floor_weight, window, guard, ws.ring_count, ws.scratch);
+  cv::max(ws.ring_count, 1.0, ws.ring_count);
+  ring_sum(ws.scratch2, window, guard, ws.ring_mean, ws.scratch);
+  cv::divide(ws.ring_mean, ws.ring_count, ws.ring_mean);
+  cv::multiply(ws.scratch2, saliency, ws.scratch2);
+  ring_sum(ws.scratch2, window, guard, ws.ring_sigma, ws.scratch);
+  cv::divide(ws.ring_sigma, ws.ring_count, ws.ring_sigma);
+  // sigma = sqrt(E[D^2] - E[D]^2), floored at 10 % of its mean over the floor so that a
+  // perfectly flat patch does not turn its first speck of noise into dirt.
+  cv::multiply(ws.ring_mean, ws.ring_mean, ws.scratch);
+  cv::subtract(ws.ring_sigma, ws.scratch, ws.ring_sigma);
+  cv::max(ws.ring_sigma, 0.0, ws.ring_sigma);
+  cv::sqrt(ws.ring_sigma, ws.ring_sigma);
+  const double mean_sigma =
+      cv::countNonZero(restriction) > 0 ? cv::mean(ws.ring_sigma, restriction)[0] : 0.0;
+  cv::max(ws.ring_sigma, 0.1 * mean_sigma + 1e-12, ws.ring_sigma);
+  cv::Mat result;
+  cv::subtract(saliency, ws.ring_mean, result);
+  cv::divide(result, ws.ring_sigma, result, params.local_sigma_scale);
+  cv::max(result, 0.0, result);
+  cv::min(result, 1.0, result);
+  apply_restriction_mask(result, restriction);
+  return result;
+}
+
+namespace {
 
 }  // namespace
 
@@ -198,6 +260,14 @@ cv::Mat normalise_saliency_with(const cv::Mat& bgr, const cv::Mat& valid_mask,
   out_info = NormaliseInfo{};
   out_info.max_expected_response = max_expected_response;
   out_info.dot_radius = drawn_radius(bgr.size(), params);
+  if (params.mode == NormalisationMode::kLocal) {
+    // No dots: the local statistics make the raw scale irrelevant (and save a saliency pass).
+    if (cv::countNonZero(restriction) == 0) {
+      out_info.reason = "no restricted floor pixel to take local statistics over";
+      return cv::Mat(bgr.size(), CV_32F, cv::Scalar(0));
+    }
+    return normalise_locally(saliency, restriction, params, ws);
+  }
   cv::Mat result(bgr.size(), CV_32F, cv::Scalar(0));
 
   const auto dots =

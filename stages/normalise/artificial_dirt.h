@@ -8,6 +8,17 @@
 //     reference: D_s = min(D / max(max D_a, M), 1)                       (in [0, 1])
 //     paper (eq. 15-17): r = min(max D_a / M, 1), s = r / (max D_a - min D_a),
 //                        D_s = clamp(s * (D - min D), 0, r)               (in [0, r])
+//     local (dirtflow): no dots; each pixel is compared with the floor around it, a
+//                        constant-false-alarm-rate test: over the ring between a
+//                        local_window_px and a local_guard_px square centred on the pixel
+//                        (restricted floor only) take the mean mu and standard deviation sigma
+//                        of D; D_s = min(local_sigma_scale * max(D - mu, 0) / sigma, 1).
+//                        sigma is floored at 10 % of its mean over the floor. The result is in
+//                        units of the local noise, so a fixed T_d means "k sigma above its
+//                        surroundings" on every floor and at every range: busy texture (wood
+//                        grain, tile grooves, the sharp near field of the view) raises sigma
+//                        and needs more to stand out; a quiet floor lets faint dirt through.
+//                        It is invariant to the saliency's raw scale (no M needed).
 //   min D, min D_a and max D_a are taken over the restricted floor (where the saliency is
 //   kept); outside it D_s = 0. M = the largest artificial-dirt response expected over all
 //   scenes; it only makes sense for one raw saliency scale, so it is given per saliency variant
@@ -30,7 +41,12 @@
 //   D_s CV_32F same size; NormaliseInfo (dot positions, max/min D_a, r, s) for overlays.
 //
 // Parameters (ArtificialDirtParams)
-//   mode                  reference | paper
+//   mode                  reference | paper | local
+//   local_window_px       81       local: ring outer side per 640 px of width (px; 81 = 27 cm
+//                                  at 300 px/m)
+//   local_guard_px        35       local: ring inner side per 640 px of width (px; larger than
+//                                  the items, 35 = 12 cm)
+//   local_sigma_scale     0.04     local: D_s per sigma of the surroundings (1/sigma)
 //   max_expected_response 0        M in raw saliency units; 0 = default_max_response(variant)
 //   dot_radius_px         3        dot radius per 640 px of width (px)
 //   scale_dots_with_width true     scale dot_radius_px by W/640
@@ -56,8 +72,8 @@
 
 namespace dirtflow::stages {
 
-enum class NormalisationMode { kReference, kPaper };
-/// "reference" | "paper" -> mode; nullopt otherwise.
+enum class NormalisationMode { kReference, kPaper, kLocal };
+/// "reference" | "paper" | "local" -> mode; nullopt otherwise.
 std::optional<NormalisationMode> parse_normalisation_mode(std::string_view name);
 std::string to_string(NormalisationMode mode);
 
@@ -78,6 +94,15 @@ struct ArtificialDirtParams {
   double dot_radius_px = 3.0;          ///< dot radius per 640 px of width (px); > 0
   bool scale_dots_with_width = true;   ///< scale the radius by W/640
   DotShape dot_shape = DotShape::kDisc;  ///< disc (reference) or square (paper's 7x7)
+  /// local mode: side of the square around each pixel whose ring holds its background
+  /// (px per 640 px of width; odd after scaling)
+  double local_window_px = 81.0;
+  /// local mode: side of the centred square left out of that ring, so the item itself does not
+  /// raise its own background (px per 640 px of width; < local_window_px)
+  double local_guard_px = 35.0;
+  /// local mode: output per standard deviation: D_s = local_sigma_scale * z, so T_d = 0.15
+  /// with 0.04 means "3.75 sigma above the floor around it" (1/sigma)
+  double local_sigma_scale = 0.04;
   /// Dot centres as fractions of (W, H); [0] and [3] white, [1] and [2] black.
   std::array<cv::Point2d, 4> dot_positions = {
       cv::Point2d(0.4375, 0.4167), cv::Point2d(0.5625, 0.4167), cv::Point2d(0.4375, 0.5833),
@@ -112,6 +137,11 @@ struct NormaliseWorkspace {
   cv::Mat fit;                 // CV_8U where a whole dot fits
   cv::Mat with_dots;           // CV_8UC3 image with the dots
   cv::Mat artificial;          // CV_32F D_a
+  cv::Mat floor_weight;        // CV_32F 0/1 restriction (local mode)
+  cv::Mat ring_count;          // CV_32F floor pixels in each ring
+  cv::Mat ring_mean;           // CV_32F mean of D over each ring
+  cv::Mat ring_sigma;          // CV_32F standard deviation of D over each ring
+  cv::Mat scratch, scratch2;   // CV_32F
 };
 
 /// Raw (unrestricted) saliency of an image, written into the second argument (CV_32F, same
@@ -136,6 +166,11 @@ cv::Mat normalise_saliency(const cv::Mat& bgr, const cv::Mat& valid_mask, const 
                            const SpectralResidualParams& saliency_params,
                            const ArtificialDirtParams& params, NormaliseWorkspace& workspace,
                            NormaliseInfo* info = nullptr);
+
+/// The local mode on its own: D (CV_32F, zero outside `restriction`, CV_8U same size) -> D_s in
+/// units of local_sigma_scale per standard deviation of the ring around each pixel, in [0, 1].
+cv::Mat normalise_locally(const cv::Mat& saliency, const cv::Mat& restriction,
+                          const ArtificialDirtParams& params, NormaliseWorkspace& workspace);
 
 /// The same with any raw saliency implementation (e.g. the OpenCV wrapper): `restriction` is
 /// the CV_8U mask the saliency D was restricted with, `max_expected_response` must be > 0

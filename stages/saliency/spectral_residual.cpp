@@ -24,6 +24,16 @@ std::string to_string(SaliencyVariant variant) {
   return "unknown";
 }
 
+std::optional<DownscaleMethod> parse_downscale_method(std::string_view name) {
+  if (name == "bilinear") return DownscaleMethod::kBilinear;
+  if (name == "area") return DownscaleMethod::kArea;
+  return std::nullopt;
+}
+
+std::string to_string(DownscaleMethod method) {
+  return method == DownscaleMethod::kArea ? "area" : "bilinear";
+}
+
 std::string SpectralResidualParams::validate() const {
   std::ostringstream err;
   if (!(image_size_ratio > 0.0 && image_size_ratio <= 1.0))
@@ -135,12 +145,12 @@ void compute_raw_saliency(const cv::Mat& bgr, const SpectralResidualParams& para
     throw std::invalid_argument(err.str());
   }
 
-  // Step 1. Bilinear resize of the three channels at once equals resizing each channel.
+  // Step 1. Resizing the three channels at once equals resizing each channel.
   if (params.image_size_ratio == 1.0)
     bgr.copyTo(ws.small_bgr);
   else
     cv::resize(bgr, ws.small_bgr, cv::Size(), params.image_size_ratio, params.image_size_ratio,
-               cv::INTER_LINEAR);
+               params.downscale == DownscaleMethod::kArea ? cv::INTER_AREA : cv::INTER_LINEAR);
   cv::split(ws.small_bgr, ws.small_channels);
 
   ws.accumulator.create(ws.small_bgr.size(), CV_32F);

@@ -24,6 +24,9 @@
 // Parameters (SpectralResidualParams; reference values are the defaults)
 //   variant                     reference | paper | phase_only
 //   image_size_ratio     0.25   downscale factor before the DFT (1)
+//   downscale            bilinear  bilinear (reference) | area (anti-aliased: averages the
+//                               pixels each small pixel covers, so fine texture and sensor noise
+//                               do not alias into blobs at the small size)
 //   blur_iterations      3      3x3 Gaussian passes at the small size (count)
 //   blur_sigma           0.8    sigma of that Gaussian (small-size px)
 //   log_epsilon          1e-9   guard in log(A + eps); 0 = reference (log 0 = -inf -> NaN)
@@ -68,9 +71,17 @@ std::optional<SaliencyVariant> parse_saliency_variant(std::string_view name);
 /// Variant -> its name as accepted by parse_saliency_variant.
 std::string to_string(SaliencyVariant variant);
 
+enum class DownscaleMethod { kBilinear, kArea };
+/// "bilinear" | "area" -> method; nullopt for anything else.
+std::optional<DownscaleMethod> parse_downscale_method(std::string_view name);
+std::string to_string(DownscaleMethod method);
+
 struct SpectralResidualParams {
   SaliencyVariant variant = SaliencyVariant::kReference;  ///< combination of the channels
   double image_size_ratio = 0.25;  ///< downscale factor before the DFT (1); (0, 1]
+  /// How step 1 downscales: bilinear (reference; samples 2x2 pixels, so detail finer than the
+  /// small image's pixel aliases into it) or area (averages every input pixel: anti-aliased).
+  DownscaleMethod downscale = DownscaleMethod::kBilinear;
   int blur_iterations = 3;         ///< 3x3 Gaussian passes at the small size (count); >= 0
   double blur_sigma = 0.8;         ///< sigma of the 3x3 Gaussian (small-size px); > 0
   double log_epsilon = 1e-9;       ///< log(A + eps) guard (amplitude units); 0 = reference, >= 0

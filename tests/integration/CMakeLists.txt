@@ -1,11 +1,11 @@
 # Plugin-level tests: the real plugin libraries loaded from the build's plugin folder,
 # real graphs run with GraphRunner and the `dirtflow` executable.
 
-# Every plugin the graphs/ipa2013*.yaml graphs name (plus io, which the tests exercise).
+# Every plugin the graphs/ipa2013*.yaml graphs name (plus io and debug, which the tests exercise).
 set(dirtflow_ipa2013_plugins
   dirtflow_plugin_io dirtflow_plugin_synth dirtflow_plugin_segmentation dirtflow_plugin_warp
   dirtflow_plugin_saliency dirtflow_plugin_normalise dirtflow_plugin_hough_mask
-  dirtflow_plugin_threshold dirtflow_plugin_dirt_map dirtflow_plugin_mosaic)
+  dirtflow_plugin_threshold dirtflow_plugin_dirt_map dirtflow_plugin_mosaic dirtflow_plugin_debug)
 
 if(TARGET dirtflow_plugin_io AND TARGET dirtflow_stage_synth)
   dirtflow_gtest(io_plugins_test SOURCES io_plugins_test.cpp

@@ -75,15 +75,7 @@ TEST(EvalCommand, DefaultGraphOnSyntheticScenes) {
   // Issue 6's targets: recall >= 0.85, precision >= 0.5, items found >= 80 %.
   EXPECT_GE(recall, 0.85);
   EXPECT_GE(precision, 0.5);
-#ifdef DIRTFLOW_EVAL_LARGE
   EXPECT_GE(found, 0.8);
-#else
-  // NOT MET on these scenes when this test was written: 23/29 = 0.79 items (one item short
-  // of 80 %; IPA R 0.94, P 0.91 at T_d 0.15, T_c 50 %). The fast test guards 0.75 so the
-  // default suite stays a regression check; the `eval` label test asserts the real 0.8.
-  if (found < 0.8) std::cout << "NOTE: items found " << found << " < 0.8 (issue 6 target)\n";
-  EXPECT_GE(found, 0.75);
-#endif
   // Every output is there.
   for (const char* f : {"curves.csv", "objects.csv", "scenes.csv", "items.csv", "summary.md"})
     EXPECT_TRUE(fs::exists(out / f)) << f;

@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <unistd.h>
@@ -191,6 +192,44 @@ TEST_F(PipelineTest, EveryShippedGraphValidates) {
     SCOPED_TRACE(entry.path().string());
     EXPECT_NO_THROW(load_graph_file(entry.path(), loader_));
   }
+}
+
+}  // namespace
+}  // namespace dirtflow
+
+namespace dirtflow {
+namespace {
+
+// frame_debug_writer: one picture per n-th frame, bird's-eye view (with the labels in green)
+// beside the heat map, named by frame index.
+TEST_F(PipelineTest, FrameDebugWriterDrawsEveryNthFrame) {
+  const std::string yaml =
+      "source: {plugin: synthetic_scene, params: {floor: kitchen, dirt: paper1, frame_count: 6}}\n"
+      "nodes:\n"
+      "  - {name: segmentation, plugin: ground_segmentation}\n"
+      "  - {name: warp, plugin: birdseye_warp}\n"
+      "  - {name: saliency, plugin: spectral_residual_saliency}\n"
+      "  - {name: normalise, plugin: artificial_dirt_normalise}\n"
+      "  - {name: threshold, plugin: dirt_threshold, params: {remove_lines: false}}\n"
+      "  - {name: debug, plugin: frame_debug_writer, after: [threshold], params: {every: 2}}\n";
+  const GraphConfig g = load_graph_string(yaml, "debug.yaml", loader_);
+  RunOptions options;
+  options.threads = 2;
+  options.output_dir = out_;
+  GraphRunner runner(g, options);
+  const RunStats stats = runner.run();
+  ASSERT_EQ(stats.frames_done, 6u);
+  int green = 0;
+  for (const char* name : {"frame_000000.png", "frame_000002.png", "frame_000004.png"}) {
+    const cv::Mat picture = cv::imread((out_ / "debug" / name).string());
+    ASSERT_FALSE(picture.empty()) << name;
+    EXPECT_EQ(picture.size(), cv::Size(2 * 640, 480)) << name;
+    cv::Mat is_green;
+    cv::inRange(picture(cv::Rect(0, 0, 640, 480)), cv::Scalar(0, 250, 0), cv::Scalar(5, 255, 5), is_green);
+    green += cv::countNonZero(is_green) > 20 ? 1 : 0;
+  }
+  EXPECT_GE(green, 1) << "no label outline drawn in any picture";
+  EXPECT_FALSE(fs::exists(out_ / "debug" / "frame_000001.png"));
 }
 
 }  // namespace

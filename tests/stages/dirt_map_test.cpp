@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <set>
 #include <stdexcept>
 
@@ -338,4 +339,63 @@ TEST(DirtMap, ValidateRejectsOutOfRange) {
   p = {};
   p.cell = -1;
   EXPECT_NE(p.validate().find("cell"), std::string::npos);
+}
+
+// A cell seen in fewer than min_observations frames stays undecided: not dirty, and reported as
+// not observed (what the writers and the evaluation use), however many of its few observations
+// held a detection. Cell A (20, 20) is seen in all 6 frames, cell B (11, 20) only in the first 2
+// (the view then moves right, to x in [0.995, 1.995]).
+TEST(DirtMap, MinObservationsLeavesRarelySeenCellsUndecided) {
+  const auto run = [](int min_observations) {
+    auto p = fixed_grid();
+    p.dirty_ratio = 0.5;
+    p.min_observations = min_observations;
+    auto map = std::make_unique<ds::DirtMap>(p);
+    const auto a = rect(1.01, 1.01, 1.04, 1.04), b = rect(0.56, 1.01, 0.59, 1.04);
+    for (int f = 0; f < 6; ++f) {
+      ds::WorldDetections dets;
+      if (f % 2 == 0) dets.push_back(a);       // A in frames 0, 2, 4: 3 of 6
+      if (f < 2) dets.push_back(b);            // B in frames 0, 1: 2 of 2
+      const auto view = f < 2 ? looking_down(1.0, 1.0) : looking_down(1.5, 1.0);
+      EXPECT_TRUE(map->add_frame(dets, view, all_valid()).ok);
+    }
+    return map;
+  };
+  const auto strict = run(4);
+  EXPECT_EQ(strict->observations().at<int>(20, 20), 6);
+  EXPECT_EQ(strict->observations().at<int>(20, 11), 2);  // the raw counter is kept
+  EXPECT_EQ(strict->decided_observations().at<int>(20, 20), 6);
+  EXPECT_EQ(strict->decided_observations().at<int>(20, 11), 0);
+  EXPECT_EQ(strict->dirty().at<uint8_t>(20, 20), 255);
+  EXPECT_EQ(strict->dirty().at<uint8_t>(20, 11), 0);
+  EXPECT_NEAR(strict->ratio().at<float>(20, 20), 0.5, 1e-6);
+  EXPECT_TRUE(std::isnan(strict->ratio().at<float>(20, 11)));
+
+  const auto lenient = run(1);  // the reference: every observed cell decides
+  EXPECT_EQ(lenient->dirty().at<uint8_t>(20, 11), 255);
+  EXPECT_EQ(lenient->decided_observations().at<int>(20, 11), 2);
+  EXPECT_NEAR(lenient->ratio().at<float>(20, 11), 1.0, 1e-6);
+}
+
+// A detection whose rectangle pokes out of the view (cols 28..31; the view ends at col 29)
+// counts in the cells it was not seen in only without detections_need_observation.
+TEST(DirtMap, DetectionsNeedObservationKeepsCountsWithinTheView) {
+  for (bool need : {false, true}) {
+    auto p = fixed_grid();
+    p.detections_need_observation = need;
+    ds::DirtMap map(p);
+    ASSERT_TRUE(map.add_frame({rect(1.42, 1.01, 1.56, 1.04)}, looking_down(1.0, 1.0), all_valid()).ok);
+    for (int c = 28; c <= 31; ++c) {
+      const bool observed = c <= 29;
+      EXPECT_EQ(map.observations().at<int>(20, c), observed ? 1 : 0) << c;
+      EXPECT_EQ(map.detections().at<int>(20, c), observed || !need ? 1 : 0) << c << " need " << need;
+    }
+  }
+}
+
+TEST(DirtMap, MinObservationsMustBePositive) {
+  auto p = fixed_grid();
+  p.min_observations = 0;
+  EXPECT_NE(p.validate().find("min_observations must be >= 1"), std::string::npos) << p.validate();
+  EXPECT_THROW(ds::DirtMap{p}, std::invalid_argument);
 }

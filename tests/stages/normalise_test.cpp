@@ -221,7 +221,8 @@ TEST(ArtificialDirtNormalisation, NoFloorGivesZerosAndAReason) {
 }
 
 TEST(ArtificialDirtNormalisation, EnumsParseAndPrint) {
-  for (NormalisationMode m : {NormalisationMode::kReference, NormalisationMode::kPaper})
+  for (NormalisationMode m :
+       {NormalisationMode::kReference, NormalisationMode::kPaper, NormalisationMode::kLocal})
     EXPECT_EQ(parse_normalisation_mode(to_string(m)), m);
   for (DotShape s : {DotShape::kDisc, DotShape::kSquare}) EXPECT_EQ(parse_dot_shape(to_string(s)), s);
   EXPECT_FALSE(parse_normalisation_mode("ref").has_value());
@@ -261,8 +262,95 @@ TEST(ArtificialDirtNormalisation, BadInputThrowsWithReason) {
   ap.dot_positions[2] = cv::Point2d(1.5, 0.5);
   expect_invalid([&] { normalise_saliency(img, cv::Mat(), d, sp, ap, ws); }, "dot_positions");
   ap = {};
+  ap.local_guard_px = ap.local_window_px;
+  expect_invalid([&] { normalise_saliency(img, cv::Mat(), d, sp, ap, ws); }, "local_guard_px");
+  ap = {};
+  ap.local_sigma_scale = 0.0;
+  expect_invalid([&] { normalise_saliency(img, cv::Mat(), d, sp, ap, ws); }, "local_sigma_scale");
+  ap = {};
   sp.image_size_ratio = 0.0;
   expect_invalid([&] { normalise_saliency(img, cv::Mat(), d, sp, ap, ws); }, "image_size_ratio");
+}
+
+// ---- local mode: sigmas above the ring of floor around each pixel ----
+
+// A saliency map made of a checkerboard mean +- amp: over the ring between an odd 81 and an odd
+// 35 px square centred on any pixel the two colours are exactly balanced (2668 pixels each), so
+// its mean is `mean` and its standard deviation exactly `amp`.
+cv::Mat checkerboard_saliency(cv::Size size, float mean, float amp_left, float amp_right) {
+  cv::Mat d(size, CV_32F);
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x) {
+      const float amp = x < size.width / 2 ? amp_left : amp_right;
+      d.at<float>(y, x) = mean + ((x + y) % 2 == 0 ? amp : -amp);
+    }
+  return d;
+}
+
+TEST(LocalNormalisation, OutputIsSigmasAboveTheRingTimesTheScale) {
+  ArtificialDirtParams p;
+  p.mode = NormalisationMode::kLocal;  // defaults: ring 81 / 35 px, 0.04 per sigma
+  const cv::Mat restriction(kSize, CV_8U, cv::Scalar(255));
+  // The same peak, 2.0 above the mean, on a quiet half (sigma 0.2) and a busy half (sigma 1).
+  cv::Mat d = checkerboard_saliency(kSize, 3.0f, 0.2f, 1.0f);
+  const cv::Point quiet(160, 240), busy(480, 240);
+  d.at<float>(quiet) = 5.0f;
+  d.at<float>(busy) = 5.0f;
+  NormaliseWorkspace ws;
+  const cv::Mat ds = normalise_locally(d, restriction, p, ws);
+  EXPECT_NEAR(ds.at<float>(quiet), 0.04 * 2.0 / 0.2, 1e-4);  // 10 sigma -> 0.4
+  EXPECT_NEAR(ds.at<float>(busy), 0.04 * 2.0 / 1.0, 1e-4);   // 2 sigma -> 0.08
+  // Far from the peaks: a "+" pixel is 1 sigma above its ring, a "-" pixel below it (0).
+  EXPECT_NEAR(ds.at<float>(100, 100), 0.04, 1e-4);  // (x + y) even: mean + amp
+  EXPECT_NEAR(ds.at<float>(100, 101), 0.0, 1e-6);
+  // A fixed T_d of 0.15 (3.75 sigma) keeps the quiet peak and drops the busy one.
+  EXPECT_GT(ds.at<float>(quiet), kDirtThreshold);
+  EXPECT_LT(ds.at<float>(busy), kDirtThreshold);
+}
+
+TEST(LocalNormalisation, InvariantToTheRawScaleAndZeroOffFloor) {
+  ArtificialDirtParams p;
+  p.mode = NormalisationMode::kLocal;
+  cv::Mat restriction(kSize, CV_8U, cv::Scalar(0));
+  restriction(cv::Rect(100, 80, 440, 320)).setTo(255);
+  cv::Mat d = checkerboard_saliency(kSize, 3.0f, 0.5f, 0.5f);
+  d.at<float>(240, 320) = 6.0f;
+  d.setTo(0.0f, restriction == 0);
+  NormaliseWorkspace ws;
+  const cv::Mat a = normalise_locally(d, restriction, p, ws).clone();
+  const cv::Mat b = normalise_locally(d * 1500.0, restriction, p, ws);
+  EXPECT_LT(cv::norm(a, b, cv::NORM_INF), 1e-5);
+  double outside = 0;
+  cv::minMaxLoc(a, nullptr, &outside, nullptr, nullptr, restriction == 0);
+  EXPECT_EQ(outside, 0.0);
+  EXPECT_NEAR(a.at<float>(240, 320), 0.04 * 3.0 / 0.5, 1e-4);  // 6 sigma
+}
+
+TEST(LocalNormalisation, FindsTheBlobWithoutDrawingDots) {
+  const cv::Mat img = with_blob(testing::periodic_floor(kSize), true);
+  SpectralResidualParams sp;
+  sp.variant = SaliencyVariant::kPhaseOnly;
+  ArtificialDirtParams ap;
+  ap.mode = NormalisationMode::kLocal;
+  NormaliseWorkspace ws;
+  const cv::Mat d = compute_saliency(img, cv::Mat(), sp, ws.saliency);
+  NormaliseInfo info;
+  const cv::Mat ds = normalise_saliency(img, cv::Mat(), d, sp, ap, ws, &info);
+  EXPECT_TRUE(info.reason.empty()) << info.reason;
+  EXPECT_EQ(info.max_artificial, 0.0);  // no second saliency pass
+  cv::Point at;
+  double hi = 0;
+  cv::minMaxLoc(ds, nullptr, &hi, nullptr, &at);
+  EXPECT_LT(cv::norm(at - kBlob), 12.0) << at;  // within 4 cm (PFT peaks on the item's rim)
+  EXPECT_GT(hi, kDirtThreshold);
+}
+
+TEST(LocalNormalisation, NoFloorGivesZerosAndAReason) {
+  const cv::Mat img = testing::representative_floor(kSize);
+  const cv::Mat none(kSize, CV_8U, cv::Scalar(0));
+  const Outcome r = run_chain(img, none, SaliencyVariant::kPhaseOnly, NormalisationMode::kLocal);
+  EXPECT_FALSE(r.info.reason.empty());
+  EXPECT_EQ(cv::countNonZero(r.normalised), 0);
 }
 
 TEST(ArtificialDirtNormalisation, WorksWithAnotherSaliencyFunction) {

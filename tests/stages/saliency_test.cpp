@@ -3,7 +3,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <complex>
 #include <stdexcept>
 #include <vector>
@@ -322,6 +324,58 @@ TEST(SpectralResidualSaliency, WorkspaceReuseGivesIdenticalResults) {
   compute_saliency(b, cv::Mat(), params, ws);  // different size in between
   const cv::Mat again = compute_saliency(a, cv::Mat(), params, ws);
   EXPECT_EQ(cv::norm(first, again, cv::NORM_INF), 0.0);
+}
+
+}  // namespace
+}  // namespace dirtflow::stages
+
+namespace dirtflow::stages {
+namespace {
+
+// Peak of the saliency at `at` over the median of the restricted floor.
+double peak_over_median(const cv::Mat& sal, cv::Point at) {
+  double peak = 0;
+  cv::minMaxLoc(sal(cv::Rect(at.x - 8, at.y - 8, 17, 17)), nullptr, &peak);
+  std::vector<float> values;
+  for (int y = 0; y < sal.rows; ++y)
+    for (int x = 0; x < sal.cols; ++x)
+      if (sal.at<float>(y, x) > 0) values.push_back(sal.at<float>(y, x));
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return peak / values[values.size() / 2];
+}
+
+// A 4 cm dark item on a grey floor with strong pixel-scale noise (fine carpet texture, sensor
+// noise in the sharp near field). Bilinear 1/4 downscaling samples 2x2 of every 4x4 pixels, so
+// the noise aliases into small-image blobs; area averaging averages all 16 and the item stands
+// out further. Both find it; area by a wider margin.
+TEST(SpectralResidualSaliency, AreaDownscaleLetsDirtStandOutOfPixelNoise) {
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar::all(128));
+  cv::RNG rng(7);  // pixel noise, sigma 45 grey levels
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x)
+      for (int c = 0; c < 3; ++c)
+        img.at<cv::Vec3b>(y, x)[c] = cv::saturate_cast<uchar>(128 + rng.gaussian(45));
+  const cv::Point item(330, 250);
+  cv::circle(img, item, 6, cv::Scalar(50, 45, 40), cv::FILLED);
+
+  EXPECT_EQ(parse_downscale_method("area"), DownscaleMethod::kArea);
+  EXPECT_EQ(parse_downscale_method(to_string(DownscaleMethod::kBilinear)), DownscaleMethod::kBilinear);
+  EXPECT_FALSE(parse_downscale_method("cubic").has_value());
+
+  double ratio[2] = {0, 0};
+  for (DownscaleMethod method : {DownscaleMethod::kBilinear, DownscaleMethod::kArea}) {
+    SpectralResidualParams params;
+    params.variant = SaliencyVariant::kPhaseOnly;
+    params.downscale = method;
+    SaliencyWorkspace ws;
+    const cv::Mat sal = compute_saliency(img, cv::Mat(), params, ws);
+    cv::Point at;
+    cv::minMaxLoc(sal, nullptr, nullptr, nullptr, &at);
+    EXPECT_LE(cv::norm(at - item), 8.0) << to_string(method) << " max at " << at;
+    ratio[method == DownscaleMethod::kArea] = peak_over_median(sal, item);
+  }
+  std::cout << "peak / median: bilinear " << ratio[0] << ", area " << ratio[1] << "\n";
+  EXPECT_GT(ratio[1], 1.5 * ratio[0]);
 }
 
 }  // namespace

@@ -1,0 +1,142 @@
+// Plugin `frame_debug_writer`: writes, for every n-th frame, one picture of what the detector saw
+// and decided, so a person can see *why* a spot was (or was not) called dirt:
+//
+//   +------------------------------+------------------------------+
+//   | bird's-eye colour, labels    | D_s (dirt saliency) as a     |
+//   | (green), blobs (red), lines  | heat map, 0 ... 2 T_d        |
+//   | removed (blue)               |                              |
+//   +------------------------------+------------------------------+
+//
+// Slots read: birdseye, dirt_saliency, dirt_blobs; line_mask when a node writes it (drawn blue).
+// Labels come from the scene (synthetic scenes, sequence folders with labels).
+//
+// Parameters
+//   folder          debug      sub-folder of the run's output folder
+//   every           10         every n-th frame (frame index % every == 0)
+//   dirt_threshold  0.15       T_d for the heat map's scale (red = 2 T_d and above)
+//
+// Graph node example (or add it with `--set`-free YAML to any graph):
+//   - name: debug
+//     plugin: frame_debug_writer
+//     after: [threshold]
+//     params: {every: 5}
+#include <dirtflow/plugin.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "common/plugin_support.h"
+#include "common/slots.h"
+#include "threshold/dirt_blobs.h"
+#include "warp/birdseye_warp.h"
+
+namespace dirtflow::plugins {
+namespace {
+
+namespace fs = std::filesystem;
+
+void draw_labels(cv::Mat& image, const stages::BirdseyeMapping& mapping,
+                 const stages::DirtLabels& labels) {
+  for (const stages::DirtLabel& label : labels) {
+    std::vector<cv::Point> polygon;
+    bool inside = false;
+    for (const Eigen::Vector3d& corner : label.corners()) {
+      const Eigen::Vector2d px = mapping.world_to_pixel(corner);
+      if (!px.allFinite()) return;
+      polygon.emplace_back(static_cast<int>(std::lround(px.x())),
+                           static_cast<int>(std::lround(px.y())));
+      inside |= px.x() >= 0 && px.y() >= 0 && px.x() < image.cols && px.y() < image.rows;
+    }
+    if (!inside) continue;
+    cv::polylines(image, polygon, true, cv::Scalar(0, 255, 0), 1, cv::LINE_AA);
+    cv::putText(image, label.text, polygon[2] + cv::Point(3, 0), cv::FONT_HERSHEY_PLAIN, 0.8,
+                cv::Scalar(0, 255, 0), 1, cv::LINE_AA);
+  }
+}
+
+class FrameDebugWriter : public Node {
+ public:
+  explicit FrameDebugWriter(const NodeContext& ctx)
+      : run_(ctx.run), log_(ctx.log),
+        folder_(ctx.run.output_dir / ctx.params.get_string("folder")),
+        every_(ctx.params.get_int("every")),
+        threshold_(ctx.params.get_double("dirt_threshold")) {}
+
+  void process(Frame& frame) override {
+    if (frame.index % static_cast<std::uint64_t>(every_) != 0) return;
+    const auto& view = frame.get(slots::kBirdseye);
+    const auto& saliency = frame.get(slots::kDirtSaliency);
+    const auto& blobs = frame.get(slots::kDirtBlobs);
+
+    cv::Mat left = view.image.clone();
+    if (const cv::Mat* lines = frame.find(slots::kLineMask); lines && !lines->empty())
+      left.setTo(cv::Scalar(255, 0, 0), *lines);
+    if (const auto* scene = run_.scene.find(slots::kScene))
+      draw_labels(left, view.mapping, scene->labels);
+    for (const stages::DirtBlob& blob : blobs) {
+      cv::Point2f corners[4];
+      blob.rect.points(corners);
+      for (int i = 0; i < 4; ++i)
+        cv::line(left, corners[i], corners[(i + 1) % 4], cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
+    }
+
+    cv::Mat heat8;
+    saliency.convertTo(heat8, CV_8U, 255.0 / (2.0 * threshold_));
+    cv::Mat heat;
+    cv::applyColorMap(heat8, heat, cv::COLORMAP_JET);
+    heat.setTo(cv::Scalar::all(0), view.valid_mask == 0);
+    cv::Mat above = saliency > threshold_;
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(above, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    cv::drawContours(heat, contours, -1, cv::Scalar::all(255), 1);
+
+    cv::Mat panel;
+    cv::hconcat(left, heat, panel);
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%06llu.png",
+                  static_cast<unsigned long long>(frame.index));
+    std::error_code ec;
+    fs::create_directories(folder_, ec);
+    if (!cv::imwrite((folder_ / name).string(), panel))
+      log_->warn("could not write {}", (folder_ / name).string());
+  }
+
+ private:
+  RunContext& run_;
+  std::shared_ptr<spdlog::logger> log_;
+  fs::path folder_;
+  std::int64_t every_;
+  double threshold_;
+};
+
+void register_plugins(Registry& registry) {
+  PluginSpec spec;
+  spec.name = "frame_debug_writer";
+  spec.description =
+      "Writes a picture per n-th frame: bird's-eye view with labels, blobs and removed lines, "
+      "beside the dirt saliency as a heat map.";
+  spec.params = {
+      ParamSpec::string("folder", "debug").doc("sub-folder of the output folder"),
+      ParamSpec::integer("every", 10).range(1, 1000000).doc("every n-th frame"),
+      ParamSpec::real("dirt_threshold", 0.15).range(1e-6, 1).doc("T_d: the heat map spans 0 ... 2 T_d"),
+  };
+  spec.slots.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDirtSaliency),
+                      SlotUse::of(slots::kDirtBlobs)};
+  spec.example =
+      "- name: debug\n"
+      "  plugin: frame_debug_writer\n"
+      "  after: [threshold]\n"
+      "  params: {every: 5}\n";
+  spec.create_node = [](const NodeContext& ctx) { return std::make_unique<FrameDebugWriter>(ctx); };
+  registry.add(std::move(spec));
+}
+
+}  // namespace
+}  // namespace dirtflow::plugins
+
+DIRTFLOW_PLUGIN("debug", "Debug pictures", dirtflow::plugins::register_plugins)

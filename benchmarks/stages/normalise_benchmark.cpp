@@ -1,4 +1,5 @@
-// Artificial-dirt normalisation (includes the second saliency pass on the image with dots).
+// Normalisation: the artificial-dirt modes (include the second saliency pass on the image with
+// dots) and the local mode (ring statistics only).
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgproc.hpp>
@@ -54,6 +55,16 @@ BENCHMARK(BM_Normalise_Reference)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_Normalise_Paper)
+    ->ArgNames({"width", "height"})
+    ->Args({640, 480})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The local (ring sigma) mode of graphs/default.yaml: no dots, no second saliency pass.
+void BM_Normalise_Local(benchmark::State& state) {
+  run_mode(state, SaliencyVariant::kPhaseOnly, NormalisationMode::kLocal);
+}
+BENCHMARK(BM_Normalise_Local)
     ->ArgNames({"width", "height"})
     ->Args({640, 480})
     ->Unit(benchmark::kMillisecond)

@@ -53,7 +53,9 @@ TEST(EvalMultiThresholdMap, SameCountsAsTheGraphsOwnThresholdAndMap) {
     const auto names = stages::map_text_names("office-paper2", 0.15);
     cv::Mat det, obs;
     (*map)->detections().convertTo(det, CV_64F);
-    (*map)->observations().convertTo(obs, CV_64F);
+    // What both write as observations: the decided ones (cells seen fewer than the map's
+    // min_observations times count as not observed).
+    (*map)->decided_observations().convertTo(obs, CV_64F);
     const cv::Mat eval_det = stages::read_map_text(dir / names.detections);
     const cv::Mat eval_obs = stages::read_map_text(dir / names.observations);
     ASSERT_EQ(eval_det.size(), det.size());

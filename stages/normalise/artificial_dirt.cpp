@@ -145,13 +145,20 @@ cv::Mat normalise_locally(const cv::Mat& saliency, const cv::Mat& restriction,
   const int window = odd_window(params.local_window_px, scale);
   const int guard = std::min(window - 2, odd_window(params.local_guard_px, scale));
   restriction.convertTo(ws.floor_weight, CV_32F, 1.0 / 255.0);
+  // Work on D / mean(D) over the floor: the result does not depend on the raw scale, and
+  // E[D^2] - E[D]^2 in float stays well conditioned for raw scales of 1e7 (phase_only).
+  const double floor_mean =
+      cv::countNonZero(restriction) > 0 ? cv::mean(saliency, restriction)[0] : 0.0;
+  const double unit = floor_mean > 0 ? 1.0 / floor_mean : 1.0;
+  cv::multiply(saliency, ws.floor_weight, ws.scratch2, unit);
+  ws.scratch2.copyTo(ws.unit_saliency);
+  const cv::Mat& d = ws.unit_saliency;
   // Ring statistics over the restricted floor only: sums of D, D^2 and of the floor weight.
-  cv::multiply(saliency, ws.floor_weight, ws.scratch2);
   ring_sum(ws.floor_weight, window, guard, ws.ring_count, ws.scratch);
   cv::max(ws.ring_count, 1.0, ws.ring_count);
   ring_sum(ws.scratch2, window, guard, ws.ring_mean, ws.scratch);
   cv::divide(ws.ring_mean, ws.ring_count, ws.ring_mean);
-  cv::multiply(ws.scratch2, saliency, ws.scratch2);
+  cv::multiply(ws.scratch2, d, ws.scratch2);
   ring_sum(ws.scratch2, window, guard, ws.ring_sigma, ws.scratch);
   cv::divide(ws.ring_sigma, ws.ring_count, ws.ring_sigma);
   // sigma = sqrt(E[D^2] - E[D]^2), floored at 10 % of its mean over the floor so that a
@@ -164,17 +171,13 @@ cv::Mat normalise_locally(const cv::Mat& saliency, const cv::Mat& restriction,
       cv::countNonZero(restriction) > 0 ? cv::mean(ws.ring_sigma, restriction)[0] : 0.0;
   cv::max(ws.ring_sigma, 0.1 * mean_sigma + 1e-12, ws.ring_sigma);
   cv::Mat result;
-  cv::subtract(saliency, ws.ring_mean, result);
+  cv::subtract(d, ws.ring_mean, result);
   cv::divide(result, ws.ring_sigma, result, params.local_sigma_scale);
   cv::max(result, 0.0, result);
   cv::min(result, 1.0, result);
   apply_restriction_mask(result, restriction);
   return result;
 }
-
-namespace {
-
-}  // namespace
 
 std::optional<std::array<ArtificialDot, 4>> place_artificial_dirt(
     const cv::Mat& valid_mask, const cv::Mat& restriction, int radius,

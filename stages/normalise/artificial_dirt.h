@@ -141,6 +141,7 @@ struct NormaliseWorkspace {
   cv::Mat ring_count;          // CV_32F floor pixels in each ring
   cv::Mat ring_mean;           // CV_32F mean of D over each ring
   cv::Mat ring_sigma;          // CV_32F standard deviation of D over each ring
+  cv::Mat unit_saliency;       // CV_32F D / mean(D) on the floor, 0 off it
   cv::Mat scratch, scratch2;   // CV_32F
 };
 

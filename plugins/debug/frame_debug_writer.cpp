@@ -15,7 +15,7 @@
 //   every           10         every n-th frame (frame index % every == 0)
 //   dirt_threshold  0.15       T_d for the heat map's scale (red = 2 T_d and above)
 //
-// Graph node example (or add it with `--set`-free YAML to any graph):
+// Graph node example (add it to any graph that has a threshold node):
 //   - name: debug
 //     plugin: frame_debug_writer
 //     after: [threshold]
@@ -44,15 +44,16 @@ void draw_labels(cv::Mat& image, const stages::BirdseyeMapping& mapping,
                  const stages::DirtLabels& labels) {
   for (const stages::DirtLabel& label : labels) {
     std::vector<cv::Point> polygon;
-    bool inside = false;
+    bool inside = false, finite = true;
     for (const Eigen::Vector3d& corner : label.corners()) {
       const Eigen::Vector2d px = mapping.world_to_pixel(corner);
-      if (!px.allFinite()) return;
+      finite = finite && px.allFinite();  // NaN behind the camera in a projective view
+      if (!finite) break;
       polygon.emplace_back(static_cast<int>(std::lround(px.x())),
                            static_cast<int>(std::lround(px.y())));
       inside |= px.x() >= 0 && px.y() >= 0 && px.x() < image.cols && px.y() < image.rows;
     }
-    if (!inside) continue;
+    if (!finite || !inside) continue;
     cv::polylines(image, polygon, true, cv::Scalar(0, 255, 0), 1, cv::LINE_AA);
     cv::putText(image, label.text, polygon[2] + cv::Point(3, 0), cv::FONT_HERSHEY_PLAIN, 0.8,
                 cv::Scalar(0, 255, 0), 1, cv::LINE_AA);

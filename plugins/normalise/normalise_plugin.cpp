@@ -26,6 +26,7 @@ stages::ArtificialDirtParams to_stage_params(const Params& p) {
   s.local_window_px = p.get_double("local_window_px");
   s.local_guard_px = p.get_double("local_guard_px");
   s.local_sigma_scale = p.get_double("local_sigma_scale");
+  s.local_stats_ratio = p.get_double("local_stats_ratio");
   return s;
 }
 
@@ -78,6 +79,8 @@ void register_plugins(Registry& registry) {
           .doc("local mode: inner side of that ring (left out: the item itself), per 640 px of width"),
       ParamSpec::real("local_sigma_scale", d.local_sigma_scale).range(1e-6, 10)
           .doc("local mode: D_s per standard deviation of the ring (0.04: T_d 0.15 = 3.75 sigma)"),
+      ParamSpec::real("local_stats_ratio", d.local_stats_ratio).range(0.01, 1)
+          .doc("local mode: size at which the ring statistics are taken (1 = full, exact)"),
   };
   spec.check = check_with(to_stage_params);
   spec.slots.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kSaliency)};

@@ -70,6 +70,8 @@ std::string ArtificialDirtParams::validate() const {
         << "), got " << local_guard_px;
   else if (!(local_sigma_scale > 0 && local_sigma_scale <= 10))
     err << "local_sigma_scale must be in (0, 10], got " << local_sigma_scale;
+  else if (!(local_stats_ratio > 0 && local_stats_ratio <= 1))
+    err << "local_stats_ratio must be in (0, 1], got " << local_stats_ratio;
   else
     for (const cv::Point2d& p : dot_positions)
       if (!(p.x >= 0.0 && p.x <= 1.0 && p.y >= 0.0 && p.y <= 1.0)) {
@@ -141,34 +143,55 @@ int odd_window(double px_per_640, double scale) {
 
 cv::Mat normalise_locally(const cv::Mat& saliency, const cv::Mat& restriction,
                           const ArtificialDirtParams& params, NormaliseWorkspace& ws) {
-  const double scale = params.scale_dots_with_width ? saliency.cols / 640.0 : 1.0;
-  const int window = odd_window(params.local_window_px, scale);
+  const double ratio = params.local_stats_ratio;
+  const bool reduced = ratio < 1.0;
+  const double scale = (params.scale_dots_with_width ? saliency.cols / 640.0 : 1.0) * ratio;
+  const int window = odd_window(params.local_window_px, scale);  // in statistics pixels
   const int guard = std::min(window - 2, odd_window(params.local_guard_px, scale));
   restriction.convertTo(ws.floor_weight, CV_32F, 1.0 / 255.0);
   // Work on D / mean(D) over the floor: the result does not depend on the raw scale, and
   // E[D^2] - E[D]^2 in float stays well conditioned for raw scales of 1e7 (phase_only).
-  const double floor_mean =
-      cv::countNonZero(restriction) > 0 ? cv::mean(saliency, restriction)[0] : 0.0;
+  const bool any_floor = cv::countNonZero(restriction) > 0;
+  const double floor_mean = any_floor ? cv::mean(saliency, restriction)[0] : 0.0;
   const double unit = floor_mean > 0 ? 1.0 / floor_mean : 1.0;
-  cv::multiply(saliency, ws.floor_weight, ws.scratch2, unit);
-  ws.scratch2.copyTo(ws.unit_saliency);
+  cv::multiply(saliency, ws.floor_weight, ws.unit_saliency, unit);
   const cv::Mat& d = ws.unit_saliency;
+  cv::multiply(d, d, ws.squared);
+  // The statistics at local_stats_ratio of the size: the saliency holds nothing finer than its
+  // own small DFT image, and the box filters then cost 1/16 at 0.25. Area averaging keeps the
+  // sums exact up to the pixel grid: mean = A(D w) / A(w), E[D^2] = A(D^2 w) / A(w).
+  const cv::Mat *weight = &ws.floor_weight, *sum_d = &d, *sum_d2 = &ws.squared;
+  if (reduced) {
+    const cv::Size small(std::max(1, static_cast<int>(std::lround(saliency.cols * ratio))),
+                         std::max(1, static_cast<int>(std::lround(saliency.rows * ratio))));
+    cv::resize(ws.floor_weight, ws.small_weight, small, 0, 0, cv::INTER_AREA);
+    cv::resize(d, ws.small_d, small, 0, 0, cv::INTER_AREA);
+    cv::resize(ws.squared, ws.small_d2, small, 0, 0, cv::INTER_AREA);
+    weight = &ws.small_weight;
+    sum_d = &ws.small_d;
+    sum_d2 = &ws.small_d2;
+  }
   // Ring statistics over the restricted floor only: sums of D, D^2 and of the floor weight.
-  ring_sum(ws.floor_weight, window, guard, ws.ring_count, ws.scratch);
-  cv::max(ws.ring_count, 1.0, ws.ring_count);
-  ring_sum(ws.scratch2, window, guard, ws.ring_mean, ws.scratch);
+  ring_sum(*weight, window, guard, ws.ring_count, ws.scratch);
+  cv::max(ws.ring_count, 1e-3, ws.ring_count);
+  ring_sum(*sum_d, window, guard, ws.ring_mean, ws.scratch);
   cv::divide(ws.ring_mean, ws.ring_count, ws.ring_mean);
-  cv::multiply(ws.scratch2, d, ws.scratch2);
-  ring_sum(ws.scratch2, window, guard, ws.ring_sigma, ws.scratch);
+  ring_sum(*sum_d2, window, guard, ws.ring_sigma, ws.scratch);
   cv::divide(ws.ring_sigma, ws.ring_count, ws.ring_sigma);
-  // sigma = sqrt(E[D^2] - E[D]^2), floored at 10 % of its mean over the floor so that a
-  // perfectly flat patch does not turn its first speck of noise into dirt.
+  // sigma = sqrt(E[D^2] - E[D]^2)
   cv::multiply(ws.ring_mean, ws.ring_mean, ws.scratch);
   cv::subtract(ws.ring_sigma, ws.scratch, ws.ring_sigma);
   cv::max(ws.ring_sigma, 0.0, ws.ring_sigma);
   cv::sqrt(ws.ring_sigma, ws.ring_sigma);
-  const double mean_sigma =
-      cv::countNonZero(restriction) > 0 ? cv::mean(ws.ring_sigma, restriction)[0] : 0.0;
+  if (reduced) {
+    cv::resize(ws.ring_mean, ws.scratch, saliency.size(), 0, 0, cv::INTER_LINEAR);
+    cv::swap(ws.ring_mean, ws.scratch);
+    cv::resize(ws.ring_sigma, ws.scratch, saliency.size(), 0, 0, cv::INTER_LINEAR);
+    cv::swap(ws.ring_sigma, ws.scratch);
+  }
+  // Floored at 10 % of its mean over the floor, so that a perfectly flat patch does not turn
+  // its first speck of noise into dirt.
+  const double mean_sigma = any_floor ? cv::mean(ws.ring_sigma, restriction)[0] : 0.0;
   cv::max(ws.ring_sigma, 0.1 * mean_sigma + 1e-12, ws.ring_sigma);
   cv::Mat result;
   cv::subtract(d, ws.ring_mean, result);

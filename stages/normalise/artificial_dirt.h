@@ -13,7 +13,8 @@
 //                        local_window_px and a local_guard_px square centred on the pixel
 //                        (restricted floor only) take the mean mu and standard deviation sigma
 //                        of D; D_s = min(local_sigma_scale * max(D - mu, 0) / sigma, 1).
-//                        sigma is floored at 10 % of its mean over the floor. The result is in
+//                        sigma is floored at 10 % of its mean over the floor. mu and sigma
+//                        are taken at local_stats_ratio of the size and interpolated back. The result is in
 //                        units of the local noise, so a fixed T_d means "k sigma above its
 //                        surroundings" on every floor and at every range: busy texture (wood
 //                        grain, tile grooves, the sharp near field of the view) raises sigma
@@ -47,6 +48,8 @@
 //   local_guard_px        35       local: ring inner side per 640 px of width (px; larger than
 //                                  the items, 35 = 12 cm)
 //   local_sigma_scale     0.04     local: D_s per sigma of the surroundings (1/sigma)
+//   local_stats_ratio     0.25     local: size at which the ring statistics are taken (1 =
+//                                  full size; the saliency has no detail finer than 1/4)
 //   max_expected_response 0        M in raw saliency units; 0 = default_max_response(variant)
 //   dot_radius_px         3        dot radius per 640 px of width (px)
 //   scale_dots_with_width true     scale dot_radius_px by W/640
@@ -103,6 +106,9 @@ struct ArtificialDirtParams {
   /// local mode: output per standard deviation: D_s = local_sigma_scale * z, so T_d = 0.15
   /// with 0.04 means "3.75 sigma above the floor around it" (1/sigma)
   double local_sigma_scale = 0.04;
+  /// local mode: the ring statistics are taken at this fraction of the size (area-averaged)
+  /// and interpolated back; 1 = at full size (exact); 0.25 = the saliency's own resolution
+  double local_stats_ratio = 0.25;
   /// Dot centres as fractions of (W, H); [0] and [3] white, [1] and [2] black.
   std::array<cv::Point2d, 4> dot_positions = {
       cv::Point2d(0.4375, 0.4167), cv::Point2d(0.5625, 0.4167), cv::Point2d(0.4375, 0.5833),
@@ -142,6 +148,8 @@ struct NormaliseWorkspace {
   cv::Mat ring_mean;           // CV_32F mean of D over each ring
   cv::Mat ring_sigma;          // CV_32F standard deviation of D over each ring
   cv::Mat unit_saliency;       // CV_32F D / mean(D) on the floor, 0 off it
+  cv::Mat squared;             // CV_32F its square
+  cv::Mat small_weight, small_d, small_d2;  // CV_32F the three at local_stats_ratio
   cv::Mat scratch, scratch2;   // CV_32F
 };
 

@@ -290,6 +290,7 @@ cv::Mat checkerboard_saliency(cv::Size size, float mean, float amp_left, float a
 TEST(LocalNormalisation, OutputIsSigmasAboveTheRingTimesTheScale) {
   ArtificialDirtParams p;
   p.mode = NormalisationMode::kLocal;  // defaults: ring 81 / 35 px, 0.04 per sigma
+  p.local_stats_ratio = 1.0;           // exact: statistics at full size
   const cv::Mat restriction(kSize, CV_8U, cv::Scalar(255));
   // The same peak, 2.0 above the mean, on a quiet half (sigma 0.2) and a busy half (sigma 1).
   cv::Mat d = checkerboard_saliency(kSize, 3.0f, 0.2f, 1.0f);
@@ -308,9 +309,31 @@ TEST(LocalNormalisation, OutputIsSigmasAboveTheRingTimesTheScale) {
   EXPECT_LT(ds.at<float>(busy), kDirtThreshold);
 }
 
+// The default takes the statistics at 1/4 size: area averaging of D and of D^2 keeps the ring's
+// mean and sigma (the checkerboard's 4x4 blocks average to the mean, their squares to
+// mean^2 + amp^2), so the same peaks get (nearly) the same answer.
+TEST(LocalNormalisation, QuarterSizeStatisticsGiveTheSameAnswer) {
+  ArtificialDirtParams p;
+  p.mode = NormalisationMode::kLocal;
+  ASSERT_EQ(p.local_stats_ratio, 0.25);
+  const cv::Mat restriction(kSize, CV_8U, cv::Scalar(255));
+  cv::Mat d = checkerboard_saliency(kSize, 3.0f, 0.2f, 1.0f);
+  const cv::Point quiet(160, 240), busy(480, 240);
+  d.at<float>(quiet) = 5.0f;
+  d.at<float>(busy) = 5.0f;
+  NormaliseWorkspace ws;
+  const cv::Mat ds = normalise_locally(d, restriction, p, ws);
+  EXPECT_NEAR(ds.at<float>(quiet), 0.4, 0.01);
+  EXPECT_NEAR(ds.at<float>(busy), 0.08, 0.002);
+  EXPECT_NEAR(ds.at<float>(100, 100), 0.04, 0.002);
+  p.local_stats_ratio = 0.0;
+  EXPECT_NE(p.validate().find("local_stats_ratio"), std::string::npos);
+}
+
 TEST(LocalNormalisation, InvariantToTheRawScaleAndZeroOffFloor) {
   ArtificialDirtParams p;
   p.mode = NormalisationMode::kLocal;
+  p.local_stats_ratio = 1.0;
   cv::Mat restriction(kSize, CV_8U, cv::Scalar(0));
   restriction(cv::Rect(100, 80, 440, 320)).setTo(255);
   cv::Mat d = checkerboard_saliency(kSize, 3.0f, 0.5f, 0.5f);

@@ -108,8 +108,11 @@ class ProgressLine {
 
 GraphConfig load_for_cli(const std::string& graph_file, PluginLoader& loader,
                          const std::vector<std::string>& sets, const std::string& input) {
-  GraphConfig graph = load_graph_file(graph_file, loader, parse_overrides(sets));
-  if (!input.empty()) replace_source_for_input(graph, loader.registry(), input);
+  const std::vector<ParamOverride> overrides = parse_overrides(sets);
+  if (input.empty()) return load_graph_file(graph_file, loader, overrides);
+  // `--set source.*` are for the reader --input picks, not for the graph's own source.
+  GraphConfig graph = load_graph_file(graph_file, loader, without_source_overrides(overrides));
+  replace_source_for_input(graph, loader.registry(), input, overrides);
   return graph;
 }
 
@@ -205,7 +208,7 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
   }
   GraphConfig base;
   try {
-    base = load_graph_file(cmd.graph_file, loader, parse_overrides(cmd.sets));
+    base = load_graph_file(cmd.graph_file, loader, without_source_overrides(parse_overrides(cmd.sets)));
   } catch (const ConfigError& e) {
     print_config_error(e);
     return kUsageError;
@@ -217,7 +220,7 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
     std::cerr << "dirtflow: scene " << entry.name << " (" << entry.path.string() << ")\n";
     GraphConfig graph = base;
     try {
-      replace_source_for_input(graph, loader.registry(), entry.path);
+      replace_source_for_input(graph, loader.registry(), entry.path, parse_overrides(cmd.sets));
       apply_entry_params(graph, entry);
     } catch (const ConfigError& e) {
       print_config_error(e);

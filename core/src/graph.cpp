@@ -1097,6 +1097,13 @@ GraphConfig load_graph_file(const fs::path& file, PluginLoader& loader,
   return graph;
 }
 
+std::vector<ParamOverride> without_source_overrides(const std::vector<ParamOverride>& overrides) {
+  std::vector<ParamOverride> out;
+  for (const auto& o : overrides)
+    if (o.node != kSourceNodeName) out.push_back(o);
+  return out;
+}
+
 ParamValue parse_param_value(const ParamSpec& spec, const std::string& yaml_text) {
   YAML::Node node;
   try {
@@ -1110,7 +1117,8 @@ ParamValue parse_param_value(const ParamSpec& spec, const std::string& yaml_text
   return std::move(*c.value);
 }
 
-void replace_source_for_input(GraphConfig& graph, const Registry& registry, const fs::path& input) {
+void replace_source_for_input(GraphConfig& graph, const Registry& registry, const fs::path& input,
+                              const std::vector<ParamOverride>& overrides) {
   const SourceLocation where{"--input '" + input.string() + "'", 0, 0};
   std::vector<std::string> sources;
   const PluginSpec* chosen = nullptr;
@@ -1141,12 +1149,38 @@ void replace_source_for_input(GraphConfig& graph, const Registry& registry, cons
   source.name = kSourceNodeName;
   source.plugin = chosen->name;
   source.spec = chosen;
-  // The same plugin keeps the graph's settings (and --set overrides); another starts
-  // from its defaults.
+  // The same plugin keeps the graph's settings; another starts from its defaults. Either
+  // way the `--set source.*` overrides go on top.
   source.params = graph.source.plugin == chosen->name ? graph.source.params : Params::defaults(chosen->params);
-  source.params.set(chosen->input_param, input.string());
   source.where = where;
   std::vector<Diagnostic> errors;
+  {
+    // The command line's `--set source.*` are meant for whatever reads the input, so they
+    // follow it (or fail) whichever plugin that is.
+    std::vector<std::string> names;
+    for (const auto& p : chosen->params) names.push_back(p.name);
+    for (const auto& o : overrides) {
+      if (o.node != kSourceNodeName || o.param == chosen->input_param) continue;
+      const SourceLocation at{"--set '" + o.text + "'", 0, 0};
+      const ParamSpec* spec = nullptr;
+      for (const auto& p : chosen->params)
+        if (p.name == o.param) spec = &p;
+      if (!spec) {
+        const std::string near = did_you_mean(o.param, names);
+        errors.push_back({at, "source plugin '" + chosen->name + "' (chosen for --input '" +
+                                  input.string() + "') has no parameter '" + o.param + "'" +
+                                  (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                                  "; parameters: " + (names.empty() ? "none" : join(names))});
+        continue;
+      }
+      try {
+        source.params.set(spec->name, parse_param_value(*spec, o.value));
+      } catch (const std::invalid_argument& e) {
+        errors.push_back({at, "source '" + chosen->name + "': " + e.what()});
+      }
+    }
+  }
+  source.params.set(chosen->input_param, input.string());
   if (std::string why = input_spec->check(source.params.at(chosen->input_param)); !why.empty())
     errors.push_back({where, "source '" + chosen->name + "': parameter '" + chosen->input_param + "': " + why});
   for (const auto& p : chosen->params)

@@ -70,6 +70,7 @@ struct EvalGraph {
   GraphConfig config;  ///< with multi_threshold_map, no sinks
   stages::GraphEval eval;
   stages::LabelRaster raster = stages::LabelRaster::filled;
+  std::vector<ParamOverride> overrides;  ///< --set, for a source chosen per scene
 };
 
 std::vector<std::string> split_list(const std::string& s) {
@@ -217,7 +218,7 @@ GraphConfig graph_for(const EvalGraph& g, const SceneJob& job, const Registry& r
       if (auto e = graph.source.spec->check(graph.source.params); !e.empty())
         throw std::invalid_argument(e);
   } else {
-    replace_source_for_input(graph, registry, job.path);
+    replace_source_for_input(graph, registry, job.path, g.overrides);
     if (job.entry) {
       const stages::GridSpec grid = stages::grid_for_index_entry(*job.entry);
       for (auto& n : graph.nodes)
@@ -518,9 +519,14 @@ int run_eval(CommandContext& ctx) {
   std::vector<EvalGraph> graphs;
   try {
     for (const auto& s : sets) overrides.push_back(parse_override(s));
-    for (const auto& file : graph_files)
-      graphs.push_back(make_eval_graph(load_graph_file(file, ctx.loader, overrides), registry,
+    for (const auto& file : graph_files) {
+      // With --input the source is replaced per scene and takes the `source.*` overrides then.
+      graphs.push_back(make_eval_graph(
+          load_graph_file(file, ctx.loader, synthetic ? overrides : without_source_overrides(overrides)),
+          registry,
                                        thresholds, fixed == -1 ? std::nullopt : std::optional<double>(fixed)));
+      graphs.back().overrides = overrides;
+    }
   } catch (const ConfigError& e) {
     for (const auto& d : e.diagnostics()) std::cerr << d.str() << "\n";
     return kUsage;

@@ -867,3 +867,44 @@ TEST_F(GraphTest, ReplaceSourceForInputErrors) {
 
 }  // namespace
 }  // namespace dirtflow
+
+
+namespace dirtflow {
+namespace {
+
+// `--set source.*` with an --input that switches the source plugin: applied to the new source
+// when it has the parameter, an error naming the override when it has not (never dropped).
+TEST_F(GraphTest, ReplaceSourceForInputKeepsSourceOverrides) {
+  const std::vector<ParamOverride> kept = {parse_override("source.scale=2.5")};
+  GraphConfig g = load(yaml(kChain));
+  replace_source_for_input(g, registry_, "/data/office.seq", kept);
+  EXPECT_EQ(g.source.plugin, "folder_reader");
+  EXPECT_DOUBLE_EQ(g.source.params.get_double("scale"), 2.5);
+  EXPECT_EQ(g.source.params.get_string("path"), "/data/office.seq");
+
+  // The graph's synthetic_scene has `width`; the folder reader has not.
+  const std::vector<ParamOverride> lost = {parse_override("source.width=320")};
+  GraphConfig h = load(yaml(kChain), lost);
+  EXPECT_EQ(h.source.params.get_int("width"), 320);
+  try {
+    replace_source_for_input(h, registry_, "/data/office.seq", lost);
+    ADD_FAILURE() << "source.width dropped silently";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--set 'source.width=320': error: source plugin 'folder_reader' "
+                                    "(chosen for --input '/data/office.seq') has no parameter 'width'"));
+    EXPECT_THAT(e.what(), HasSubstr("parameters: path, scale"));
+  }
+  EXPECT_EQ(h.source.plugin, "synthetic_scene");  // unchanged
+
+  const std::vector<ParamOverride> bad = {parse_override("source.scale=big")};
+  GraphConfig k = load(yaml(kChain));
+  try {
+    replace_source_for_input(k, registry_, "/data/office.seq", bad);
+    ADD_FAILURE() << "bad value accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--set 'source.scale=big': error: source 'folder_reader': parameter 'scale'"));
+  }
+}
+
+}  // namespace
+}  // namespace dirtflow

@@ -435,6 +435,26 @@ TEST_F(IoPluginsTest, CliRunsAnIndexSceneBySceneAndReportsTheMissingOne) {
 
 // ---- errors ----------------------------------------------------------------
 
+// `--set source.*` with an --input that switches the source: applied to the reader of the input
+// (the graph's synthetic_scene has no max_time_difference), or refused when it has no such
+// parameter (never silently dropped).
+TEST_F(IoPluginsTest, CliSourceOverridesFollowTheInput) {
+  data();
+  const std::string graph = (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string();
+  const Cli ok = dirtflow_cli("run " + graph + " --input " + g_data->folder.string() +
+                              " --set source.max_time_difference=0.05 --out " +
+                              (g_data->root / "out_set_ok").string() + " --quiet");
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  const Cli bad = dirtflow_cli("run " + graph + " --input " + g_data->folder.string() +
+                               " --set source.floor=office --out " +
+                               (g_data->root / "out_set_bad").string() + " --quiet");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_THAT(bad.output, HasSubstr("--set 'source.floor=office': error: source plugin "
+                                    "'sequence_folder' (chosen for --input"));
+  EXPECT_THAT(bad.output, HasSubstr("has no parameter 'floor'"));
+}
+
+
 TEST_F(IoPluginsTest, MapWriterWithoutADirtMapIsARunError) {
   data();
   const std::string yaml = "name: no_map\nsource: {plugin: sequence_folder, params: {path: '" +

@@ -117,9 +117,17 @@ GraphConfig load_graph_string(const std::string& yaml, const std::string& displa
 /// finds the first source plugin that accepts `input` and sets its input param.
 /// Throws ConfigError if none does, or if the graph's slot reads are no longer
 /// satisfied by the new source (errors are located at `--input '<path>'`). A source
-/// of the same plugin keeps the graph's parameters; another starts from defaults.
+/// of the same plugin keeps the graph's parameters; another starts from its defaults.
+/// Then the `source.*` entries of `overrides` (the command line's --set) are applied
+/// to it: a parameter the chosen plugin does not have is an error at `--set '<text>'`,
+/// never silently dropped. Load such a graph with without_source_overrides(), so that
+/// the graph's own source does not judge parameters meant for the input's reader.
 void replace_source_for_input(GraphConfig& graph, const Registry& registry,
-                              const std::filesystem::path& input);
+                              const std::filesystem::path& input,
+                              const std::vector<ParamOverride>& overrides = {});
+
+/// `overrides` less those for the source node.
+std::vector<ParamOverride> without_source_overrides(const std::vector<ParamOverride>& overrides);
 
 /// Converts YAML text ("0.5", "[1, 2]", "true", "kitchen") to a value of the
 /// spec's type, range- and choice-checked; throws std::invalid_argument naming

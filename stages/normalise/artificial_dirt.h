@@ -13,9 +13,10 @@
 //                        local_window_px and a local_guard_px square centred on the pixel
 //                        (restricted floor only) take the mean mu and standard deviation sigma
 //                        of D; D_s = min(local_sigma_scale * max(D - mu, 0) / sigma, 1).
-//                        sigma is floored at 10 % of its mean over the floor. mu and sigma
-//                        are taken at local_stats_ratio of the size and interpolated back. The result is in
-//                        units of the local noise, so a fixed T_d means "k sigma above its
+//                        sigma is floored at 10 % of its mean over the floor; mu and sigma
+//                        are taken at local_stats_ratio of the size and interpolated back.
+//                        The result is in units of the local noise, so a fixed T_d means
+//                        "k sigma above its
 //                        surroundings" on every floor and at every range: busy texture (wood
 //                        grain, tile grooves, the sharp near field of the view) raises sigma
 //                        and needs more to stand out; a quiet floor lets faint dirt through.
@@ -59,8 +60,11 @@
 //
 // Graph node example:
 //   - name: normalise
-//     plugin: artificial_dirt_normalisation
+//     plugin: artificial_dirt_normalise
 //     params: {mode: reference, max_expected_response: 1500, dot_radius_px: 3}
+//   - name: normalise   # graphs/default.yaml
+//     plugin: artificial_dirt_normalise
+//     params: {mode: local, local_window_px: 81, local_guard_px: 35, local_sigma_scale: 0.04}
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -287,26 +287,31 @@ cv::Mat checkerboard_saliency(cv::Size size, float mean, float amp_left, float a
   return d;
 }
 
-TEST(LocalNormalisation, OutputIsSigmasAboveTheRingTimesTheScale) {
+// The same peak, 2.0 above the mean, on a quiet half (sigma 0.2) and a busy half (sigma 1),
+// through the local mode with statistics at `stats_ratio` of the size.
+const cv::Point kQuietPeak(160, 240), kBusyPeak(480, 240);
+cv::Mat two_peaks_normalised(double stats_ratio) {
   ArtificialDirtParams p;
   p.mode = NormalisationMode::kLocal;  // defaults: ring 81 / 35 px, 0.04 per sigma
-  p.local_stats_ratio = 1.0;           // exact: statistics at full size
+  p.local_stats_ratio = stats_ratio;
   const cv::Mat restriction(kSize, CV_8U, cv::Scalar(255));
-  // The same peak, 2.0 above the mean, on a quiet half (sigma 0.2) and a busy half (sigma 1).
   cv::Mat d = checkerboard_saliency(kSize, 3.0f, 0.2f, 1.0f);
-  const cv::Point quiet(160, 240), busy(480, 240);
-  d.at<float>(quiet) = 5.0f;
-  d.at<float>(busy) = 5.0f;
+  d.at<float>(kQuietPeak) = 5.0f;
+  d.at<float>(kBusyPeak) = 5.0f;
   NormaliseWorkspace ws;
-  const cv::Mat ds = normalise_locally(d, restriction, p, ws);
-  EXPECT_NEAR(ds.at<float>(quiet), 0.04 * 2.0 / 0.2, 1e-4);  // 10 sigma -> 0.4
-  EXPECT_NEAR(ds.at<float>(busy), 0.04 * 2.0 / 1.0, 1e-4);   // 2 sigma -> 0.08
+  return normalise_locally(d, restriction, p, ws);
+}
+
+TEST(LocalNormalisation, OutputIsSigmasAboveTheRingTimesTheScale) {
+  const cv::Mat ds = two_peaks_normalised(1.0);  // exact: statistics at full size
+  EXPECT_NEAR(ds.at<float>(kQuietPeak), 0.04 * 2.0 / 0.2, 1e-4);  // 10 sigma -> 0.4
+  EXPECT_NEAR(ds.at<float>(kBusyPeak), 0.04 * 2.0 / 1.0, 1e-4);   // 2 sigma -> 0.08
   // Far from the peaks: a "+" pixel is 1 sigma above its ring, a "-" pixel below it (0).
   EXPECT_NEAR(ds.at<float>(100, 100), 0.04, 1e-4);  // (x + y) even: mean + amp
   EXPECT_NEAR(ds.at<float>(100, 101), 0.0, 1e-6);
   // A fixed T_d of 0.15 (3.75 sigma) keeps the quiet peak and drops the busy one.
-  EXPECT_GT(ds.at<float>(quiet), kDirtThreshold);
-  EXPECT_LT(ds.at<float>(busy), kDirtThreshold);
+  EXPECT_GT(ds.at<float>(kQuietPeak), kDirtThreshold);
+  EXPECT_LT(ds.at<float>(kBusyPeak), kDirtThreshold);
 }
 
 // The default takes the statistics at 1/4 size: area averaging of D and of D^2 keeps the ring's
@@ -314,17 +319,10 @@ TEST(LocalNormalisation, OutputIsSigmasAboveTheRingTimesTheScale) {
 // mean^2 + amp^2), so the same peaks get (nearly) the same answer.
 TEST(LocalNormalisation, QuarterSizeStatisticsGiveTheSameAnswer) {
   ArtificialDirtParams p;
-  p.mode = NormalisationMode::kLocal;
   ASSERT_EQ(p.local_stats_ratio, 0.25);
-  const cv::Mat restriction(kSize, CV_8U, cv::Scalar(255));
-  cv::Mat d = checkerboard_saliency(kSize, 3.0f, 0.2f, 1.0f);
-  const cv::Point quiet(160, 240), busy(480, 240);
-  d.at<float>(quiet) = 5.0f;
-  d.at<float>(busy) = 5.0f;
-  NormaliseWorkspace ws;
-  const cv::Mat ds = normalise_locally(d, restriction, p, ws);
-  EXPECT_NEAR(ds.at<float>(quiet), 0.4, 0.01);
-  EXPECT_NEAR(ds.at<float>(busy), 0.08, 0.002);
+  const cv::Mat ds = two_peaks_normalised(p.local_stats_ratio);
+  EXPECT_NEAR(ds.at<float>(kQuietPeak), 0.4, 0.01);
+  EXPECT_NEAR(ds.at<float>(kBusyPeak), 0.08, 0.002);
   EXPECT_NEAR(ds.at<float>(100, 100), 0.04, 0.002);
   p.local_stats_ratio = 0.0;
   EXPECT_NE(p.validate().find("local_stats_ratio"), std::string::npos);

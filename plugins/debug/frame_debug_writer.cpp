@@ -29,6 +29,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 
 #include "common/plugin_support.h"
 #include "common/slots.h"
@@ -66,7 +67,13 @@ class FrameDebugWriter : public Node {
       : run_(ctx.run), log_(ctx.log),
         folder_(ctx.run.output_dir / ctx.params.get_string("folder")),
         every_(ctx.params.get_int("every")),
-        threshold_(ctx.params.get_double("dirt_threshold")) {}
+        threshold_(ctx.params.get_double("dirt_threshold")) {
+    std::error_code ec;
+    fs::create_directories(folder_, ec);
+    if (ec)
+      throw std::runtime_error(ctx.node_name + ": cannot create the picture folder '" +
+                               folder_.string() + "': " + ec.message());
+  }
 
   void process(Frame& frame) override {
     if (frame.index % static_cast<std::uint64_t>(every_) != 0) return;
@@ -101,8 +108,6 @@ class FrameDebugWriter : public Node {
     char name[64];
     std::snprintf(name, sizeof name, "frame_%06llu.png",
                   static_cast<unsigned long long>(frame.index));
-    std::error_code ec;
-    fs::create_directories(folder_, ec);
     if (!cv::imwrite((folder_ / name).string(), panel))
       log_->warn("could not write {}", (folder_ / name).string());
   }

@@ -97,7 +97,8 @@ class MapWriterNode : public Node {
     std::error_code ec;
     fs::create_directories(out, ec);
     const cv::Mat dirty = map.dirty();
-    const cv::Mat observed = map.decided_observations() > 0;
+    const cv::Mat decided = map.decided_observations();
+    const cv::Mat observed = decided > 0;
     std::vector<std::string> written;
 
     if (p_.get_bool("map_server")) {
@@ -109,7 +110,7 @@ class MapWriterNode : public Node {
       const double t_d = *parse_number(p_.get_string("dirt_threshold_label"));
       const stages::MapTextNames names = stages::map_text_names(scene_name, t_d);
       stages::write_map_text(out / names.detections, map.detections());
-      stages::write_map_text(out / names.observations, map.decided_observations());
+      stages::write_map_text(out / names.observations, decided);
       written.push_back(names.detections);
       written.push_back(names.observations);
       if (scene && scene->has_labels) {

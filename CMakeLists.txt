@@ -37,7 +37,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # ---------------------------------------------------------------------------
 find_package(Threads REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d ml)
 find_package(TBB REQUIRED COMPONENTS tbb tbbmalloc tbbmalloc_proxy)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)

@@ -54,34 +54,42 @@ nodes:
 
   # On the camera image (640x480, as the warp's output): spectral residual with the
   # reference arithmetic: ratio 0.25, |Re| of the
-  # unscaled inverse DFT, no squaring, channel mean, three 3x3 Gaussian passes,
-  # no log guard; floor mask dilated 2x, eroded 25x then 15x vertically, W/20 border.
+  # unscaled inverse DFT, no squaring, channel mean, three 3x3 Gaussian passes with
+  # OpenCV's fixed [1/4 1/2 1/4] kernel (sigma 0), no log guard; floor mask
+  # dilated 2x and eroded 35x (3x3, counts not scaled with width, no vertical
+  # pass); the W/20 border band keeps its saliency (the reference's zero padding
+  # of a sub-matrix re-reads the band from the image).
   - name: saliency
     plugin: spectral_residual_saliency
     params:
       variant: reference
       image_size_ratio: 0.25
       blur_iterations: 3
-      blur_sigma: 0.8
+      blur_sigma: 0.0
       log_epsilon: 0.0
       mask_dilate_iterations: 2
-      mask_erode_iterations: 25
-      mask_vertical_erode_iterations: 15
-      border_fraction: 0.05
+      mask_erode_iterations: 35
+      mask_vertical_erode_iterations: 0
+      scale_mask_with_width: false
+      zero_border: false
 
-  # D_s = D / max(max D_a, M) with M = 1500, four ~3 px artificial dots.
+  # D_s = (D - min D_a) min(1, max D_a / M) / (max D_a - min D_a), M = 1500, no
+  # clamp; min and max over the floor mask with the dots. Four dots drawn as
+  # the reference does (a 3x3 ellipse outline 3 px thick: 39 px), at fixed
+  # positions, never moved, drawn into the floor mask too.
   - name: normalise
     plugin: artificial_dirt_normalise
-    params: {mode: reference, max_expected_response: 1500.0, dot_radius_px: 3.0, dot_shape: disc}
+    params: {mode: reference, max_expected_response: 1500.0, dot_radius_px: 3.0, scale_dots_with_width: false, dot_shape: ellipse, dot_placement: fixed_in_mask}
 
-  # Line removal on the camera image (floor lines converge here, but stay straight): Canny 90/170, Hough 1 px / 1 deg,
+  # Line removal on the camera image (floor lines converge here, but stay straight): Canny 150/200 (the
+  # paper-era revision; Feb 2013: 90/170), Hough 1 px / 1 deg,
   # 80 votes, segments >= 30 px with gaps <= 10 px, removed 13 px wide.
   - name: lines
     plugin: hough_line_mask
     after: [view]
     params:
-      canny_low: 90.0
-      canny_high: 170.0
+      canny_low: 150.0
+      canny_high: 200.0
       canny_aperture: 3
       rho_px: 1.0
       theta_deg: 1.0

@@ -1,7 +1,8 @@
 # ipa2013_no_lines: ipa2013 without the Hough line removal, the paper's second
 # comparison system. Otherwise the reference behaviour of Bormann et al., "Autonomous Dirt Detection
-# for Cleaning in Office Environments" (ICRA 2013), every constant as published
-# (shared/spec/algorithm.md). Kept for comparison: graphs/default.yaml is ours.
+# for Cleaning in Office Environments" (ICRA 2013), every constant as published,
+# with the paper-era reference arithmetic (autopnp revision 53509dd7, September
+# 2012) as in ipa2013.yaml. Kept for comparison: graphs/default.yaml is ours.
 #
 #   dirtflow run graphs/ipa2013_no_lines.yaml                      # on the built-in synthetic scene
 #   dirtflow run graphs/ipa2013_no_lines.yaml --input <folder|bag>  # on recorded data
@@ -48,25 +49,32 @@ nodes:
       black_outside_floor: true
 
   # Spectral residual with the reference arithmetic: ratio 0.25, |Re| of the
-  # unscaled inverse DFT, no squaring, channel mean, three 3x3 Gaussian passes,
-  # no log guard; floor mask dilated 2x, eroded 25x then 15x vertically, W/20 border.
+  # unscaled inverse DFT, no squaring, channel mean, three 3x3 Gaussian passes with
+  # OpenCV's fixed [1/4 1/2 1/4] kernel (sigma 0), no log guard; floor mask
+  # dilated 2x and eroded 35x (3x3, counts not scaled with width, no vertical
+  # pass); the W/20 border band keeps its saliency (the reference's zero padding
+  # of a sub-matrix re-reads the band from the image).
   - name: saliency
     plugin: spectral_residual_saliency
     params:
       variant: reference
       image_size_ratio: 0.25
       blur_iterations: 3
-      blur_sigma: 0.8
+      blur_sigma: 0.0
       log_epsilon: 0.0
       mask_dilate_iterations: 2
-      mask_erode_iterations: 25
-      mask_vertical_erode_iterations: 15
-      border_fraction: 0.05
+      mask_erode_iterations: 35
+      mask_vertical_erode_iterations: 0
+      scale_mask_with_width: false
+      zero_border: false
 
-  # D_s = D / max(max D_a, M) with M = 1500, four ~3 px artificial dots.
+  # D_s = (D - min D_a) min(1, max D_a / M) / (max D_a - min D_a), M = 1500, no
+  # clamp; min and max over the floor mask with the dots. Four dots drawn as
+  # the reference does (a 3x3 ellipse outline 3 px thick: 39 px), at fixed
+  # positions, never moved, drawn into the floor mask too.
   - name: normalise
     plugin: artificial_dirt_normalise
-    params: {mode: reference, max_expected_response: 1500.0, dot_radius_px: 3.0, dot_shape: disc}
+    params: {mode: reference, max_expected_response: 1500.0, dot_radius_px: 3.0, scale_dots_with_width: false, dot_shape: ellipse, dot_placement: fixed_in_mask}
 
   # T_d = 0.15 (the paper's evaluated choice); the reference keeps hole contours
   # and every blob, however small.

@@ -4,13 +4,14 @@
 #   scripts/setup.sh demo   # install dependencies, build, run the default graph on a synthetic scene
 #   scripts/setup.sh test   # install dependencies, build, run the test suite (CI runs this)
 #   scripts/setup.sh build  # install dependencies and build only
+#   scripts/setup.sh textures  # only fetch the photographic floor textures into data/textures
 #
 # Idempotent: installed packages are not reinstalled, the build is incremental.
 # Environment: BUILD_DIR (default build), JOBS (default: all cores), CTEST_ARGS.
 set -euo pipefail
 
 mode=${1:-demo}
-case "$mode" in demo|test|build) ;; *) echo "usage: $0 demo|test|build" >&2; exit 2 ;; esac
+case "$mode" in demo|test|build|textures) ;; *) echo "usage: $0 demo|test|build|textures" >&2; exit 2 ;; esac
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
@@ -24,7 +25,7 @@ packages=(
   libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   librosbag-storage-dev libsensor-msgs-dev libtf2-msgs-dev libtf2-dev libroslz4-dev libroscpp-core-dev
-  python3-matplotlib
+  python3-matplotlib unzip
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -41,12 +42,50 @@ else
   echo "== Debian packages: all present"
 fi
 
-# ---- 2. Build -------------------------------------------------------------------
+# ---- 2. Photographic floor textures (stages/synth/photo_floors.yaml) ---------------
+# Sweet Home 3D's texture catalogue and GIMP's patterns, from their Debian packages:
+# downloaded as .deb files (not installed: no Java needed) and unpacked into
+# data/textures/{sweethome3d,gimp}; GIMP's .pat files are converted to .ppm.
+textures_dir=${DIRTFLOW_TEXTURES:-$here/data/textures}
+fetch_textures() {
+  if [ -f "$textures_dir/.complete" ]; then
+    echo "== floor textures: present in $textures_dir"
+    return
+  fi
+  echo "== fetching floor textures into $textures_dir (Debian packages sweethome3d, gimp-data)"
+  local work
+  work=$(mktemp -d)
+  trap 'rm -rf "$work"' RETURN
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo=sudo
+  (cd "$work" && apt-get download sweethome3d gimp-data >/dev/null 2>&1) ||
+    { $sudo apt-get update -qq && (cd "$work" && apt-get download sweethome3d gimp-data >/dev/null 2>&1); } ||
+    { echo "setup: cannot download the Debian packages sweethome3d and gimp-data" >&2; exit 1; }
+  dpkg-deb -x "$work"/sweethome3d_*.deb "$work/sh3d"
+  dpkg-deb -x "$work"/gimp-data_*.deb "$work/gimp"
+  rm -rf "$textures_dir.partial"
+  mkdir -p "$textures_dir.partial/sweethome3d" "$textures_dir.partial/gimp"
+  unzip -q -j -o "$work/sh3d/usr/share/sweethome3d/sweethome3d.jar" \
+    'com/eteks/sweethome3d/io/resources/textures/*' \
+    'com/eteks/sweethome3d/io/DefaultTexturesCatalog.properties' -d "$textures_dir.partial/sweethome3d"
+  local pat
+  for pat in "$work"/gimp/usr/share/gimp/2.0/patterns/*/*.pat; do
+    /usr/bin/python3 "$here/scripts/gimp_pattern_to_ppm.py" "$pat" \
+      "$textures_dir.partial/gimp/$(basename "$pat" .pat).ppm"
+  done
+  touch "$textures_dir.partial/.complete"
+  rm -rf "$textures_dir"
+  mv "$textures_dir.partial" "$textures_dir"
+}
+fetch_textures
+[ "$mode" = textures ] && exit 0
+
+# ---- 3. Build -------------------------------------------------------------------
 echo "== building in $build_dir with $jobs jobs"
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build_dir" -j "$jobs"
 
-# ---- 3. Run -----------------------------------------------------------------------
+# ---- 4. Run -----------------------------------------------------------------------
 case "$mode" in
   demo)
     out=out/demo

@@ -47,6 +47,9 @@ struct SaliencyOutput {
   /// Unrestricted raw saliency of another image of the same size, with the same
   /// settings. Thread-safe; valid while the graph runs.
   std::function<void(const cv::Mat& bgr, cv::Mat& raw)> raw_saliency;
+  /// The restriction this implementation makes of another floor mask of the same size
+  /// (CV_8U in, CV_8U 0/255 out). Thread-safe; valid while the graph runs.
+  std::function<void(const cv::Mat& valid_mask, cv::Mat& restriction)> restriction_of;
   double max_expected_response = 0;  ///< M for this implementation's raw scale
   std::string variant;               ///< "reference", "paper", "phase_only", "opencv"
 };

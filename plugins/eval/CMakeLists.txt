@@ -8,5 +8,7 @@ dirtflow_plugin(eval
   SOURCES multi_threshold_map_plugin.cpp eval_command.cpp ${CMAKE_CURRENT_BINARY_DIR}/plot_script.cpp
   DEPS dirtflow_plugin_common dirtflow::stage_eval dirtflow::stage_threshold dirtflow::stage_dirt_map
        dirtflow::stage_warp dirtflow::stage_segmentation dirtflow::stage_mosaic dirtflow::stage_io
-       CLI11::CLI11)
+       dirtflow::stage_synth CLI11::CLI11)
+# The photo floor catalogue's default location: this source tree.
+target_compile_definitions(dirtflow_plugin_eval PRIVATE DIRTFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(dirtflow_plugin_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

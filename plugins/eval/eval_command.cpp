@@ -44,6 +44,7 @@
 #include "io/map_writers.h"
 #include "mosaic/map_picture.h"
 #include "multi_threshold_map.h"
+#include "synth/photo_floors.h"
 
 namespace dirtflow::plugins {
 
@@ -61,6 +62,7 @@ struct SceneJob {
   std::string floor, dirt;
   long long seed = 1;
   long long frames = 0;  ///< 0 = the source's default
+  std::optional<stages::PhotoFloor> photo;  ///< synthetic on a photographic floor texture
   fs::path path;                          ///< input
   std::optional<stages::IndexEntry> entry;  ///< from an index
   std::string problem;                    ///< known before running (missing scene)
@@ -210,7 +212,13 @@ GraphConfig graph_for(const EvalGraph& g, const SceneJob& job, const Registry& r
       graph.source.spec = synth;
       graph.source.params = Params::defaults(synth->params);
     }
-    set_source_param(graph, "floor", job.floor);
+    if (job.photo) {
+      set_source_param(graph, "floor", stages::to_string(job.photo->material));
+      set_source_param(graph, "floor_image_path", job.photo->image.string());
+      set_source_param(graph, "floor_image_tile_m", std::to_string(job.photo->width_m));
+    } else {
+      set_source_param(graph, "floor", job.floor);
+    }
     set_source_param(graph, "dirt", job.dirt);
     set_source_param(graph, "seed", std::to_string(job.seed));
     if (job.frames > 0) set_source_param(graph, "frame_count", std::to_string(job.frames));
@@ -431,6 +439,8 @@ int run_eval(CommandContext& ctx) {
   app.name(ctx.program + " eval");
   std::string graph_file = "graphs/default.yaml", out, thresholds_text = "0.10,0.15,0.20,0.25,0.30,0.35,0.40,0.45,0.50";
   std::string floors_text, groups_text, seeds_text = "1", log_level = "warn";
+  std::string photo_set, catalogue = std::string(DIRTFLOW_SOURCE_DIR) + "/stages/synth/photo_floors.yaml";
+  std::string textures = std::getenv("DIRTFLOW_TEXTURES") ? std::getenv("DIRTFLOW_TEXTURES") : "data/textures";
   std::vector<std::string> compare, inputs, sets;
   bool synthetic = false, no_plots = false, no_maps = false, no_pictures = false;
   double fixed = -1;
@@ -444,6 +454,13 @@ int run_eval(CommandContext& ctx) {
   app.add_option("--groups", groups_text, "synthetic: comma-separated dirt groups (default all)");
   app.add_option("--frames", frames, "synthetic: frames per scene (default: the source's)");
   app.add_option("--seeds", seeds_text, "synthetic: comma-separated seeds")->capture_default_str();
+  app.add_option("--photo-floors", photo_set,
+                 "synthetic: photographic floor textures of this set (tune, test or all) instead of "
+                 "the procedural floors; --floors then filters their kinds (wood, tile, ...)");
+  app.add_option("--catalogue", catalogue, "synthetic: the photo floor catalogue")->capture_default_str();
+  app.add_option("--textures", textures,
+                 "synthetic: folder of the texture images (scripts/setup.sh textures; env DIRTFLOW_TEXTURES)")
+      ->capture_default_str();
   app.add_option("--out,-o", out, "output folder")->required();
   app.add_option("--thresholds", thresholds_text, "dirt thresholds T_d to sweep")->capture_default_str();
   app.add_option("--fixed-threshold", fixed, "the fixed T_d of the summary (default: each graph's own dirt_threshold)");
@@ -459,6 +476,7 @@ int run_eval(CommandContext& ctx) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kUsage;
   }
+  if (!photo_set.empty()) synthetic = true;  // photographic floors are rendered synthetic scenes
   if (synthetic == !inputs.empty()) {
     std::cerr << "dirtflow eval: give either --synthetic or --input\n" << app.help();
     return kUsage;
@@ -484,21 +502,40 @@ int run_eval(CommandContext& ctx) {
       if (!synth) throw std::invalid_argument("plugin synthetic_scene not loaded");
       std::vector<std::string> floors = split_list(floors_text), groups = split_list(groups_text);
       auto choices = [&](const std::string& name) { return find_param(*synth, name)->choices; };
-      if (floors.empty()) floors = choices("floor");
       if (groups.empty()) groups = choices("dirt");
-      for (const auto& f : floors) parse_param_value(*find_param(*synth, "floor"), f);
       for (const auto& d : groups) parse_param_value(*find_param(*synth, "dirt"), d);
+      // One scene per (floor, group, seed): a procedural floor or a photographic texture.
+      std::vector<std::optional<stages::PhotoFloor>> photos;
+      std::vector<std::string> floor_names;
+      if (!photo_set.empty()) {
+        for (auto& f : stages::photo_floor_set(stages::load_photo_floors(catalogue, textures), photo_set)) {
+          if (!floors.empty() && std::find(floors.begin(), floors.end(), f.kind) == floors.end()) continue;
+          if (!fs::is_regular_file(f.image))
+            throw std::invalid_argument("photo floor '" + f.name + "': no image " + f.image.string() +
+                                        " (run scripts/setup.sh textures, or give --textures)");
+          floor_names.push_back(f.kind);
+          photos.push_back(std::move(f));
+        }
+        if (photos.empty()) throw std::invalid_argument("--photo-floors " + photo_set + ": no texture matches");
+      } else {
+        if (floors.empty()) floors = choices("floor");
+        for (const auto& f : floors) parse_param_value(*find_param(*synth, "floor"), f);
+        floor_names = floors;
+        photos.resize(floors.size());
+      }
       const auto seeds = split_list(seeds_text);
       for (const auto& seed : seeds)
-        for (const auto& f : floors)
+        for (std::size_t f = 0; f < floor_names.size(); ++f)
           for (const auto& d : groups) {
             SceneJob job;
             job.synthetic = true;
-            job.floor = f;
+            job.floor = floor_names[f];
+            job.photo = photos[f];
             job.dirt = d;
             job.seed = std::stoll(seed);
             job.frames = frames;
-            job.name = f + "-" + d + (seeds.size() > 1 ? "-s" + seed : "");
+            const std::string floor_label = job.photo ? job.photo->name : job.floor;
+            job.name = floor_label + "-" + d + (seeds.size() > 1 ? "-s" + seed : "");
             scene_jobs.push_back(std::move(job));
           }
     } else {

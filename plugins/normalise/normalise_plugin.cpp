@@ -23,6 +23,7 @@ stages::ArtificialDirtParams to_stage_params(const Params& p) {
   s.dot_radius_px = p.get_double("dot_radius_px");
   s.scale_dots_with_width = p.get_bool("scale_dots_with_width");
   s.dot_shape = parse_enum(p, "dot_shape", stages::parse_dot_shape);
+  s.dot_placement = parse_enum(p, "dot_placement", stages::parse_dot_placement);
   s.local_window_px = p.get_double("local_window_px");
   s.local_guard_px = p.get_double("local_guard_px");
   s.local_sigma_scale = p.get_double("local_sigma_scale");
@@ -33,7 +34,9 @@ stages::ArtificialDirtParams to_stage_params(const Params& p) {
 class NormaliseNode : public Node {
  public:
   explicit NormaliseNode(const NodeContext& ctx)
-      : name_(ctx.node_name), params_(to_stage_params(ctx.params)) {
+      : name_(ctx.node_name),
+        output_name_(ctx.params.get_string("output")),
+        params_(to_stage_params(ctx.params)) {
     require_valid(params_.validate(), name_);
   }
 
@@ -45,14 +48,15 @@ class NormaliseNode : public Node {
                                                        : saliency.max_expected_response;
     stages::NormaliseInfo info;
     cv::Mat normalised = stages::normalise_saliency_with(
-        view.image, view.valid_mask, saliency.map, saliency.restriction, saliency.raw_saliency, m,
-        params_, workspaces_.local(), &info);
+        view.image, view.valid_mask, saliency.map, saliency.restriction, saliency.raw_saliency,
+        saliency.restriction_of, m, params_, workspaces_.local(), &info);
     if (!info.reason.empty()) return frame.skip(name_, info.reason);
-    frame.set(slots::kDirtSaliency, std::move(normalised));
+    frame.set(Slot<cv::Mat>{output_name_.c_str()}, std::move(normalised));
   }
 
  private:
   std::string name_;
+  std::string output_name_;  // owns the slot name for the lifetime of the node
   stages::ArtificialDirtParams params_;
   PerThread<stages::NormaliseWorkspace> workspaces_;
 };
@@ -63,16 +67,23 @@ void register_plugins(Registry& registry) {
   spec.name = "artificial_dirt_normalise";
   spec.description = "Normalises saliency against the response to artificial dirt dots (paper eq. 15-17).";
   spec.params = {
+      ParamSpec::string("output", slots::kDirtSaliency.name)
+          .doc("slot of the normalised map (dirt_saliency, or an evidence slot for evidence_fusion)"),
       ParamSpec::enumeration("mode", stages::to_string(d.mode), {"reference", "paper", "local"})
-          .doc("reference: D / max(max D_a, M); paper: min(s (D - min D), r), eq. 15-17; "
+          .doc("reference: (D - min D_a) min(1, max D_a / M) / (max D_a - min D_a), unclamped; "
+               "paper: min(s (D - min D), r), eq. 15-17; "
                "local: sigmas above the ring of floor around each pixel (no dots)"),
       ParamSpec::real("max_expected_response", d.max_expected_response).range(0, 1e15)
           .doc("M in the saliency's raw units; 0 = the saliency plugin's value for its variant"),
       ParamSpec::real("dot_radius_px", d.dot_radius_px).range(0.5, 100).unit_of("px")
           .doc("radius of the dots per 640 px of width (reference ~3; the paper's 7x7 squares)"),
       ParamSpec::boolean("scale_dots_with_width", d.scale_dots_with_width).doc("scale the radius by width/640"),
-      ParamSpec::enumeration("dot_shape", stages::to_string(d.dot_shape), {"disc", "square"})
-          .doc("disc (reference) or square (paper)"),
+      ParamSpec::enumeration("dot_shape", stages::to_string(d.dot_shape), {"disc", "square", "ellipse"})
+          .doc("disc (filled), square (the paper's 7x7) or ellipse (the reference's r x r outline, r px thick)"),
+      ParamSpec::enumeration("dot_placement", stages::to_string(d.dot_placement),
+                             {"move_onto_floor", "fixed_in_mask"})
+          .doc("move_onto_floor: dots off the restricted floor move onto it; fixed_in_mask: never "
+               "moved, drawn into the floor mask too (reference)"),
       ParamSpec::real("local_window_px", d.local_window_px).range(3, 10000).unit_of("px")
           .doc("local mode: outer side of the ring of floor around each pixel, per 640 px of width"),
       ParamSpec::real("local_guard_px", d.local_guard_px).range(0, 10000).unit_of("px")
@@ -83,8 +94,13 @@ void register_plugins(Registry& registry) {
           .doc("local mode: size at which the ring statistics are taken (1 = full, exact)"),
   };
   spec.check = check_with(to_stage_params);
-  spec.slots.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kSaliency)};
-  spec.slots.writes = {SlotUse::of(slots::kDirtSaliency)};
+  spec.contract = [](const Params& p) {
+    SlotContract c;
+    c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kSaliency)};
+    c.writes = {SlotUse{p.get_string("output"), type_name<cv::Mat>()}};
+    return c;
+  };
+  spec.slots = spec.contract(Params::defaults(spec.params));
   spec.example =
       "- name: normalise\n"
       "  plugin: artificial_dirt_normalise\n"

@@ -27,7 +27,8 @@ void add_mask_params(ParamSchema& schema, const SpectralResidualParams& d) {
                        .range(0, 500).doc("further 3x1 vertical erosions (per 640 px)"));
   schema.push_back(ParamSpec::boolean("scale_mask_with_width", d.scale_mask_with_width)
                        .doc("scale the iteration counts by width/640"));
-  schema.push_back(ParamSpec::boolean("zero_border", d.zero_border).doc("zero a band at the image border"));
+  schema.push_back(ParamSpec::boolean("zero_border", d.zero_border)
+                       .doc("zero a band at the image border; false keeps it (the reference in effect)"));
   schema.push_back(ParamSpec::real("border_fraction", d.border_fraction).range(0, 0.5)
                        .doc("border band: W*f left/right, H*f top/bottom"));
 }
@@ -84,6 +85,9 @@ class SpectralResidualNode : public Node {
     out.raw_saliency = [this](const cv::Mat& bgr, cv::Mat& raw) {
       stages::compute_raw_saliency(bgr, params_, workspaces_.local(), raw);
     };
+    out.restriction_of = [this](const cv::Mat& mask, cv::Mat& restriction) {
+      stages::compute_restriction_mask(mask.size(), mask, params_, workspaces_.local(), restriction);
+    };
     out.max_expected_response = max_response_;
     out.variant = stages::to_string(params_.variant);
     frame.set(slots::kSaliency, std::move(out));
@@ -116,6 +120,10 @@ class OpenCvSaliencyNode : public Node {
     out.raw_saliency = [this](const cv::Mat& bgr, cv::Mat& raw) {
       stages::compute_opencv_raw_saliency(bgr, params_, workspaces_.local(), raw);
     };
+    out.restriction_of = [this](const cv::Mat& mask, cv::Mat& restriction) {
+      stages::compute_restriction_mask(mask.size(), mask, params_.restriction_params(),
+                                       workspaces_.local().mask_workspace, restriction);
+    };
     out.max_expected_response = max_response_;
     out.variant = "opencv";
     frame.set(slots::kSaliency, std::move(out));
@@ -143,9 +151,10 @@ void register_plugins(Registry& registry) {
           .doc("bilinear (reference) or area: anti-aliased, fine texture and noise average out"),
       ParamSpec::integer("blur_iterations", d.blur_iterations).range(0, 100)
           .doc("3x3 Gaussian passes at the small size"),
-      ParamSpec::real("blur_sigma", d.blur_sigma).range(0.01, 10).unit_of("px").doc("sigma of the 3x3 Gaussian"),
+      ParamSpec::real("blur_sigma", d.blur_sigma).range(0, 10).unit_of("px")
+          .doc("sigma of the 3x3 Gaussian; 0 = OpenCV's fixed [1/4 1/2 1/4] taps (reference)"),
       ParamSpec::real("log_epsilon", d.log_epsilon).range(0, 1)
-          .doc("log(A + eps) guard for zero amplitudes; 0 = none (reference)"),
+          .doc("log(A + eps) guard for zero amplitudes; 0 = none (reference; log 0 = -88, finite)"),
       ParamSpec::real("max_expected_response", 0.0).range(0, 1e15)
           .doc("M: the largest artificial-dirt response expected, in this variant's raw units; "
                "0 = the variant's measured default (reference 1500)"),

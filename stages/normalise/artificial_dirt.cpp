@@ -28,6 +28,7 @@ std::string to_string(NormalisationMode mode) {
 std::optional<DotShape> parse_dot_shape(std::string_view name) {
   if (name == "disc") return DotShape::kDisc;
   if (name == "square") return DotShape::kSquare;
+  if (name == "ellipse") return DotShape::kEllipse;
   return std::nullopt;
 }
 
@@ -35,8 +36,19 @@ std::string to_string(DotShape shape) {
   switch (shape) {
     case DotShape::kDisc: return "disc";
     case DotShape::kSquare: return "square";
+    case DotShape::kEllipse: return "ellipse";
   }
   return "unknown";
+}
+
+std::optional<DotPlacement> parse_dot_placement(std::string_view name) {
+  if (name == "move_onto_floor") return DotPlacement::kMoveOntoFloor;
+  if (name == "fixed_in_mask") return DotPlacement::kFixedInMask;
+  return std::nullopt;
+}
+
+std::string to_string(DotPlacement placement) {
+  return placement == DotPlacement::kFixedInMask ? "fixed_in_mask" : "move_onto_floor";
 }
 
 namespace {
@@ -202,6 +214,24 @@ cv::Mat normalise_locally(const cv::Mat& saliency, const cv::Mat& restriction,
   return result;
 }
 
+namespace {
+cv::Point dot_position(const cv::Point2d& fraction, const cv::Size& size) {
+  return cv::Point(std::min(static_cast<int>(std::lround(fraction.x * size.width)), size.width - 1),
+                   std::min(static_cast<int>(std::lround(fraction.y * size.height)),
+                            size.height - 1));
+}
+}  // namespace
+
+std::array<ArtificialDot, 4> fixed_artificial_dirt(const cv::Size& size,
+                                                   const ArtificialDirtParams& params) {
+  std::array<ArtificialDot, 4> dots{};
+  for (size_t i = 0; i < dots.size(); ++i) {
+    dots[i].centre = dot_position(params.dot_positions[i], size);
+    dots[i].white = (i == 0 || i == 3);
+  }
+  return dots;
+}
+
 std::optional<std::array<ArtificialDot, 4>> place_artificial_dirt(
     const cv::Mat& valid_mask, const cv::Mat& restriction, int radius,
     const ArtificialDirtParams& params, cv::Mat& fit) {
@@ -220,9 +250,7 @@ std::optional<std::array<ArtificialDot, 4>> place_artificial_dirt(
   std::array<ArtificialDot, 4> dots{};
   for (size_t i = 0; i < dots.size(); ++i) {
     const cv::Point2d f = params.dot_positions[i];
-    const cv::Point wanted(std::min(static_cast<int>(std::lround(f.x * size.width)), size.width - 1),
-                           std::min(static_cast<int>(std::lround(f.y * size.height)),
-                                    size.height - 1));
+    const cv::Point wanted = dot_position(f, size);
     dots[i].white = (i == 0 || i == 3);
     if (fit.at<uchar>(wanted)) {
       dots[i].centre = wanted;
@@ -245,10 +273,16 @@ std::optional<std::array<ArtificialDot, 4>> place_artificial_dirt(
 
 void draw_artificial_dirt(cv::Mat& image, const std::array<ArtificialDot, 4>& dots, int radius,
                           DotShape shape) {
+  const bool mask = image.type() == CV_8UC1;
   for (const ArtificialDot& d : dots) {
-    const cv::Scalar colour = d.white ? cv::Scalar::all(255) : cv::Scalar::all(0);
+    const cv::Scalar colour = d.white || mask ? cv::Scalar::all(255) : cv::Scalar::all(0);
     if (shape == DotShape::kDisc)
       cv::circle(image, d.centre, radius, colour, cv::FILLED, cv::LINE_8);
+    else if (shape == DotShape::kEllipse)
+      // The reference's stroke: the outline of an ellipse in an r x r box, drawn r px thick
+      // (39 px at r = 3).
+      cv::ellipse(image, cv::RotatedRect(cv::Point2f(d.centre), cv::Size2f(radius, radius), 0.0f),
+                  colour, radius, cv::LINE_8);
     else
       cv::rectangle(image, cv::Rect(d.centre.x - radius, d.centre.y - radius, 2 * radius + 1,
                                     2 * radius + 1),
@@ -259,6 +293,7 @@ void draw_artificial_dirt(cv::Mat& image, const std::array<ArtificialDot, 4>& do
 cv::Mat normalise_saliency_with(const cv::Mat& bgr, const cv::Mat& valid_mask,
                                 const cv::Mat& saliency, const cv::Mat& restriction,
                                 const RawSaliencyFunction& raw_saliency,
+                                const RestrictionFunction& restriction_of,
                                 double max_expected_response, const ArtificialDirtParams& params,
                                 NormaliseWorkspace& ws, NormaliseInfo* info) {
   check_saliency_inputs(bgr, valid_mask, kWho);
@@ -280,6 +315,10 @@ cv::Mat normalise_saliency_with(const cv::Mat& bgr, const cv::Mat& valid_mask,
     throw std::invalid_argument(std::string(kWho) +
                                 ": max_expected_response must be > 0 and finite");
   if (!raw_saliency) throw std::invalid_argument(std::string(kWho) + ": no saliency function");
+  const bool fixed_dots = params.dot_placement == DotPlacement::kFixedInMask;
+  if (fixed_dots && !restriction_of)
+    throw std::invalid_argument(std::string(kWho) +
+                                ": dot_placement fixed_in_mask needs the saliency's restriction");
 
   NormaliseInfo local;
   NormaliseInfo& out_info = info ? *info : local;
@@ -296,8 +335,11 @@ cv::Mat normalise_saliency_with(const cv::Mat& bgr, const cv::Mat& valid_mask,
   }
   cv::Mat result(bgr.size(), CV_32F, cv::Scalar(0));
 
-  const auto dots =
-      place_artificial_dirt(valid_mask, restriction, out_info.dot_radius, params, ws.fit);
+  std::optional<std::array<ArtificialDot, 4>> dots;
+  if (fixed_dots)
+    dots = fixed_artificial_dirt(bgr.size(), params);
+  else
+    dots = place_artificial_dirt(valid_mask, restriction, out_info.dot_radius, params, ws.fit);
   if (!dots) {
     out_info.reason = "no valid floor pixel to place the artificial dirt on";
     return result;
@@ -310,21 +352,47 @@ cv::Mat normalise_saliency_with(const cv::Mat& bgr, const cv::Mat& valid_mask,
   if (ws.artificial.type() != CV_32F || ws.artificial.size() != bgr.size())
     throw std::invalid_argument(std::string(kWho) +
                                 ": the saliency function must return CV_32F of the image size");
-  apply_restriction_mask(ws.artificial, restriction);
+  // The floor mask the dots count in: as given (moved dots lie on it), or with the dots drawn
+  // in (fixed_in_mask: the reference's mask, which the saliency then dilates and erodes).
+  if (valid_mask.empty()) {
+    ws.mask_with_dots.create(bgr.size(), CV_8U);
+    ws.mask_with_dots.setTo(255);
+  } else {
+    cv::compare(valid_mask, 0, ws.mask_with_dots, cv::CMP_NE);
+  }
+  if (fixed_dots) {
+    draw_artificial_dirt(ws.mask_with_dots, *dots, out_info.dot_radius, params.dot_shape);
+    restriction_of(ws.mask_with_dots, ws.artificial_restriction);
+    if (ws.artificial_restriction.type() != CV_8UC1 ||
+        ws.artificial_restriction.size() != bgr.size())
+      throw std::invalid_argument(std::string(kWho) +
+                                  ": the restriction function must return CV_8U of the image size");
+    apply_restriction_mask(ws.artificial, ws.artificial_restriction);
+  } else {
+    apply_restriction_mask(ws.artificial, restriction);
+  }
+
+  if (params.mode == NormalisationMode::kReference) {
+    // min and max of D_a over the floor mask with the dots (where the eroded restriction has
+    // zeroed D_a, min D_a = 0), no clamp of the result.
+    cv::minMaxLoc(ws.artificial, &out_info.min_artificial, &out_info.max_artificial, nullptr,
+                  nullptr, ws.mask_with_dots);
+    const double range = out_info.max_artificial - out_info.min_artificial;
+    if (!(range > 0.0) || !std::isfinite(range)) {
+      out_info.reason = "the artificial dirt gave no saliency response (max D_a = min D_a)";
+      return result;
+    }
+    out_info.cap = 1.0;
+    out_info.divisor = range / std::min(1.0, out_info.max_artificial / max_expected_response);
+    saliency.convertTo(result, CV_32F, 1.0 / out_info.divisor,
+                       -out_info.min_artificial / out_info.divisor);
+    return result;
+  }
 
   const bool any_floor = cv::countNonZero(restriction) > 0;
   const cv::Mat stats_mask = any_floor ? restriction : cv::Mat();
   cv::minMaxLoc(ws.artificial, &out_info.min_artificial, &out_info.max_artificial, nullptr,
                 nullptr, stats_mask);
-
-  if (params.mode == NormalisationMode::kReference) {
-    out_info.divisor = std::max(out_info.max_artificial, max_expected_response);
-    out_info.cap = 1.0;
-    cv::multiply(saliency, cv::Scalar(1.0 / out_info.divisor), result);
-    cv::min(result, 1.0, result);
-    cv::max(result, 0.0, result);
-    return result;
-  }
 
   // Paper, eq. 15-17.
   out_info.cap = std::min(out_info.max_artificial / max_expected_response, 1.0);
@@ -356,8 +424,11 @@ cv::Mat normalise_saliency(const cv::Mat& bgr, const cv::Mat& valid_mask, const 
   const RawSaliencyFunction raw = [&](const cv::Mat& image, cv::Mat& out) {
     compute_raw_saliency(image, saliency_params, ws.saliency, out);
   };
-  return normalise_saliency_with(bgr, valid_mask, saliency, ws.restriction, raw, m, params, ws,
-                                 info);
+  const RestrictionFunction restriction_of = [&](const cv::Mat& mask, cv::Mat& out) {
+    compute_restriction_mask(mask.size(), mask, saliency_params, ws.saliency, out);
+  };
+  return normalise_saliency_with(bgr, valid_mask, saliency, ws.restriction, raw, restriction_of, m,
+                                 params, ws, info);
 }
 
 }  // namespace dirtflow::stages

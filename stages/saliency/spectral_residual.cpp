@@ -40,8 +40,9 @@ std::string SpectralResidualParams::validate() const {
     err << "image_size_ratio must be in (0, 1], got " << image_size_ratio;
   else if (blur_iterations < 0)
     err << "blur_iterations must be >= 0, got " << blur_iterations;
-  else if (!(blur_sigma > 0.0))
-    err << "blur_sigma must be > 0, got " << blur_sigma;
+  else if (!(blur_sigma >= 0.0) || !std::isfinite(blur_sigma))
+    err << "blur_sigma must be finite and >= 0 (0 = OpenCV's fixed 3-tap kernel), got "
+        << blur_sigma;
   else if (!(log_epsilon >= 0.0) || !std::isfinite(log_epsilon))
     err << "log_epsilon must be finite and >= 0, got " << log_epsilon;
   else if (mask_dilate_iterations < 0 || mask_erode_iterations < 0 ||
@@ -73,7 +74,15 @@ void check_saliency_inputs(const cv::Mat& bgr, const cv::Mat& valid_mask, std::s
   }
 }
 
+cv::Size downscaled_size(const cv::Size& size, double ratio) {
+  // Truncation, as the reference sizes its small image (int(W * ratio), int(H * ratio)).
+  return cv::Size(static_cast<int>(size.width * ratio), static_cast<int>(size.height * ratio));
+}
+
 namespace {
+
+// cv::log(0) in OpenCV 4.6 (its polynomial on the smallest exponent): -88.0297.
+constexpr float kOpenCvLogOfZero = -88.0296936f;
 
 void throw_if_invalid(const SpectralResidualParams& params) {
   if (const std::string err = params.validate(); !err.empty())
@@ -96,7 +105,10 @@ void apply_residual_gain(const SpectralResidualParams& params, SaliencyWorkspace
       float* l = ws.log_amplitude.ptr<float>(y);
       for (int x = 0; x < spec.cols; ++x) {
         a[x] = std::sqrt(f[x][0] * f[x][0] + f[x][1] * f[x][1]);
-        l[x] = std::log(a[x] + eps);
+        const float guarded = a[x] + eps;
+        // Without a guard (the reference) log 0 is what the reference gets from cv::log: a
+        // finite -88.03, so a uniform image never yields -inf and NaN.
+        l[x] = guarded > 0.0f ? std::log(guarded) : kOpenCvLogOfZero;
       }
     }
     // Mean filter on the unshifted spectrum, OpenCV default border (see header).
@@ -136,8 +148,7 @@ void compute_raw_saliency(const cv::Mat& bgr, const SpectralResidualParams& para
   check_saliency_inputs(bgr, cv::Mat(), "spectral_residual_saliency");
   throw_if_invalid(params);
 
-  const cv::Size small(cvRound(bgr.cols * params.image_size_ratio),
-                       cvRound(bgr.rows * params.image_size_ratio));
+  const cv::Size small = downscaled_size(bgr.size(), params.image_size_ratio);
   if (small.width < 1 || small.height < 1) {
     std::ostringstream err;
     err << "spectral_residual_saliency: image " << bgr.cols << "x" << bgr.rows
@@ -149,7 +160,7 @@ void compute_raw_saliency(const cv::Mat& bgr, const SpectralResidualParams& para
   if (params.image_size_ratio == 1.0)
     bgr.copyTo(ws.small_bgr);
   else
-    cv::resize(bgr, ws.small_bgr, cv::Size(), params.image_size_ratio, params.image_size_ratio,
+    cv::resize(bgr, ws.small_bgr, small, 0, 0,
                params.downscale == DownscaleMethod::kArea ? cv::INTER_AREA : cv::INTER_LINEAR);
   cv::split(ws.small_bgr, ws.small_channels);
 
@@ -174,6 +185,8 @@ void compute_raw_saliency(const cv::Mat& bgr, const SpectralResidualParams& para
   }
   if (reference) ws.accumulator *= 1.0 / static_cast<double>(ws.small_channels.size());
 
+  // blur_sigma 0 lets OpenCV pick the sigma for the 3x3 size, i.e. its fixed [1/4 1/2 1/4]
+  // taps: what the reference gets by passing 0.
   for (int i = 0; i < params.blur_iterations; ++i) {
     cv::GaussianBlur(ws.accumulator, ws.smoothed, cv::Size(3, 3), params.blur_sigma,
                      params.blur_sigma);

@@ -2,11 +2,12 @@
 // Hou & Zhang, CVPR 2007, applied per colour channel as in Bormann et al., ICRA 2013).
 //
 // What it does
-//   Per BGR channel: downscale by `image_size_ratio` (bilinear), scale to [0, 1], DFT,
+//   Per BGR channel: downscale by `image_size_ratio` to int(W * ratio) x int(H * ratio) (the
+//   reference truncates), scale to [0, 1], DFT,
 //   L = log(A + eps), residual R = L - mean3x3(L), inverse DFT of exp(R) e^{i Phi}; combine the
 //   channels (variant-dependent), smooth with a 3x3 Gaussian `blur_iterations` times at the small
 //   size, resize back to the input size. Then restrict the map to the (eroded) floor mask and
-//   zero a border band, which removes the strong response at the floor's edge.
+//   optionally zero a border band, which removes the strong response at the image edge.
 //
 // Variants (SaliencyVariant)
 //   reference  : the reference implementation's arithmetic, whose constants (M = 1500 in the
@@ -28,12 +29,17 @@
 //                               pixels each small pixel covers, so fine texture and sensor noise
 //                               do not alias into blobs at the small size)
 //   blur_iterations      3      3x3 Gaussian passes at the small size (count)
-//   blur_sigma           0.8    sigma of that Gaussian (small-size px)
-//   log_epsilon          1e-9   guard in log(A + eps); 0 = reference (log 0 = -inf -> NaN)
+//   blur_sigma           0.8    sigma of that Gaussian (small-size px); 0 = OpenCV's fixed
+//                               3-tap kernel [1/4 1/2 1/4] (sigma 0.8493), the reference's
+//   log_epsilon          1e-9   guard in log(A + eps); 0 = reference (no guard: log 0 is
+//                               OpenCV's finite -88, never -inf or NaN)
 //   restrict_to_mask     true   apply the eroded floor mask
 //   mask_dilate_iterations 2, mask_erode_iterations 25 (3x3), mask_vertical_erode_iterations 15
-//                               (3x1 vertical kernel), all per 640 px of width (scaled by W/640)
-//   zero_border          true   zero a band of W*border_fraction, H*border_fraction
+//                               (3x1 vertical kernel), all per 640 px of width (scaled by W/640
+//                               unless scale_mask_with_width is false, as in the reference)
+//   zero_border          true   zero a band of W*border_fraction, H*border_fraction; false =
+//                               keep it, the reference's actual behaviour (its zero padding of a
+//                               sub-matrix re-reads the band from the image itself)
 //   border_fraction      0.05   (1/20)
 //
 // Border handling of the 3x3 mean filter on the log spectrum: cv::blur with OpenCV's default
@@ -83,20 +89,27 @@ struct SpectralResidualParams {
   /// small image's pixel aliases into it) or area (averages every input pixel: anti-aliased).
   DownscaleMethod downscale = DownscaleMethod::kBilinear;
   int blur_iterations = 3;         ///< 3x3 Gaussian passes at the small size (count); >= 0
-  double blur_sigma = 0.8;         ///< sigma of the 3x3 Gaussian (small-size px); > 0
-  double log_epsilon = 1e-9;       ///< log(A + eps) guard (amplitude units); 0 = reference, >= 0
+  /// sigma of the 3x3 Gaussian (small-size px); 0 = OpenCV's fixed [1/4 1/2 1/4] (reference)
+  double blur_sigma = 0.8;
+  /// log(A + eps) guard (amplitude units); 0 = reference (log 0 is OpenCV's finite -88), >= 0
+  double log_epsilon = 1e-9;
 
   bool restrict_to_mask = true;           ///< zero the map outside the eroded floor mask
   int mask_dilate_iterations = 2;         ///< 3x3 dilations per 640 px of width (count)
   int mask_erode_iterations = 25;         ///< 3x3 erosions per 640 px of width (count)
   int mask_vertical_erode_iterations = 15;  ///< 3x1 (vertical) erosions per 640 px width (count)
   bool scale_mask_with_width = true;      ///< scale the three iteration counts by width/640
-  bool zero_border = true;                ///< zero a band at the image border
+  /// zero a band at the image border; false keeps it, as the reference in effect does
+  bool zero_border = true;
   double border_fraction = 0.05;          ///< band width: W*f left/right, H*f top/bottom (1)
 
   /// Empty string when every field is in range, else a sentence naming the bad field.
   std::string validate() const;
 };
+
+/// Size of the small image the DFT runs on: int(W * ratio) x int(H * ratio), truncated like the
+/// reference's explicit size.
+cv::Size downscaled_size(const cv::Size& size, double ratio);
 
 /// Scratch buffers reused across frames (one per thread). Contents are unspecified between calls.
 struct SaliencyWorkspace {

@@ -49,3 +49,14 @@ endif()
 
 # `dirtflow eval` end to end (tests/integration/eval_tests.cmake, owned by the eval work).
 include(${CMAKE_CURRENT_SOURCE_DIR}/eval_tests.cmake OPTIONAL)
+
+
+# graphs/ipa2013.yaml's saliency + normalisation against the spec's arithmetic, recomputed
+# independently in the test (the warp and segmentation stages make the bird's-eye frames).
+if(TARGET dirtflow_stage_synth AND TARGET dirtflow_stage_normalise)
+  dirtflow_gtest(ipa2013_parity_test SOURCES ipa2013_parity_test.cpp
+    LIBS dirtflow::stage_synth dirtflow::stage_segmentation dirtflow::stage_warp
+         dirtflow::stage_saliency dirtflow::stage_normalise yaml-cpp
+    LABELS integration)
+  target_compile_definitions(ipa2013_parity_test PRIVATE DIRTFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -61,7 +61,9 @@ TEST(ArtificialDirtNormalisation, BoundedInBothModes) {
       EXPECT_GE(lo, 0.0);
       EXPECT_TRUE(r.info.reason.empty()) << r.info.reason;
       if (mode == NormalisationMode::kReference) {
-        EXPECT_LE(hi, 1.0);
+        // The border band zeroes D_a somewhere on the mask: min D_a = 0 and the divisor is
+        // max(max D_a, M).
+        EXPECT_EQ(r.info.min_artificial, 0.0);
         EXPECT_DOUBLE_EQ(r.info.divisor,
                          std::max(r.info.max_artificial, default_max_response(v)));
       } else {
@@ -73,21 +75,21 @@ TEST(ArtificialDirtNormalisation, BoundedInBothModes) {
   }
 }
 
-TEST(ArtificialDirtNormalisation, ReferenceModeIsDOverMaxOfDotsAndM) {
-  // The formula on a hand-made D: D_s = min(D / max(max D_a, M), 1).
+TEST(ArtificialDirtNormalisation, ReferenceModeIsDOverMaxOfDotsAndMWhenMinIsZero) {
+  // With min D_a = 0 (the zeroed border band), D_s = D / max(max D_a, M), unclamped.
   const cv::Mat img = testing::representative_floor(kSize);
   SpectralResidualParams sp;
   NormaliseWorkspace ws;
   cv::Mat d(kSize, CV_32F, cv::Scalar(0));
   d.at<float>(200, 300) = 750.0f;
-  d.at<float>(201, 300) = 1.0e6f;  // far above any response: clamped to 1
+  d.at<float>(201, 300) = 1.0e6f;  // far above any response: 10, not clamped
   ArtificialDirtParams ap;
   ap.max_expected_response = 1.0e5;  // larger than max D_a: the divisor is M
   NormaliseInfo info;
   const cv::Mat ds = normalise_saliency(img, cv::Mat(), d, sp, ap, ws, &info);
   EXPECT_DOUBLE_EQ(info.divisor, 1.0e5);
   EXPECT_NEAR(ds.at<float>(200, 300), 750.0 / 1.0e5, 1e-7);
-  EXPECT_EQ(ds.at<float>(201, 300), 1.0f);
+  EXPECT_NEAR(ds.at<float>(201, 300), 10.0, 1e-5);
   EXPECT_EQ(ds.at<float>(0, 0), 0.0f);
   ap.max_expected_response = 1.0;  // smaller than max D_a: the divisor is max D_a
   normalise_saliency(img, cv::Mat(), d, sp, ap, ws, &info);
@@ -159,7 +161,8 @@ TEST(ArtificialDirtNormalisation, FaithfulReferenceChainNeedsAHigherThreshold) {
 TEST(ArtificialDirtNormalisation, Textureless) {
   // A perfectly constant floor (synthetic scenes): every non-DC bin is 0, so D is a constant
   // (phase_only: 0). Paper mode subtracts min D and gives 0 for every variant; the reference
-  // chain does not (D_s = 1 on the whole floor; see README "Known limitation").
+  // chain does not: it subtracts min D_a (0, from the border band), so the constant stays, and
+  // unclamped it is far above 1 on the whole floor (see README "Known limitation").
   const cv::Mat flat(kSize, CV_8UC3, cv::Scalar(120, 130, 140));
   for (SaliencyVariant v :
        {SaliencyVariant::kReference, SaliencyVariant::kPaper, SaliencyVariant::kPhaseOnly}) {
@@ -171,7 +174,7 @@ TEST(ArtificialDirtNormalisation, Textureless) {
   EXPECT_EQ(max_of(pft.normalised), 0.0);
   const Outcome ref =
       run_chain(flat, cv::Mat(), SaliencyVariant::kReference, NormalisationMode::kReference);
-  EXPECT_EQ(max_of(ref.normalised), 1.0);  // documents the limitation
+  EXPECT_GT(max_of(ref.normalised), 1.0);  // documents the limitation
 }
 
 TEST(ArtificialDirtNormalisation, DotsAtReferencePositionsWhiteUpperLeftLowerRight) {
@@ -389,10 +392,116 @@ TEST(ArtificialDirtNormalisation, WorksWithAnotherSaliencyFunction) {
   NormaliseWorkspace ws;
   NormaliseInfo info;
   ArtificialDirtParams ap;
-  normalise_saliency_with(img, cv::Mat(), d, restriction, raw, 1000.0, ap, ws, &info);
+  normalise_saliency_with(img, cv::Mat(), d, restriction, raw, {}, 1000.0, ap, ws, &info);
   // White dots: |255 - 128| = 127; black: 128. Max over the image = 128.
   EXPECT_DOUBLE_EQ(info.max_artificial, 128.0);
   EXPECT_DOUBLE_EQ(info.divisor, 1000.0);
+}
+
+}  // namespace
+}  // namespace dirtflow::stages
+
+namespace dirtflow::stages {
+namespace {
+
+// A hand-made saliency: the grey level plus 5, so that the black dots give min D_a = 5 > 0.
+void grey_plus_five(const cv::Mat& bgr, cv::Mat& out) {
+  cv::Mat grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  grey.convertTo(out, CV_32F, 1.0, 5.0);
+}
+
+void keep_everything(const cv::Mat& mask, cv::Mat& restriction) {
+  restriction.create(mask.size(), CV_8U);
+  restriction.setTo(255);
+}
+
+TEST(ReferenceNormalisation, FormulaWithPositiveMinimumAndNoClamp) {
+  // Grey 100 everywhere, so D = 105; with the dots D_a runs from 5 (black) to 260 (white).
+  // D_s = (D - min D_a) * min(1, max D_a / M) / (max D_a - min D_a).
+  const cv::Mat img(kSize, CV_8UC3, cv::Scalar::all(100));
+  cv::Mat d;
+  grey_plus_five(img, d);
+  d.at<float>(10, 10) = 1000.0f;  // far above the dots: (1000 - 5) / 255, left above 1
+  const cv::Mat restriction(kSize, CV_8U, cv::Scalar(255));
+  ArtificialDirtParams ap;
+  ap.mode = NormalisationMode::kReference;
+  ap.dot_placement = DotPlacement::kFixedInMask;
+  ap.dot_shape = DotShape::kEllipse;
+  NormaliseWorkspace ws;
+  NormaliseInfo info;
+  for (double m : {130.0, 520.0}) {
+    const cv::Mat ds = normalise_saliency_with(img, cv::Mat(), d, restriction, grey_plus_five,
+                                               keep_everything, m, ap, ws, &info);
+    ASSERT_TRUE(info.reason.empty()) << info.reason;
+    EXPECT_DOUBLE_EQ(info.min_artificial, 5.0);
+    EXPECT_DOUBLE_EQ(info.max_artificial, 260.0);
+    const double factor = std::min(1.0, 260.0 / m);  // 1 for M = 130, 0.5 for M = 520
+    EXPECT_NEAR(ds.at<float>(100, 100), (105.0 - 5.0) * factor / 255.0, 1e-6) << "M " << m;
+    EXPECT_NEAR(ds.at<float>(10, 10), (1000.0 - 5.0) * factor / 255.0, 1e-5) << "M " << m;
+  }
+  EXPECT_GT(normalise_saliency_with(img, cv::Mat(), d, restriction, grey_plus_five,
+                                    keep_everything, 130.0, ap, ws, &info)
+                .at<float>(10, 10),
+            3.9f);  // 995 / 255 = 3.90: no clamp
+}
+
+TEST(ReferenceNormalisation, DotPixelCounts) {
+  // The reference's ellipse stroke of size 3, 3 px thick, is 39 px (not a 29 px disc).
+  const std::array<ArtificialDot, 4> dots = fixed_artificial_dirt(kSize, ArtificialDirtParams{});
+  for (const auto& [shape, pixels] :
+       {std::pair{DotShape::kEllipse, 39}, std::pair{DotShape::kDisc, 29},
+        std::pair{DotShape::kSquare, 49}}) {
+    cv::Mat mask(kSize, CV_8U, cv::Scalar(0));
+    draw_artificial_dirt(mask, dots, 3, shape);
+    EXPECT_EQ(cv::countNonZero(mask), 4 * pixels) << to_string(shape);
+  }
+  const cv::Point expected[4] = {{280, 200}, {360, 200}, {280, 280}, {360, 280}};
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(dots[i].centre, expected[i]) << i;
+}
+
+TEST(ReferenceNormalisation, FixedDotsStayAndAreDrawnIntoTheMask) {
+  // No floor under the default dot positions: fixed_in_mask neither moves the dots nor gives
+  // up; the mask the restriction is recomputed from has the dots in it.
+  cv::Mat valid(kSize, CV_8U, cv::Scalar(0));
+  valid(cv::Rect(0, 0, 250, 480)).setTo(255);
+  const cv::Mat img(kSize, CV_8UC3, cv::Scalar::all(100));
+  cv::Mat d;
+  grey_plus_five(img, d);
+  cv::Mat seen_mask;
+  const RestrictionFunction record = [&](const cv::Mat& mask, cv::Mat& restriction) {
+    seen_mask = mask.clone();
+    restriction = mask.clone();
+  };
+  ArtificialDirtParams ap;
+  ap.mode = NormalisationMode::kReference;
+  ap.dot_placement = DotPlacement::kFixedInMask;
+  ap.dot_shape = DotShape::kEllipse;
+  ap.scale_dots_with_width = false;
+  NormaliseWorkspace ws;
+  NormaliseInfo info;
+  normalise_saliency_with(img, valid, d, valid, grey_plus_five, record, 1500.0, ap, ws, &info);
+  ASSERT_TRUE(info.reason.empty()) << info.reason;
+  const cv::Point expected[4] = {{280, 200}, {360, 200}, {280, 280}, {360, 280}};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(info.dots[i].centre, expected[i]) << i;
+    EXPECT_FALSE(info.dots[i].moved) << i;
+    EXPECT_EQ(seen_mask.at<uchar>(expected[i] + cv::Point(1, 0)), 255) << i;  // on the stroke
+  }
+  EXPECT_EQ(cv::countNonZero(seen_mask), 250 * 480 + 4 * 39);
+  // min/max over the mask with the dots: the black dots (5) and white dots (260) count.
+  EXPECT_DOUBLE_EQ(info.min_artificial, 5.0);
+  EXPECT_DOUBLE_EQ(info.max_artificial, 260.0);
+  // fixed_in_mask without a restriction function is a usage error.
+  EXPECT_THROW(normalise_saliency_with(img, valid, d, valid, grey_plus_five, {}, 1500.0, ap, ws),
+               std::invalid_argument);
+}
+
+TEST(ReferenceNormalisation, PlacementNamesRoundTrip) {
+  for (DotPlacement p : {DotPlacement::kMoveOntoFloor, DotPlacement::kFixedInMask})
+    EXPECT_EQ(parse_dot_placement(to_string(p)), p);
+  EXPECT_EQ(parse_dot_shape("ellipse"), DotShape::kEllipse);
+  EXPECT_FALSE(parse_dot_placement("moved").has_value());
 }
 
 }  // namespace

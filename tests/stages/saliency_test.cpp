@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <complex>
@@ -39,7 +40,15 @@ cv::Mat filter3x3(const cv::Mat& src, const double k[3]) {
 }
 
 // The reference arithmetic of section 3, written step by step in double precision.
-cv::Mat reference_by_hand(const cv::Mat& bgr, double ratio, int blur_iterations, double eps) {
+// The Gaussian taps for sigma (3 taps, normalised); sigma 0 = OpenCV's fixed [1/4 1/2 1/4].
+std::array<double, 3> gaussian_taps(double sigma) {
+  if (sigma == 0.0) return {0.25, 0.5, 0.25};
+  const double w = std::exp(-1.0 / (2 * sigma * sigma));
+  return {w / (1 + 2 * w), 1 / (1 + 2 * w), w / (1 + 2 * w)};
+}
+
+cv::Mat reference_by_hand(const cv::Mat& bgr, double ratio, int blur_iterations, double eps,
+                          double blur_sigma = 0.8) {
   std::vector<cv::Mat> channels;
   cv::split(bgr, channels);
   cv::Mat sum;
@@ -87,9 +96,8 @@ cv::Mat reference_by_hand(const cv::Mat& bgr, double ratio, int blur_iterations,
       sum += re;
   }
   cv::Mat mean = sum / 3.0;
-  const double w = std::exp(-1.0 / (2 * 0.8 * 0.8));
-  const double gauss[3] = {w / (1 + 2 * w), 1 / (1 + 2 * w), w / (1 + 2 * w)};
-  for (int i = 0; i < blur_iterations; ++i) mean = filter3x3(mean, gauss);
+  const std::array<double, 3> gauss = gaussian_taps(blur_sigma);
+  for (int i = 0; i < blur_iterations; ++i) mean = filter3x3(mean, gauss.data());
   cv::Mat mean32, out;
   mean.convertTo(mean32, CV_32F);
   cv::resize(mean32, out, bgr.size(), 0, 0, cv::INTER_LINEAR);
@@ -140,6 +148,89 @@ TEST(SpectralResidualSaliency, ReferenceMatchesStepByStepArithmetic) {
     const cv::Mat full = compute_saliency(img, cv::Mat(), params, ws);
     EXPECT_EQ(cv::norm(full, raw, cv::NORM_INF), 0.0);
   }
+}
+
+TEST(SpectralResidualSaliency, BlurSigmaZeroIsOpenCvsFixedThreeTapKernel) {
+  // The reference passes sigma 0: OpenCV's fixed [1/4 1/2 1/4] (sigma 0.8493), not sigma 0.8's
+  // [0.239 0.522 0.239].
+  const cv::Mat taps = cv::getGaussianKernel(3, 0.0, CV_64F);
+  EXPECT_DOUBLE_EQ(taps.at<double>(0), 0.25);
+  EXPECT_DOUBLE_EQ(taps.at<double>(1), 0.5);
+  EXPECT_DOUBLE_EQ(taps.at<double>(2), 0.25);
+  const std::array<double, 3> sigma08 = gaussian_taps(0.8);
+  EXPECT_NEAR(sigma08[1], 0.522, 1e-3);
+  EXPECT_NEAR(gaussian_taps(1.0 / std::sqrt(2.0 * std::log(2.0)))[1], 0.5, 1e-12);
+
+  const cv::Mat img = random_image({64, 48}, 3);
+  SpectralResidualParams params;
+  params.blur_sigma = 0.0;
+  SaliencyWorkspace ws;
+  cv::Mat raw;
+  compute_raw_saliency(img, params, ws, raw);
+  const cv::Mat fixed_taps = reference_by_hand(img, 0.25, 3, 1e-9, 0.0);
+  const cv::Mat sigma_08 = reference_by_hand(img, 0.25, 3, 1e-9, 0.8);
+  double peak = 0.0;
+  cv::minMaxLoc(fixed_taps, nullptr, &peak);
+  EXPECT_LE(cv::norm(raw, fixed_taps, cv::NORM_INF), 1e-4 * peak);
+  // The two kernels differ by far more than the float error.
+  EXPECT_GT(cv::norm(raw, sigma_08, cv::NORM_INF), 2e-3 * peak);
+}
+
+TEST(SpectralResidualSaliency, SmallImageSizeIsTruncatedLikeTheReference) {
+  EXPECT_EQ(downscaled_size({640, 480}, 0.25), cv::Size(160, 120));
+  // 642 * 0.25 = 160.5 and 483 * 0.25 = 120.75: truncated, not rounded to 161 x 121.
+  EXPECT_EQ(downscaled_size({642, 483}, 0.25), cv::Size(160, 120));
+  const cv::Mat img = random_image({642, 483}, 5);
+  SpectralResidualParams params;
+  SaliencyWorkspace ws;
+  cv::Mat raw;
+  compute_raw_saliency(img, params, ws, raw);
+  EXPECT_EQ(ws.small_bgr.size(), cv::Size(160, 120));
+  EXPECT_EQ(raw.size(), img.size());
+}
+
+TEST(SpectralResidualSaliency, KeptBorderBandHoldsItsSaliency) {
+  const cv::Mat img = random_image({640, 480}, 11);
+  SpectralResidualParams params;  // floor everywhere (empty mask)
+  SaliencyWorkspace ws;
+  cv::Mat raw;
+  compute_raw_saliency(img, params, ws, raw);
+  params.zero_border = false;  // the reference's behaviour
+  const cv::Mat kept = compute_saliency(img, cv::Mat(), params, ws);
+  params.zero_border = true;
+  const cv::Mat zeroed = compute_saliency(img, cv::Mat(), params, ws);
+  // (5, 5) lies in the W/20 x H/20 = 32 x 24 band.
+  EXPECT_GT(raw.at<float>(5, 5), 0.0f);
+  EXPECT_EQ(kept.at<float>(5, 5), raw.at<float>(5, 5));
+  EXPECT_EQ(zeroed.at<float>(5, 5), 0.0f);
+  EXPECT_EQ(kept.at<float>(23, 31), raw.at<float>(23, 31));
+  EXPECT_EQ(zeroed.at<float>(23, 31), 0.0f);
+  EXPECT_EQ(zeroed.at<float>(24, 32), raw.at<float>(24, 32));  // first pixel past the band
+}
+
+TEST(SpectralResidualSaliency, PaperEraErosionCountsAreNotScaledWithWidth) {
+  // Floor = the left 600 columns of a 1280 px wide image. Dilated 2x and eroded 35x (3x3) with
+  // fixed counts, the restriction ends at column 599 + 2 - 35 = 566; scaled by 1280/640 it would
+  // end at 599 + 4 - 70 = 533.
+  const cv::Size size(1280, 480);
+  cv::Mat valid(size, CV_8U, cv::Scalar(0));
+  valid(cv::Rect(0, 0, 600, 480)).setTo(255);
+  SpectralResidualParams params;
+  params.mask_dilate_iterations = 2;
+  params.mask_erode_iterations = 35;
+  params.mask_vertical_erode_iterations = 0;
+  params.zero_border = false;
+  params.scale_mask_with_width = false;
+  SaliencyWorkspace ws;
+  cv::Mat restriction;
+  compute_restriction_mask(size, valid, params, ws, restriction);
+  EXPECT_EQ(restriction.at<uchar>(240, 566), 255);
+  EXPECT_EQ(restriction.at<uchar>(240, 567), 0);
+  EXPECT_EQ(restriction.at<uchar>(0, 0), 255);  // the image edge does not erode
+  params.scale_mask_with_width = true;
+  compute_restriction_mask(size, valid, params, ws, restriction);
+  EXPECT_EQ(restriction.at<uchar>(240, 533), 255);
+  EXPECT_EQ(restriction.at<uchar>(240, 534), 0);
 }
 
 TEST(SpectralResidualSaliency, RawScaleIsUnscaledInverseDft) {
@@ -244,13 +335,16 @@ TEST(SpectralResidualSaliency, ConstantImagesGiveFiniteOutput) {
       EXPECT_TRUE(cv::checkRange(sal)) << to_string(v) << " level " << level;
     }
   }
-  // Without the guard a black image is log(0) = -inf, as in the reference: not finite.
+  // Without the guard (the reference) a black or uniform image has zero amplitudes: log 0 is
+  // OpenCV's finite -88, so the map stays finite instead of -inf / NaN.
   SpectralResidualParams unguarded;
   unguarded.log_epsilon = 0.0;
-  const cv::Mat black(cv::Size(64, 48), CV_8UC3, cv::Scalar::all(0));
-  cv::Mat raw;
-  compute_raw_saliency(black, unguarded, ws, raw);
-  EXPECT_FALSE(cv::checkRange(raw));
+  for (int level : {0, 128}) {
+    const cv::Mat uniform(cv::Size(64, 48), CV_8UC3, cv::Scalar::all(level));
+    cv::Mat raw;
+    compute_raw_saliency(uniform, unguarded, ws, raw);
+    EXPECT_TRUE(cv::checkRange(raw)) << "level " << level;
+  }
 }
 
 TEST(SpectralResidualSaliency, VariantNamesRoundTrip) {
@@ -274,8 +368,10 @@ TEST(SpectralResidualSaliency, ValidateNamesTheBadField) {
   p.blur_iterations = -1;
   EXPECT_NE(p.validate().find("blur_iterations"), std::string::npos);
   p = {};
-  p.blur_sigma = 0.0;
+  p.blur_sigma = -0.1;
   EXPECT_NE(p.validate().find("blur_sigma"), std::string::npos);
+  p.blur_sigma = 0.0;  // OpenCV's fixed kernel: valid
+  EXPECT_EQ(p.validate(), "");
   p = {};
   p.log_epsilon = -1.0;
   EXPECT_NE(p.validate().find("log_epsilon"), std::string::npos);

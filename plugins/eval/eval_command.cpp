@@ -314,7 +314,9 @@ stages::SceneEval run_scene(const EvalGraph& g, const SceneJob& job, const Regis
     const RunContext& ctx = runner.context();
     const auto* info = ctx.scene.find(slots::kScene);
     if (info) {
-      if (!info->info.floor.empty()) scene.floor = info->info.floor;
+      // A photographic floor is summarised under its kind (wood, tile, ...), not under the
+      // built-in floor whose material it borrows.
+      if (!info->info.floor.empty() && !job.photo) scene.floor = info->info.floor;
       if (!info->info.dirt.empty()) scene.dirt = info->info.dirt;
     }
     const auto* maps = ctx.scene.find(kMultiThresholdMaps);

@@ -1,0 +1,1 @@
+dirtflow_stage(floor_model SOURCES floor_model.cpp)

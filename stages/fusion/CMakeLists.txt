@@ -1,0 +1,1 @@
+dirtflow_stage(fusion SOURCES evidence_fusion.cpp)

@@ -319,6 +319,9 @@ void apply_log_level(const std::string& level) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Past a file size limit (ulimit -f) a write then fails with EFBIG and the output writer
+  // names the file, instead of the process dying of SIGXFSZ without a word.
+  std::signal(SIGXFSZ, SIG_IGN);
   init_logging_from_env();
   // Plugin commands are dispatched before CLI11 sees the arguments: their
   // options are theirs. Global options must then come after the command.

@@ -3,6 +3,7 @@
 
 #include <oneapi/tbb/flow_graph.h>
 #include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/info.h>
 #include <oneapi/tbb/task_arena.h>
 #include <opencv2/core/utility.hpp>
 #include <spdlog/spdlog.h>
@@ -10,6 +11,8 @@
 #include <algorithm>
 #include <atomic>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <thread>
 
 namespace dirtflow {
@@ -18,6 +21,41 @@ namespace flow = oneapi::tbb::flow;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+
+// OpenCV's thread count is process-wide and cv::setNumThreads is not safe to call from two
+// threads at once (its TBB back end re-creates a global arena): several runners may run at
+// the same time (dirtflow eval runs scenes side by side), so the first one to start switches
+// OpenCV's pool off and the last one to end restores what it was, under one lock.
+class OpenCvThreadsOff {
+ public:
+  OpenCvThreadsOff() {
+    std::lock_guard lock(mutex());
+    if (users()++ == 0) {
+      saved() = cv::getNumThreads();
+      cv::setNumThreads(0);
+    }
+  }
+  ~OpenCvThreadsOff() {
+    std::lock_guard lock(mutex());
+    if (--users() == 0) cv::setNumThreads(saved());
+  }
+  OpenCvThreadsOff(const OpenCvThreadsOff&) = delete;
+  OpenCvThreadsOff& operator=(const OpenCvThreadsOff&) = delete;
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static int& users() {
+    static int n = 0;
+    return n;
+  }
+  static int& saved() {
+    static int threads = 0;
+    return threads;
+  }
+};
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -316,21 +354,23 @@ RunStats GraphRunner::run() {
 
   m.create_nodes();
 
-  // The flow graph owns the cores: OpenCV's own thread pool inside a node would
-  // oversubscribe them and make stage times depend on what runs beside.
-  const int opencv_threads = cv::getNumThreads();
-  cv::setNumThreads(0);
   const auto start = Clock::now();
   {
-    // Allow more workers than cores when asked (the flow graph's arena is
-    // capped at `threads`; the global pool must be at least as large).
-    oneapi::tbb::global_control parallelism(oneapi::tbb::global_control::max_allowed_parallelism,
-                                            static_cast<std::size_t>(threads));
+    // The flow graph owns the cores: OpenCV's own thread pool inside a node would
+    // oversubscribe them and make stage times depend on what runs beside.
+    const OpenCvThreadsOff opencv_off;
+    // Allow more workers than cores when asked (the flow graph's arena is capped at
+    // `threads`; the global pool must be at least as large). The limit is process-wide and
+    // the smallest active one wins, so it is only ever raised, never lowered: a runner asking
+    // for one thread must not throttle another running beside it (dirtflow eval --jobs).
+    std::optional<oneapi::tbb::global_control> parallelism;
+    if (threads > oneapi::tbb::info::default_concurrency())
+      parallelism.emplace(oneapi::tbb::global_control::max_allowed_parallelism,
+                          static_cast<std::size_t>(threads));
     oneapi::tbb::task_arena arena(threads);
     arena.execute([&] { m.run_flow_graph(threads, max_in_flight, start); });
   }
   const double wall = seconds_since(start);
-  cv::setNumThreads(opencv_threads);
 
   // finish(): nodes in topological order, so a sink sees its upstream finished.
   std::vector<std::string> finish_errors;

@@ -148,7 +148,9 @@ std::string RunStats::json() const {
   j["aborted"] = aborted;
   if (aborted) j["abort_reason"] = abort_reason;
   j["errors"] = errors;
-  return j.dump(2) + "\n";
+  // replace: a path or name that is not UTF-8 (any byte string is a valid Linux path) must not
+  // abort the run at its end; the bad bytes become U+FFFD.
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace dirtflow

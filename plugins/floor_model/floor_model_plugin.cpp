@@ -56,13 +56,17 @@ class FusionNode : public Node {
         inputs_(ctx.params.get_strings("inputs")),
         output_name_(ctx.params.get_string("output")),
         weights_(ctx.params.get_doubles("weights")),
-        mode_(parse_enum(ctx.params, "mode", stages::parse_fusion_mode)) {}
+        mode_(parse_enum(ctx.params, "mode", stages::parse_fusion_mode)) {
+    gate_.floor = ctx.params.get_double("gate_floor");
+    gate_.full = ctx.params.get_double("gate_full");
+  }
 
   void process(Frame& frame) override {
     std::vector<cv::Mat> maps;
     maps.reserve(inputs_.size());
     for (const std::string& input : inputs_) maps.push_back(frame.get(Slot<cv::Mat>{input.c_str()}));
-    frame.set(Slot<cv::Mat>{output_name_.c_str()}, stages::fuse_evidence(maps, weights_, mode_));
+    frame.set(Slot<cv::Mat>{output_name_.c_str()},
+              stages::fuse_evidence(maps, weights_, mode_, gate_));
   }
 
  private:
@@ -71,6 +75,7 @@ class FusionNode : public Node {
   std::string output_name_;
   std::vector<double> weights_;
   stages::FusionMode mode_;
+  stages::FusionGate gate_;
 };
 
 std::string check_fusion(const Params& p) {
@@ -82,6 +87,8 @@ std::string check_fusion(const Params& p) {
            std::to_string(weights.size());
   for (const std::string& in : inputs)
     if (in == p.get_string("output")) return "output '" + in + "' is also an input";
+  if (p.get_string("mode") == "gated" && inputs.size() < 2)
+    return "mode gated needs the evidence and at least one gate input";
   return "";
 }
 
@@ -138,8 +145,13 @@ void register_plugins(Registry& registry) {
       ParamSpec::strings("inputs", {"saliency_evidence", "colour_evidence"})
           .doc("slots of the CV_32F evidence maps to combine"),
       ParamSpec::reals("weights", {}).at_least(0).doc("one weight per input; empty = equal"),
-      ParamSpec::enumeration("mode", "geometric_mean", {"mean", "geometric_mean", "min", "max"})
-          .doc("mean: weighted sum; geometric_mean: all must agree; min: AND; max: OR"),
+      ParamSpec::enumeration("mode", "geometric_mean", {"mean", "geometric_mean", "min", "max", "gated"})
+          .doc("mean: weighted sum; geometric_mean: all must agree; min: AND; max: OR; gated: the "
+               "first input, weakened to gate_floor where the others see nothing"),
+      ParamSpec::real("gate_floor", 0.5).range(0.01, 1)
+          .doc("gated: share of the first input kept where the gate inputs are 0"),
+      ParamSpec::real("gate_full", 0.15).range(1e-6, 10)
+          .doc("gated: gate input value that keeps the first input in full"),
       ParamSpec::string("output", "dirt_saliency").doc("slot of the fused map"),
   };
   fusion.check = check_fusion;

@@ -35,6 +35,7 @@ class NormaliseNode : public Node {
  public:
   explicit NormaliseNode(const NodeContext& ctx)
       : name_(ctx.node_name),
+        input_name_(ctx.params.get_string("input")),
         output_name_(ctx.params.get_string("output")),
         params_(to_stage_params(ctx.params)) {
     require_valid(params_.validate(), name_);
@@ -42,7 +43,7 @@ class NormaliseNode : public Node {
 
   void process(Frame& frame) override {
     const auto& view = frame.get(slots::kBirdseye);
-    const auto& saliency = frame.get(slots::kSaliency);
+    const auto& saliency = frame.get(Slot<slots::SaliencyOutput>{input_name_.c_str()});
     // M: this node's setting if given, else the saliency implementation's.
     const double m = params_.max_expected_response > 0 ? params_.max_expected_response
                                                        : saliency.max_expected_response;
@@ -56,7 +57,8 @@ class NormaliseNode : public Node {
 
  private:
   std::string name_;
-  std::string output_name_;  // owns the slot name for the lifetime of the node
+  std::string input_name_;   // the slot names, owned for the lifetime of the node
+  std::string output_name_;
   stages::ArtificialDirtParams params_;
   PerThread<stages::NormaliseWorkspace> workspaces_;
 };
@@ -67,6 +69,7 @@ void register_plugins(Registry& registry) {
   spec.name = "artificial_dirt_normalise";
   spec.description = "Normalises saliency against the response to artificial dirt dots (paper eq. 15-17).";
   spec.params = {
+      ParamSpec::string("input", slots::kSaliency.name).doc("slot of the saliency to normalise"),
       ParamSpec::string("output", slots::kDirtSaliency.name)
           .doc("slot of the normalised map (dirt_saliency, or an evidence slot for evidence_fusion)"),
       ParamSpec::enumeration("mode", stages::to_string(d.mode), {"reference", "paper", "local"})
@@ -96,7 +99,8 @@ void register_plugins(Registry& registry) {
   spec.check = check_with(to_stage_params);
   spec.contract = [](const Params& p) {
     SlotContract c;
-    c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kSaliency)};
+    c.reads = {SlotUse::of(slots::kBirdseye),
+               SlotUse{p.get_string("input"), type_name<slots::SaliencyOutput>()}};
     c.writes = {SlotUse{p.get_string("output"), type_name<cv::Mat>()}};
     return c;
   };

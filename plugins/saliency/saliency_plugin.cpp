@@ -67,7 +67,9 @@ stages::OpenCvSpectralResidualParams to_opencv_params(const Params& p) {
 class SpectralResidualNode : public Node {
  public:
   explicit SpectralResidualNode(const NodeContext& ctx)
-      : name_(ctx.node_name), params_(to_spectral_params(ctx.params)) {
+      : name_(ctx.node_name),
+        output_name_(ctx.params.get_string("output")),
+        params_(to_spectral_params(ctx.params)) {
     require_valid(params_.validate(), name_);
     const double m = ctx.params.get_double("max_expected_response");
     max_response_ = m > 0 ? m : stages::default_max_response(params_.variant);
@@ -90,11 +92,12 @@ class SpectralResidualNode : public Node {
     };
     out.max_expected_response = max_response_;
     out.variant = stages::to_string(params_.variant);
-    frame.set(slots::kSaliency, std::move(out));
+    frame.set(Slot<slots::SaliencyOutput>{output_name_.c_str()}, std::move(out));
   }
 
  private:
   std::string name_;
+  std::string output_name_;  // owns the slot name for the lifetime of the node
   SpectralResidualParams params_;
   double max_response_ = 0;
   PerThread<stages::SaliencyWorkspace> workspaces_;
@@ -142,6 +145,8 @@ void register_plugins(Registry& registry) {
   sr.name = "spectral_residual_saliency";
   sr.description = "Spectral residual saliency per colour channel (Hou & Zhang 2007), floor-restricted.";
   sr.params = {
+      ParamSpec::string("output", slots::kSaliency.name)
+          .doc("slot of the map (another name lets a graph run several scales side by side)"),
       ParamSpec::enumeration("variant", stages::to_string(d.variant), {"reference", "paper", "phase_only"})
           .doc("reference: |Re| unscaled, not squared, channel mean; paper: sum of |d|^2; "
                "phase_only: PFT (no residual)"),
@@ -161,8 +166,13 @@ void register_plugins(Registry& registry) {
   };
   add_mask_params(sr.params, d);
   sr.check = check_with(to_spectral_params);
-  sr.slots.reads = {SlotUse::of(slots::kBirdseye)};
-  sr.slots.writes = {SlotUse::of(slots::kSaliency)};
+  sr.contract = [](const Params& p) {
+    SlotContract c;
+    c.reads = {SlotUse::of(slots::kBirdseye)};
+    c.writes = {SlotUse{p.get_string("output"), type_name<slots::SaliencyOutput>()}};
+    return c;
+  };
+  sr.slots = sr.contract(Params::defaults(sr.params));
   sr.example =
       "- name: saliency\n"
       "  plugin: spectral_residual_saliency\n"
@@ -184,7 +194,8 @@ void register_plugins(Registry& registry) {
   };
   add_mask_params(cv.params, SpectralResidualParams{});
   cv.check = check_with(to_opencv_params);
-  cv.slots = sr.slots;
+  cv.slots.reads = {SlotUse::of(slots::kBirdseye)};
+  cv.slots.writes = {SlotUse::of(slots::kSaliency)};
   cv.example =
       "- name: saliency\n"
       "  plugin: opencv_saliency\n"

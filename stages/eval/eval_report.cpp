@@ -108,7 +108,12 @@ void accumulate(GraphEval& graph) {
     // Indices, not pointers: adding a group may move the others.
     std::vector<std::size_t> targets{group("all", "all")};
     targets.push_back(group("floor", s.floor.empty() ? "unknown" : s.floor));
-    if (s.dirt != "clean") targets.push_back(group("dirt", s.dirt.empty() ? "unknown" : s.dirt));
+    // Clean scenes have no items: they are left out of the dirt groups and summed on their own,
+    // where only the false alarms say something.
+    if (s.dirt != "clean")
+      targets.push_back(group("dirt", s.dirt.empty() ? "unknown" : s.dirt));
+    else
+      targets.push_back(group("clean", "scenes"));
     for (std::size_t gi : targets) {
       GroupEval* g = &groups[gi];
       ++g->scenes;
@@ -289,7 +294,8 @@ std::string eval_json(const std::vector<GraphEval>& graphs) {
     }
     root.push_back(std::move(jg));
   }
-  return root.dump(1) + "\n";
+  // replace: a scene path that is not UTF-8 must not lose the whole report.
+  return root.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 namespace {

@@ -2,6 +2,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -13,6 +14,7 @@ std::optional<FusionMode> parse_fusion_mode(std::string_view name) {
   if (name == "geometric_mean") return FusionMode::kGeometricMean;
   if (name == "min") return FusionMode::kMin;
   if (name == "max") return FusionMode::kMax;
+  if (name == "gated") return FusionMode::kGated;
   return std::nullopt;
 }
 
@@ -22,12 +24,13 @@ std::string to_string(FusionMode mode) {
     case FusionMode::kGeometricMean: return "geometric_mean";
     case FusionMode::kMin: return "min";
     case FusionMode::kMax: return "max";
+    case FusionMode::kGated: return "gated";
   }
   return "unknown";
 }
 
 cv::Mat fuse_evidence(const std::vector<cv::Mat>& maps, const std::vector<double>& weights_in,
-                      FusionMode mode) {
+                      FusionMode mode, const FusionGate& gate) {
   if (maps.empty()) throw std::invalid_argument("evidence_fusion: no input map");
   for (const cv::Mat& m : maps)
     if (m.type() != CV_32F || m.size() != maps.front().size() || m.empty())
@@ -43,6 +46,20 @@ cv::Mat fuse_evidence(const std::vector<cv::Mat>& maps, const std::vector<double
   for (double& w : weights) w /= total;
 
   cv::Mat out;
+  if (mode == FusionMode::kGated) {
+    if (maps.size() < 2)
+      throw std::invalid_argument("evidence_fusion: gated needs the evidence and a gate input");
+    if (!(gate.floor > 0.0 && gate.floor <= 1.0) || !(gate.full > 0.0) || !std::isfinite(gate.full))
+      throw std::invalid_argument("evidence_fusion: gate_floor must be in (0, 1], gate_full > 0");
+    cv::Mat opening = maps[1].clone();
+    for (std::size_t i = 2; i < maps.size(); ++i) cv::max(opening, maps[i], opening);
+    // g + (1 - g) * clamp(opening / full, 0, 1)
+    opening.convertTo(opening, CV_32F, 1.0 / gate.full);
+    cv::min(opening, 1.0, opening);
+    cv::max(opening, 0.0, opening);
+    opening.convertTo(opening, CV_32F, 1.0 - gate.floor, gate.floor);
+    return maps[0].mul(opening);
+  }
   switch (mode) {
     case FusionMode::kMean:
       out = cv::Mat(maps.front().size(), CV_32F, cv::Scalar(0));
@@ -60,13 +77,23 @@ cv::Mat fuse_evidence(const std::vector<cv::Mat>& maps, const std::vector<double
       break;
     }
     case FusionMode::kMin:
-      out = maps.front().clone();
-      for (std::size_t i = 1; i < maps.size(); ++i) cv::min(out, maps[i], out);
+    case FusionMode::kMax: {
+      // Each input scaled by its weight relative to the largest: weights [0.6, 1] mean the
+      // first input needs 1 / 0.6 times the evidence to count as much.
+      const double largest = *std::max_element(weights.begin(), weights.end());
+      maps.front().convertTo(out, CV_32F, weights.front() / largest);
+      cv::Mat scaled;
+      for (std::size_t i = 1; i < maps.size(); ++i) {
+        maps[i].convertTo(scaled, CV_32F, weights[i] / largest);
+        if (mode == FusionMode::kMin)
+          cv::min(out, scaled, out);
+        else
+          cv::max(out, scaled, out);
+      }
       break;
-    case FusionMode::kMax:
-      out = maps.front().clone();
-      for (std::size_t i = 1; i < maps.size(); ++i) cv::max(out, maps[i], out);
-      break;
+    }
+    case FusionMode::kGated:
+      break;  // handled above
   }
   return out;
 }

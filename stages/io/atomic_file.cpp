@@ -70,16 +70,27 @@ void AtomicFileStream::write(std::string_view bytes) {
 }
 
 void AtomicFileStream::flush() {
-  if (file_) std::fflush(file_);
+  // A failed flush (disk full, file size limit) drops the buffered bytes and sets the error
+  // flag: it must be an error now, or a later commit would rename a truncated file.
+  if (file_ && std::fflush(file_) != 0)
+    throw OutputError(path_, std::string("write failed: ") + std::strerror(errno));
 }
 
 void AtomicFileStream::commit() {
   if (!file_) throw OutputError(path_, "commit on a closed file");
-  bool ok = std::fflush(file_) == 0;
-  ok = ok && ::fsync(::fileno(file_)) == 0;
-  const int err = errno;
-  ok = (std::fclose(std::exchange(file_, nullptr)) == 0) && ok;
-  if (!ok) {
+  // Nothing reaches the final name unless every byte did: a failed flush or fsync, or an
+  // earlier failure the FILE remembers (ferror), removes the temporary and says why.
+  int err = 0;
+  auto failed = [&err] {
+    if (err == 0) err = errno != 0 ? errno : EIO;
+  };
+  errno = 0;
+  if (std::fflush(file_) != 0 || std::ferror(file_))
+    failed();
+  else if (::fsync(::fileno(file_)) != 0)
+    failed();
+  if (std::fclose(std::exchange(file_, nullptr)) != 0) failed();
+  if (err != 0) {
     std::error_code ec;
     fs::remove(tmp_path_, ec);
     throw OutputError(path_, std::string("write failed: ") + std::strerror(err));

@@ -38,7 +38,7 @@ std::string DetectionsWriter::format_frame(std::size_t frame_index, double times
                     {"mean_score", num(d.mean_score)}});
   }
   j["detections"] = std::move(list);
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 void DetectionsWriter::write_frame(std::size_t frame_index, double timestamp,

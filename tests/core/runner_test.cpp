@@ -209,3 +209,38 @@ TEST_F(RunnerTest, AThrowingFrameCallbackDoesNotWedgeTheGraph) {
 
 }  // namespace
 }  // namespace dirtflow
+
+#include <opencv2/core/utility.hpp>
+
+namespace dirtflow {
+namespace {
+
+// dirtflow eval runs several scenes side by side, one runner each: the process-wide settings a
+// runner changes for its run (OpenCV's thread pool off) must survive runners that start and end
+// at any time, and come back when the last one ends.
+TEST_F(RunnerTest, RunnersSideBySideRestoreOpenCvsThreadsWhenTheLastEnds) {
+  const GraphConfig graph = GraphBuilder(registry_)
+                                .source("test_counter", {{"frames", std::int64_t(20)}})
+                                .node("a", "test_work", {{"max_sleep_us", std::int64_t(200)}}, {"source"})
+                                .threads(1)
+                                .max_in_flight(2)
+                                .build();
+  cv::setNumThreads(3);
+  std::atomic<int> frames{0};
+  auto worker = [&] {
+    for (int i = 0; i < 40; ++i) {
+      GraphRunner runner(graph, {});
+      frames += static_cast<int>(runner.run().frames_done);
+    }
+  };
+  std::thread a(worker), b(worker), c(worker);
+  a.join();
+  b.join();
+  c.join();
+  EXPECT_EQ(frames.load(), 3 * 40 * 20);
+  EXPECT_EQ(cv::getNumThreads(), 3);
+  cv::setNumThreads(-1);
+}
+
+}  // namespace
+}  // namespace dirtflow

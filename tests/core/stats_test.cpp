@@ -30,3 +30,21 @@ TEST(LatencyRecorder, ExactWhileSmallBoundedAndUnbiasedWhenLarge) {
 
 }  // namespace
 }  // namespace dirtflow
+
+namespace dirtflow {
+namespace {
+
+TEST(RunStatsJson, BytesThatAreNotUtf8DoNotAbortTheReport) {
+  // Any byte string is a valid Linux path; a source report naming one must still give JSON.
+  RunStats stats;
+  stats.graph = "g";
+  stats.source_report.push_back("skipped /data/sc\xe8ne/rgb.txt");
+  stats.errors.push_back("bad \xff\xfe byte");
+  std::string json;
+  ASSERT_NO_THROW(json = stats.json());
+  EXPECT_NE(json.find("skipped /data/sc\xef\xbf\xbdne/rgb.txt"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"graph\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace dirtflow

@@ -5,7 +5,8 @@
 set(dirtflow_ipa2013_plugins
   dirtflow_plugin_io dirtflow_plugin_synth dirtflow_plugin_segmentation dirtflow_plugin_warp
   dirtflow_plugin_saliency dirtflow_plugin_normalise dirtflow_plugin_hough_mask
-  dirtflow_plugin_threshold dirtflow_plugin_dirt_map dirtflow_plugin_mosaic dirtflow_plugin_debug)
+  dirtflow_plugin_threshold dirtflow_plugin_dirt_map dirtflow_plugin_mosaic dirtflow_plugin_debug
+  dirtflow_plugin_floor_model)
 
 if(TARGET dirtflow_plugin_io AND TARGET dirtflow_stage_synth)
   dirtflow_gtest(io_plugins_test SOURCES io_plugins_test.cpp

@@ -187,10 +187,16 @@ TEST_F(PipelineTest, CrossParameterRulesAreCheckedAtValidation) {
 }
 
 TEST_F(PipelineTest, EveryShippedGraphValidates) {
-  for (const auto& entry : fs::directory_iterator(fs::path(DIRTFLOW_SOURCE_DIR) / "graphs")) {
-    if (entry.path().extension() != ".yaml") continue;
-    SCOPED_TRACE(entry.path().string());
-    EXPECT_NO_THROW(load_graph_file(entry.path(), loader_));
+  // The shipped graphs and the candidate detectors of the photographic-floor study.
+  for (const char* folder : {"graphs", "benchmarks/results/photo_floors/graphs"}) {
+    int graphs = 0;
+    for (const auto& entry : fs::directory_iterator(fs::path(DIRTFLOW_SOURCE_DIR) / folder)) {
+      if (entry.path().extension() != ".yaml") continue;
+      SCOPED_TRACE(entry.path().string());
+      EXPECT_NO_THROW(load_graph_file(entry.path(), loader_));
+      ++graphs;
+    }
+    EXPECT_GE(graphs, 4) << folder;
   }
 }
 

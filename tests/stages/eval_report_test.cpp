@@ -79,7 +79,11 @@ TEST(EvalReport, GroupsSumTheCountedScenesAndExcludeCleanFromDirtGroups) {
   const GroupEval& food = find(g, "dirt", "food");
   EXPECT_EQ(food.scenes, 2);
   EXPECT_EQ(food.ipa[1].at(25).fp, 2);
-  for (const auto& grp : g.groups) EXPECT_NE(grp.key, "clean");
+  for (const auto& grp : g.groups) EXPECT_NE(grp.key, "clean");  // not a dirt group
+  // Clean scenes are summed on their own: carpet-clean only, no items.
+  const GroupEval& clean = find(g, "clean", "scenes");
+  EXPECT_EQ(clean.scenes, 1);
+  EXPECT_EQ(clean.objects[1].items, 0);
   EXPECT_EQ(all.objects[1].items, 2);
   EXPECT_EQ(all.objects[1].found, 1);
   EXPECT_EQ(all.objects[1].false_alarms, 4);
@@ -94,8 +98,9 @@ TEST(EvalReport, WritersNameEveryScene) {
   EXPECT_NE(md.find("office-leaves: every frame was skipped"), std::string::npos) << md;
   EXPECT_NE(md.find("office-food: brown leaf"), std::string::npos);
   const std::string curves = curves_csv({g});
-  // header + groups (all, carpet, office, food) x 2 T_d x 2 metrics x 100 T_c
-  EXPECT_EQ(std::count(curves.begin(), curves.end(), '\n'), 1 + 4 * 2 * 2 * 100);
+  // header + groups (all, carpet, office, food, clean scenes) x 2 T_d x 2 metrics x 100 T_c
+  EXPECT_EQ(std::count(curves.begin(), curves.end(), '\n'), 1 + 5 * 2 * 2 * 100);
+  EXPECT_NE(md.find("| clean scenes |"), std::string::npos) << md;
   const std::string scenes = scenes_csv({g});
   EXPECT_EQ(std::count(scenes.begin(), scenes.end(), '\n'), 5);
   EXPECT_NE(scenes.find("office-leaves,office,leaves,0,12,0"), std::string::npos) << scenes;

@@ -20,6 +20,23 @@ TEST(EvidenceFusion, EachModeOnKnownValues) {
   EXPECT_EQ(geo.at<float>(2), 0.0f);  // one input says nothing: no evidence
   EXPECT_NEAR(fuse_evidence({a, b}, {}, FusionMode::kMin).at<float>(0), 0.1, 1e-7);
   EXPECT_NEAR(fuse_evidence({a, b}, {}, FusionMode::kMax).at<float>(2), 0.3, 1e-7);
+  // max with weights [0.5, 1]: the first input counts half: max(0.2, 0.1) and max(0, 0.3).
+  const cv::Mat weighted_max = fuse_evidence({a, b}, {0.5, 1}, FusionMode::kMax);
+  EXPECT_NEAR(weighted_max.at<float>(0), 0.2, 1e-7);
+  EXPECT_NEAR(weighted_max.at<float>(2), 0.3, 1e-7);
+  EXPECT_NEAR(fuse_evidence({a, b}, {2, 4}, FusionMode::kMin).at<float>(0), 0.1, 1e-7);
+}
+
+TEST(EvidenceFusion, GatedKeepsAShareWhereTheGateSeesNothing) {
+  const cv::Mat e = (cv::Mat_<float>(1, 3) << 0.4f, 0.4f, 0.4f);
+  const cv::Mat gate = (cv::Mat_<float>(1, 3) << 0.0f, 0.075f, 0.3f);
+  const cv::Mat out = fuse_evidence({e, gate}, {}, FusionMode::kGated, FusionGate{0.5, 0.15});
+  EXPECT_NEAR(out.at<float>(0), 0.2, 1e-6);   // closed: half of the evidence
+  EXPECT_NEAR(out.at<float>(1), 0.3, 1e-6);   // half open: 0.4 * (0.5 + 0.5 * 0.5)
+  EXPECT_NEAR(out.at<float>(2), 0.4, 1e-6);   // fully open (0.3 >= 0.15)
+  EXPECT_THROW(fuse_evidence({e}, {}, FusionMode::kGated), std::invalid_argument);
+  EXPECT_THROW(fuse_evidence({e, gate}, {}, FusionMode::kGated, FusionGate{0.0, 0.15}),
+               std::invalid_argument);
 }
 
 TEST(EvidenceFusion, BadInputIsNamed) {
@@ -28,7 +45,8 @@ TEST(EvidenceFusion, BadInputIsNamed) {
   EXPECT_THROW(fuse_evidence({a, small}, {}, FusionMode::kMean), std::invalid_argument);
   EXPECT_THROW(fuse_evidence({a, a}, {1}, FusionMode::kMean), std::invalid_argument);
   EXPECT_THROW(fuse_evidence({a, a}, {1, -1}, FusionMode::kMean), std::invalid_argument);
-  for (FusionMode m : {FusionMode::kMean, FusionMode::kGeometricMean, FusionMode::kMin, FusionMode::kMax})
+  for (FusionMode m : {FusionMode::kMean, FusionMode::kGeometricMean, FusionMode::kMin,
+                       FusionMode::kMax, FusionMode::kGated})
     EXPECT_EQ(parse_fusion_mode(to_string(m)), m);
 }
 

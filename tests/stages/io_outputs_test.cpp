@@ -159,3 +159,71 @@ TEST(IoOutputs, AtomicWriteReplacesAndLeavesNoTemporaries) {
 
 }  // namespace
 }  // namespace dirtflow::stages
+
+#include <sys/resource.h>
+
+#include <csignal>
+
+namespace dirtflow::stages {
+namespace {
+
+// The file size limit stands in for a full disk: writes past it fail with EFBIG (SIGXFSZ
+// ignored, as dirtflow does). A truncated file must never land under its final name.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    previous_handler_ = std::signal(SIGXFSZ, SIG_IGN);
+    getrlimit(RLIMIT_FSIZE, &saved_);
+    rlimit limited = saved_;
+    limited.rlim_cur = bytes;
+    setrlimit(RLIMIT_FSIZE, &limited);
+  }
+  ~FileSizeLimit() {
+    setrlimit(RLIMIT_FSIZE, &saved_);
+    std::signal(SIGXFSZ, previous_handler_);
+  }
+
+ private:
+  rlimit saved_{};
+  void (*previous_handler_)(int) = nullptr;
+};
+
+TEST(IoOutputs, AFailedWriteNeverLandsUnderTheFinalName) {
+  TempDir dir;
+  write_file_atomically(dir / "detections.jsonl", "the previous run\n");
+  const std::string line(1000, 'x');
+  {
+    const FileSizeLimit limit(16 * 1024);
+    AtomicFileStream out(dir / "detections.jsonl");
+    bool failed = false;
+    try {
+      // Flushed line by line, as the detections writer does: the failure shows at a flush.
+      for (int i = 0; i < 100; ++i) {
+        out.write(line + "\n");
+        out.flush();
+      }
+      out.commit();
+    } catch (const OutputError& e) {
+      failed = true;
+      EXPECT_NE(std::string(e.what()).find("detections.jsonl"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("write failed"), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(failed);
+  }
+  // What was there before is untouched, and no temporary is left behind.
+  EXPECT_EQ(read_text(dir / "detections.jsonl"), "the previous run\n");
+  EXPECT_EQ(files_in(dir.path()), std::vector<fs::path>{"detections.jsonl"});
+}
+
+TEST(IoOutputs, AFailedWriteWithoutFlushesFailsAtCommit) {
+  TempDir dir;
+  const std::string bytes(64 * 1024, 'y');
+  {
+    const FileSizeLimit limit(8 * 1024);
+    EXPECT_THROW(write_file_atomically(dir / "stats.json", bytes), OutputError);
+  }
+  EXPECT_TRUE(files_in(dir.path()).empty());
+}
+
+}  // namespace
+}  // namespace dirtflow::stages

@@ -20,6 +20,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <iostream>
 #include <thread>
 
@@ -318,6 +319,15 @@ void apply_log_level(const std::string& level) {
 
 }  // namespace
 
+// A CLI11 validator refusing an empty value ("--out ''" would write into the current folder).
+CLI::Validator non_empty(const std::string& option) {
+  return CLI::Validator(
+      [option](std::string& value) {
+        return value.empty() ? option + " must not be empty" : std::string();
+      },
+      "NONEMPTY");
+}
+
 int main(int argc, char** argv) {
   // Past a file size limit (ulimit -f) a write then fails with EFBIG and the output writer
   // names the file, instead of the process dying of SIGXFSZ without a word.
@@ -341,12 +351,18 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a graph over its source or --input");
   run->add_option("graph", rc.graph_file, "YAML graph file")->required();
   run->add_option("--input,-i", rc.input,
-                  "sequence folder, ROS bag or database index (replaces the graph's source)");
-  run->add_option("--out,-o", rc.out_dir, "output folder (default out/<graph name>)");
+                  "sequence folder, ROS bag or database index (replaces the graph's source)")
+      ->check(non_empty("--input"));
+  run->add_option("--out,-o", rc.out_dir, "output folder (default out/<graph name>)")
+      ->check(non_empty("--out"));
   run->add_option("--set", rc.sets, "override a parameter: node.param=value (repeatable)");
-  run->add_option("--threads,-j", rc.threads, "worker threads (default: the graph's, else all cores)");
-  run->add_option("--max-in-flight", rc.max_in_flight, "frames in the pipeline at once");
-  run->add_option("--max-frames", rc.max_frames, "stop after this many frames");
+  // The same ranges as the graph file's `threads` and `max_in_flight`.
+  run->add_option("--threads,-j", rc.threads, "worker threads (default: the graph's, else all cores)")
+      ->check(CLI::Range(1, kMaxThreads));
+  run->add_option("--max-in-flight", rc.max_in_flight, "frames in the pipeline at once")
+      ->check(CLI::Range(1, kMaxInFlight));
+  run->add_option("--max-frames", rc.max_frames, "stop after this many frames")
+      ->check(CLI::Range(1LL, std::numeric_limits<long long>::max()));
   run->add_flag("--fail-fast", rc.fail_fast, "stop at the first failed frame");
   run->add_option("--stats", rc.stats_file,
                   "write run statistics as JSON to this file (per scene for an index: <out>/<scene>/stats.json)");

@@ -590,17 +590,19 @@ class GraphReader {
     }
     if (const Entry* e = find(top, "threads")) {
       auto v = parse_int(e->value);
-      if (v && *v >= 0 && *v <= std::numeric_limits<int>::max())
+      if (v && *v >= 0 && *v <= kMaxThreads)
         threads_ = int(*v);
       else
-        error(at(e->value), "'threads' must be an integer >= 0 (0 = all cores), got " + describe(e->value));
+        error(at(e->value), "'threads' must be an integer in [0, " + std::to_string(kMaxThreads) +
+                                "] (0 = all cores), got " + describe(e->value));
     }
     if (const Entry* e = find(top, "max_in_flight")) {
       auto v = parse_int(e->value);
-      if (v && *v >= 1 && *v <= std::numeric_limits<int>::max())
+      if (v && *v >= 1 && *v <= kMaxInFlight)
         max_in_flight_ = int(*v);
       else
-        error(at(e->value), "'max_in_flight' must be an integer >= 1, got " + describe(e->value));
+        error(at(e->value), "'max_in_flight' must be an integer in [1, " +
+                                std::to_string(kMaxInFlight) + "], got " + describe(e->value));
     }
     if (const Entry* e = find(top, "plugin_path")) read_plugin_path(*e);
 

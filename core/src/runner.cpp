@@ -342,7 +342,12 @@ RunStats GraphRunner::run() {
                       : graph.threads > 0     ? graph.threads
                                               : int(std::max(1u, std::thread::hardware_concurrency()));
   const int max_in_flight = m.options.max_in_flight > 0 ? m.options.max_in_flight : graph.max_in_flight;
-  if (max_in_flight < 1) throw RunError("max_in_flight must be at least 1");
+  if (max_in_flight < 1 || max_in_flight > kMaxInFlight)
+    throw RunError("max_in_flight must be in [1, " + std::to_string(kMaxInFlight) + "], got " +
+                   std::to_string(max_in_flight));
+  if (threads < 1 || threads > kMaxThreads)
+    throw RunError("threads must be in [1, " + std::to_string(kMaxThreads) + "], got " +
+                   std::to_string(threads));
 
   std::error_code ec;
   if (!m.context.output_dir.empty()) {

@@ -86,6 +86,9 @@ std::vector<std::string> split_list(const std::string& s) {
 
 std::vector<double> parse_thresholds(const std::string& text) {
   std::vector<double> out;
+  // split_list drops empty items; a list with one ("0.1,,0.2") is a typo, not two thresholds.
+  if (text.find(",,") != std::string::npos || (!text.empty() && (text.front() == ',' || text.back() == ',')))
+    throw std::invalid_argument("--thresholds: empty entry in '" + text + "'");
   for (const auto& s : split_list(text)) {
     std::size_t used = 0;
     double v = 0;
@@ -454,7 +457,8 @@ int run_eval(CommandContext& ctx) {
   app.add_flag("--synthetic", synthetic, "built-in synthetic scenes (rendered in memory)");
   app.add_option("--floors", floors_text, "synthetic: comma-separated floors (default all)");
   app.add_option("--groups", groups_text, "synthetic: comma-separated dirt groups (default all)");
-  app.add_option("--frames", frames, "synthetic: frames per scene (default: the source's)");
+  app.add_option("--frames", frames, "synthetic: frames per scene (default: the source's)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--seeds", seeds_text, "synthetic: comma-separated seeds")->capture_default_str();
   app.add_option("--photo-floors", photo_set,
                  "synthetic: photographic floor textures of this set (tune, test or all) instead of "
@@ -466,7 +470,8 @@ int run_eval(CommandContext& ctx) {
   app.add_option("--out,-o", out, "output folder")->required();
   app.add_option("--thresholds", thresholds_text, "dirt thresholds T_d to sweep")->capture_default_str();
   app.add_option("--fixed-threshold", fixed, "the fixed T_d of the summary (default: each graph's own dirt_threshold)");
-  app.add_option("--jobs,-j", jobs, "scenes at a time (default: cores, 1 thread each)");
+  app.add_option("--jobs,-j", jobs, "scenes at a time (default: cores, 1 thread each)")
+      ->check(CLI::Range(1, kMaxThreads));
   app.add_option("--set", sets, "node.param=value for every graph (as in `dirtflow run`)");
   app.add_option("--log-level", log_level, "engine log level")->capture_default_str();
   app.add_flag("--no-plots", no_plots, "skip the PNG plots");

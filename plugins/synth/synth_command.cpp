@@ -59,7 +59,7 @@ int run_synth(CommandContext& ctx) {
   app.add_option("--floor", floor, "carpet, corridor, kitchen, linoleum, office");
   app.add_option("--dirt", dirt, "clean, food, fuzz, leaves, office, paper1, paper2, paper3, stones, streetdirt");
   app.add_option("--seed", seed, "scene seed");
-  app.add_option("--frames", frames, "frames per scene");
+  app.add_option("--frames", frames, "frames per scene")->check(CLI::PositiveNumber);
   app.add_option("--set", sets, "any scene parameter: name=value (see `dirtflow describe synthetic_scene`)");
   app.add_flag("--all", all, "every floor x dirt group, as <out>/<floor>-<dirt>/, plus dirt_database.txt");
   app.add_option("--preview", preview, "write a contact sheet PNG (sample frames per floor type)");

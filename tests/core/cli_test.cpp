@@ -193,4 +193,42 @@ TEST_F(CliTest, UsageErrorsExit2) {
   EXPECT_THAT(r.output, HasSubstr("/nonexistent/graph.yaml"));
 }
 
+TEST_F(CliTest, CommandLineValuesAreCheckedLikeTheGraphFile) {
+  const std::string graph = write("g.yaml", kGoodGraph);
+  const std::string out = " --out " + (dir_ / "out").string();
+  // Each was accepted silently (or crashed: --threads 100000) before; now exit 2, option named.
+  for (const char* bad : {"--threads -1", "--threads 0", "--threads 100000", "--max-in-flight 0",
+                          "--max-in-flight -1", "--max-frames 0", "--max-frames -1"}) {
+    const Result r = dirtflow("run " + graph + out + " " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr(std::string(bad).substr(0, std::string(bad).find(' '))))
+        << bad;
+  }
+  const Result empty_out = dirtflow("run " + graph + " --out ''");
+  EXPECT_EQ(empty_out.exit_code, 2);
+  EXPECT_THAT(empty_out.output, HasSubstr("--out must not be empty"));
+  const Result empty_input = dirtflow("run " + graph + out + " --input ''");
+  EXPECT_EQ(empty_input.exit_code, 2);
+  EXPECT_THAT(empty_input.output, HasSubstr("--input must not be empty"));
+  // The graph file's own limits: threads in [0, 256], max_in_flight in [1, 1024].
+  std::string many = kGoodGraph;
+  many.replace(many.find("threads: 2"), 10, "threads: 100000");
+  const Result file = dirtflow("validate " + write("many.yaml", many));
+  EXPECT_EQ(file.exit_code, 2);
+  EXPECT_THAT(file.output, HasSubstr("many.yaml:2:10: error: 'threads' must be an integer in [0, 256]"));
+  // A good value still runs.
+  EXPECT_EQ(dirtflow("run " + graph + out + " --threads 2 --max-in-flight 3 --max-frames 5").exit_code, 0);
+}
+
+TEST_F(CliTest, ABadLogLevelInTheEnvironmentIsNamed) {
+  const std::string cmd = "DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR " DIRTFLOW_LOG_LEVEL=bogus " +
+                          std::string(DIRTFLOW_EXE) + " plugins 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string output;
+  std::array<char, 4096> buf{};
+  while (std::size_t n = fread(buf.data(), 1, buf.size(), pipe)) output.append(buf.data(), n);
+  EXPECT_EQ(pclose(pipe), 0);
+  EXPECT_THAT(output, HasSubstr("DIRTFLOW_LOG_LEVEL='bogus' is not a log level"));
+}
+
 }  // namespace

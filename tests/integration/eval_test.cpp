@@ -139,6 +139,23 @@ TEST(EvalCommand, BadScenesAreReportedAndTheRestEvaluated) {
   const auto json = nlohmann::json::parse(read(out / "eval" / "eval.json"));
   EXPECT_EQ(group(json[0], "all", "all")["scenes"], 2);
 }
+
+// Values the command must refuse before running anything (exit 2, the option named).
+TEST(EvalCommand, BadCommandLineValuesAreUsageErrors) {
+  const fs::path out = temp_dir("usage");
+  for (const char* bad : {"--jobs -1", "--jobs 100000", "--thresholds 0.1,,0.2", "--frames -5",
+                          "--photo-floors everything"}) {
+    const int rc = run(std::string("eval --synthetic --floors office --groups clean ") + bad +
+                           " --out '" + (out / "eval").string() + "'",
+                       out / "log.txt");
+    const std::string log = read(out / "log.txt");
+    EXPECT_EQ(rc, 2) << bad << "\n" << log;
+    const std::string option = std::string(bad).substr(0, std::string(bad).find(' '));
+    EXPECT_NE(log.find(option == "--photo-floors" ? "tune, test or all" : option), std::string::npos)
+        << bad << "\n" << log;
+  }
+  EXPECT_FALSE(fs::exists(out / "eval" / "summary.md"));
+}
 #endif
 
 }  // namespace

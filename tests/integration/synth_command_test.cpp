@@ -104,6 +104,10 @@ TEST_F(SynthCommandTest, BadParametersAreUsageErrors) {
   r = run("synth --out " + (dir_ / "x").string() + " --set min_items=9 --set max_items=3");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("items"));
+  // A negative frame count wrote the default 150 frames before.
+  r = run("synth --out " + (dir_ / "x").string() + " --frames -5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--frames"));
   EXPECT_FALSE(fs::exists(dir_ / "x" / "rgb.txt"));
 }
 

@@ -77,6 +77,12 @@ struct NodeConfig {
   SourceLocation where;              ///< position of the node in the file
 };
 
+/// Most worker threads a run may ask for (graph `threads`, `--threads`): far above any machine
+/// this runs on, low enough that a typo cannot exhaust the process's threads.
+inline constexpr int kMaxThreads = 256;
+/// Most frames in the pipeline at once (graph `max_in_flight`, `--max-in-flight`).
+inline constexpr int kMaxInFlight = 1024;
+
 struct GraphConfig {
   std::string name;
   std::string description;

@@ -20,6 +20,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <limits>
 #include <iostream>
 #include <thread>
@@ -216,8 +217,24 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
   }
   const fs::path out_root = cmd.out_dir.empty() ? fs::path("out") / base.name : fs::path(cmd.out_dir);
   int failed = 0;
+  // Each scene writes into its own folder directly inside --out: a name that is not a plain
+  // folder name ("..", "a/b") would write elsewhere, and two scenes of one name would overwrite
+  // each other, so the second of a name gets "-2", the third "-3", and so on.
+  std::map<std::string, int> folder_uses;
   for (const auto& entry : entries) {
     if (g_signal) break;
+    const std::string& name = entry.name;
+    if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos) {
+      std::cerr << "dirtflow: scene '" << name << "' (" << entry.path.string()
+                << "): not a folder name inside --out; skipped\n";
+      ++failed;
+      continue;
+    }
+    const int use = ++folder_uses[name];
+    const std::string folder = use == 1 ? name : name + "-" + std::to_string(use);
+    if (use > 1)
+      std::cerr << "dirtflow: scene " << name << " appears " << use << " times; this one (" << entry.path.string()
+                << ") writes to " << (out_root / folder).string() << "\n";
     std::cerr << "dirtflow: scene " << entry.name << " (" << entry.path.string() << ")\n";
     GraphConfig graph = base;
     try {
@@ -232,8 +249,8 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
       ++failed;
       continue;
     }
-    const std::string stats = cmd.stats_file.empty() ? "" : (out_root / entry.name / "stats.json").string();
-    if (run_graph(graph, cmd, out_root / entry.name, stats) != kOk) ++failed;
+    const std::string stats = cmd.stats_file.empty() ? "" : (out_root / folder / "stats.json").string();
+    if (run_graph(graph, cmd, out_root / folder, stats) != kOk) ++failed;
   }
   std::cerr << "dirtflow: " << entries.size() - failed << " of " << entries.size()
             << " scenes ran without error\n";

@@ -42,6 +42,15 @@ std::string read_file_bytes(const fs::path& path) {
 
 AtomicFileStream::AtomicFileStream(const fs::path& path) : path_(path) {
   if (path.filename().empty()) throw OutputError(path, "not a file name");
+  // The rename at the end would replace whatever is there: only ever a regular file (or a
+  // link to one), never a device, a FIFO, a socket or a folder.
+  std::error_code ec;
+  const fs::file_status target = fs::status(path, ec);
+  if (fs::exists(target) && !fs::is_regular_file(target))
+    throw OutputError(path, fs::is_directory(target)
+                                ? "is a folder; refusing to replace it with a file"
+                                : "exists and is not a regular file (a device, FIFO or socket); "
+                                  "refusing to replace it");
   tmp_path_ = temporary_path_for(path);
   file_ = std::fopen(tmp_path_.c_str(), "wb");
   if (!file_)

@@ -433,6 +433,31 @@ TEST_F(IoPluginsTest, CliRunsAnIndexSceneBySceneAndReportsTheMissingOne) {
   EXPECT_NEAR(folder_yaml["origin"][0].as<double>(), g_data->folder_grid.origin.x(), 1e-9);
 }
 
+// An index entry whose folder name is ".." must not write outside --out, and two entries with
+// one name must not share (and overwrite) one output folder.
+TEST_F(IoPluginsTest, IndexScenesWriteOnlyIntoTheirOwnFolderInsideOut) {
+  data();
+  fs::create_directories(g_data->folder / "sub");
+  const fs::path index = g_data->root / "tricky_index.txt";
+  const std::string scene = g_data->folder.filename().string();
+  std::ofstream(index) << ".\n3\n"
+                       << scene << " 0 0\n"
+                       << scene << "/sub/.. 0 0\n"   // the same sequence, named ".."
+                       << "./" << scene << " 0 0\n";  // the same name again
+  const fs::path out = g_data->root / "out_tricky";
+  const Cli r = dirtflow_cli("run " + (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string() +
+                             " --input " + index.string() + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("scene '..'"));
+  EXPECT_THAT(r.output, HasSubstr("not a folder name inside --out"));
+  EXPECT_THAT(r.output, HasSubstr("2 of 3 scenes"));
+  EXPECT_TRUE(fs::exists(out / scene / "dirt_map.yaml")) << r.output;
+  EXPECT_TRUE(fs::exists(out / (scene + "-2") / "dirt_map.yaml")) << r.output;
+  // Nothing landed next to --out (where "<out>/.." would have written).
+  for (const char* file : {"dirt_map.yaml", "dirt_map.pgm", "map.png", "detections.jsonl"})
+    EXPECT_FALSE(fs::exists(g_data->root / file)) << file;
+}
+
 // ---- errors ----------------------------------------------------------------
 
 // `--set source.*` with an --input that switches the source: applied to the reader of the input

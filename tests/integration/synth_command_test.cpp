@@ -2,6 +2,7 @@
 // frames, labels and metadata; bad parameters are usage errors.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -116,6 +117,16 @@ TEST_F(SynthCommandTest, PreviewWritesAContactSheet) {
   const Result r = run("synth --preview " + sheet.string() + " --set texture_resolution_m=0.004 --frames 8");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_GT(fs::file_size(sheet), 10000u);
+}
+
+TEST_F(SynthCommandTest, PreviewNeverReplacesAFifo) {
+  const fs::path fifo = dir_ / "sheet.png";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const Result r = run("synth --preview " + fifo.string() + " --set texture_resolution_m=0.004 --frames 8");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(fifo.string()));
+  EXPECT_THAT(r.output, HasSubstr("not a regular file"));
+  EXPECT_TRUE(fs::is_fifo(fifo));
 }
 
 }  // namespace

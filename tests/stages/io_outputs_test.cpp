@@ -161,6 +161,7 @@ TEST(IoOutputs, AtomicWriteReplacesAndLeavesNoTemporaries) {
 }  // namespace dirtflow::stages
 
 #include <sys/resource.h>
+#include <sys/stat.h>
 
 #include <csignal>
 
@@ -213,6 +214,20 @@ TEST(IoOutputs, AFailedWriteNeverLandsUnderTheFinalName) {
   // What was there before is untouched, and no temporary is left behind.
   EXPECT_EQ(read_text(dir / "detections.jsonl"), "the previous run\n");
   EXPECT_EQ(files_in(dir.path()), std::vector<fs::path>{"detections.jsonl"});
+}
+
+TEST(IoOutputs, SpecialFilesAndFoldersAreNeverReplaced) {
+  TempDir dir;
+  const fs::path fifo = dir / "pipe.png";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  testing::expect_error<OutputError>([&] { write_file_atomically(fifo, "png"); }, fifo.string(),
+                                     "not a regular file");
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  fs::create_directories(dir / "folder.png");
+  testing::expect_error<OutputError>([&] { write_file_atomically(dir / "folder.png", "png"); },
+                                     (dir / "folder.png").string(), "is a folder");
+  EXPECT_TRUE(fs::is_directory(dir / "folder.png"));
+  EXPECT_EQ(files_in(dir.path()).size(), 2u);  // no temporary left
 }
 
 TEST(IoOutputs, AFailedWriteWithoutFlushesFailsAtCommit) {

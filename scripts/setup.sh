@@ -22,7 +22,7 @@ jobs=${JOBS:-$(nproc)}
 packages=(
   cmake ninja-build g++ pkg-config
   libopencv-dev libopencv-contrib-dev libpcl-dev libeigen3-dev libtbb-dev
-  libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev
+  libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev libtinyxml2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   librosbag-storage-dev libsensor-msgs-dev libtf2-msgs-dev libtf2-dev libroslz4-dev libroscpp-core-dev
   python3-matplotlib unzip

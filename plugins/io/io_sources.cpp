@@ -95,7 +95,9 @@ slots::Scene scene_for(const fs::path& path, const Params& p) {
   const fs::path labels = p.get_string("labels").empty() ? stages::labels_path_for(path)
                                                          : fs::path(p.get_string("labels"));
   std::error_code ec;
-  if (fs::is_regular_file(labels, ec)) {
+  if (fs::exists(labels, ec)) {
+    // Anything at the labels path is read, so a folder or an empty file is an error naming it,
+    // never a scene silently taken as clean.
     scene.labels = stages::read_labels(labels);
     scene.has_labels = true;
   } else if (!p.get_string("labels").empty()) {

@@ -28,6 +28,7 @@ dirtflow_stage(io
   DEPS
     dirtflow::stage_common
     yaml-cpp
+    tinyxml2
     nlohmann_json::nlohmann_json
     rosbag_storage roscpp_serialization rostime cpp_common console_bridge tf2 boost_filesystem)
 target_link_libraries(dirtflow_stage_io PRIVATE dirtflow_io_ros)

@@ -12,6 +12,9 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
+
+#include <tinyxml2.h>
 
 namespace dirtflow::stages {
 namespace fs = std::filesystem;
@@ -23,28 +26,6 @@ constexpr std::array<const char*, 9> kNumberKeys = {"center_x", "center_y", "cen
                                                     "height_x", "height_y", "height_z"};
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
-
-std::string decode_entities(std::string_view s) {
-  static const std::array<std::pair<std::string_view, char>, 5> kEntities = {
-      {{"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&quot;", '"'}, {"&apos;", '\''}}};
-  std::string out;
-  out.reserve(s.size());
-  for (std::size_t i = 0; i < s.size();) {
-    bool done = false;
-    if (s[i] == '&') {
-      for (const auto& [name, ch] : kEntities) {
-        if (s.substr(i, name.size()) == name) {
-          out += ch;
-          i += name.size();
-          done = true;
-          break;
-        }
-      }
-    }
-    if (!done) out += s[i++];  // a bare '&' (the old writer's verbatim text) stays as is
-  }
-  return out;
-}
 
 std::string escape(std::string_view s) {
   std::string out;
@@ -70,71 +51,60 @@ bool parse_number(std::string_view s, double& v) {
 
 }  // namespace
 
+namespace {
+
+// Every <taggedRectangle> below `node`, in document order, wherever it sits (the database's
+// files have one <image> block per labelled image; readers of old files must not care).
+void collect_rectangles(const tinyxml2::XMLNode* node,
+                        std::vector<const tinyxml2::XMLElement*>& out, bool& has_container) {
+  for (const tinyxml2::XMLElement* e = node->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string_view name = e->Name();
+    if (name == "taggedRectangle") out.push_back(e);
+    if (name == "taggedRectangles") has_container = true;
+    collect_rectangles(e, out, has_container);
+  }
+}
+
+}  // namespace
+
 DirtLabels parse_labels(std::string_view text, const fs::path& path) {
+  // tinyxml2: comments, CDATA, entities and quoting as XML has them; a bare '&' (the old
+  // writer's verbatim text) is kept as it is.
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS) {
+    if (doc.ErrorID() == tinyxml2::XML_ERROR_EMPTY_DOCUMENT)
+      throw InputError(path, "empty: not an IPA label file (a clean scene has an empty "
+                             "<taggedRectangles> element)");
+    throw InputError(path, std::max(1, doc.ErrorLineNum()),
+                     std::string("malformed XML: ") + doc.ErrorName());
+  }
+  std::vector<const tinyxml2::XMLElement*> rectangles;
+  bool has_container = false;
+  collect_rectangles(&doc, rectangles, has_container);
+  const tinyxml2::XMLElement* root = doc.RootElement();
+  if (rectangles.empty() && !has_container)
+    throw InputError(path, root ? root->GetLineNum() : 1,
+                     std::string("no <taggedRectangles> element: not an IPA label file (root <") +
+                         (root ? root->Name() : "") + ">)");
   DirtLabels labels;
-  constexpr std::string_view kTag = "<taggedRectangle";
-  std::size_t pos = 0;
-  int line = 1;
-  std::size_t line_pos = 0;  // text[0, line_pos) has been counted into `line`
-  auto line_at = [&](std::size_t p) {
-    line += static_cast<int>(std::count(text.begin() + line_pos, text.begin() + p, '\n'));
-    line_pos = p;
-    return line;
-  };
-  while ((pos = text.find(kTag, pos)) != std::string_view::npos) {
-    const std::size_t start = pos;
-    pos += kTag.size();
-    // <taggedRectangles> is the container, not a rectangle.
-    if (pos < text.size() && !is_space(text[pos]) && text[pos] != '/' && text[pos] != '>') continue;
-    const int tag_line = line_at(start);
-    std::map<std::string, std::string> attrs;
-    bool closed = false;
-    while (pos < text.size()) {
-      while (pos < text.size() && is_space(text[pos])) ++pos;
-      if (pos >= text.size()) break;
-      if (text[pos] == '/' || text[pos] == '>') {
-        closed = true;
-        break;
-      }
-      const std::size_t name_start = pos;
-      while (pos < text.size() && !is_space(text[pos]) && text[pos] != '=' && text[pos] != '>' &&
-             text[pos] != '/')
-        ++pos;
-      const std::string name(text.substr(name_start, pos - name_start));
-      while (pos < text.size() && is_space(text[pos])) ++pos;
-      if (pos >= text.size() || text[pos] != '=')
-        throw InputError(path, line_at(pos < text.size() ? pos : text.size()),
-                         "malformed taggedRectangle: attribute '" + name + "' has no value");
-      ++pos;
-      while (pos < text.size() && is_space(text[pos])) ++pos;
-      if (pos >= text.size() || (text[pos] != '"' && text[pos] != '\''))
-        throw InputError(path, line_at(std::min(pos, text.size())),
-                         "malformed taggedRectangle: attribute '" + name + "' value is not quoted");
-      const char quote = text[pos++];
-      const std::size_t value_end = text.find(quote, pos);
-      if (value_end == std::string_view::npos)
-        throw InputError(path, tag_line,
-                         "malformed taggedRectangle: attribute '" + name + "' is not terminated");
-      attrs[name] = decode_entities(text.substr(pos, value_end - pos));
-      pos = value_end + 1;
-    }
-    if (!closed) throw InputError(path, tag_line, "taggedRectangle is not terminated");
+  for (const tinyxml2::XMLElement* e : rectangles) {
+    const int line = e->GetLineNum();
     double v[9];
     for (std::size_t i = 0; i < kNumberKeys.size(); ++i) {
-      const auto it = attrs.find(kNumberKeys[i]);
-      if (it == attrs.end())
-        throw InputError(path, tag_line,
+      const char* value = e->Attribute(kNumberKeys[i]);
+      if (!value)
+        throw InputError(path, line,
                          std::string("taggedRectangle lacks attribute '") + kNumberKeys[i] + "'");
-      if (!parse_number(it->second, v[i]))
-        throw InputError(path, tag_line,
+      if (!parse_number(value, v[i]))
+        throw InputError(path, line,
                          std::string("taggedRectangle attribute '") + kNumberKeys[i] +
-                             "' is not a number: '" + it->second + "'");
+                             "' is not a number: '" + value + "'");
     }
     DirtLabel l;
     l.centre = {v[0], v[1], v[2]};
     l.width_end = {v[3], v[4], v[5]};
     l.height_end = {v[6], v[7], v[8]};
-    if (const auto it = attrs.find("text"); it != attrs.end()) l.text = it->second;
+    if (const char* t = e->Attribute("text")) l.text = t;
     labels.push_back(std::move(l));
   }
   return labels;

@@ -60,8 +60,38 @@ TEST(IoLabels, MalformedRectanglesFailWithFileAndLine) {
              "width_z=\"0\" height_x=\"1\" height_y=\"2.5\" height_z=\"0\" />\n</tagset>\n");
   expect_error<InputError>([&] { read_labels(dir / "bad.xml"); }, f + ":3: ", "'center_y' is not a number");
   write_text(dir / "bad.xml", "<tagset>\n<taggedRectangle center_x=\"1\n");
-  expect_error<InputError>([&] { read_labels(dir / "bad.xml"); }, f + ":2: ", "not terminated");
+  expect_error<InputError>([&] { read_labels(dir / "bad.xml"); }, f + ":2: ", "malformed XML");
   expect_error<InputError>([&] { read_labels(dir / "none.xml"); }, (dir / "none.xml").string() + ": ", "does not exist");
+}
+
+TEST(IoLabels, CommentsEntitiesAndFilesThatAreNoLabelsAtAll) {
+  TempDir dir;
+  const std::string rect =
+      "<taggedRectangle center_x=\"1\" center_y=\"2\" center_z=\"0\" width_x=\"1.5\" "
+      "width_y=\"2\" width_z=\"0\" height_x=\"1\" height_y=\"2.5\" height_z=\"0\" ";
+  // A rectangle inside a comment is not a label; entities are decoded.
+  write_text(dir / "labels.xml", "<tagset><image><taggedRectangles>\n<!-- " + rect +
+                                     "text=\"old\" />\n-->\n" + rect +
+                                     "text=\"fuzz &lt;big&gt; &amp; &#233;\" />\n"
+                                     "</taggedRectangles></image></tagset>\n");
+  const DirtLabels l = read_labels(dir / "labels.xml");
+  ASSERT_EQ(l.size(), 1u);
+  EXPECT_EQ(l[0].text, "fuzz <big> & \xc3\xa9");
+  // A clean scene: an empty container, no labels.
+  write_text(dir / "clean.xml", "<tagset><image><taggedRectangles>\n</taggedRectangles></image></tagset>\n");
+  EXPECT_TRUE(read_labels(dir / "clean.xml").empty());
+  // Empty, binary, some other XML, a folder: errors naming the file, never "no labels".
+  const std::string e = (dir / "labels.xml").string();
+  write_text(dir / "labels.xml", "");
+  expect_error<InputError>([&] { read_labels(dir / "labels.xml"); }, e + ": ", "empty");
+  write_text(dir / "labels.xml", std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16));
+  expect_error<InputError>([&] { read_labels(dir / "labels.xml"); }, e + ":1: ", "malformed XML");
+  write_text(dir / "labels.xml", "<?xml version=\"1.0\"?>\n<map><cell/></map>\n");
+  expect_error<InputError>([&] { read_labels(dir / "labels.xml"); }, e + ":2: ",
+                           "no <taggedRectangles> element");
+  std::filesystem::create_directories(dir / "folder.xml");
+  expect_error<InputError>([&] { read_labels(dir / "folder.xml"); },
+                           (dir / "folder.xml").string() + ": ", "is a folder");
 }
 
 TEST(IoLabels, RasteriseFilledAndCross) {

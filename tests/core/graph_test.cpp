@@ -296,8 +296,8 @@ source: {plugin: synthetic_scene}
 nodes: {name: x}
 )"));
   ASSERT_EQ(d.size(), 3u) << dump(d);
-  expect_error(d, "'threads' must be an integer >= 0 (0 = all cores), got 'many'", 1, 10);
-  expect_error(d, "'max_in_flight' must be an integer >= 1, got '0'", 2, 16);
+  expect_error(d, "'threads' must be an integer in [0, 256] (0 = all cores), got 'many'", 1, 10);
+  expect_error(d, "'max_in_flight' must be an integer in [1, 1024], got '0'", 2, 16);
   expect_error(d, "'nodes' must be a list of nodes, got a map", 4, 8);
 }
 
@@ -582,7 +582,7 @@ nodes:
 )"));
   ASSERT_EQ(d.size(), 6u) << dump(d);
   expect_error(d, "unknown key 'thread' in graph (did you mean 'threads'?)", 1, 1);
-  expect_error(d, "'max_in_flight' must be an integer >= 1, got '-1'", 2, 16);
+  expect_error(d, "'max_in_flight' must be an integer in [1, 1024], got '-1'", 2, 16);
   expect_error(d, "source: parameter 'width': 0 is below the minimum 1", 3, 51);
   expect_error(d, "node 'segment': unknown plugin 'ground_ransack'", 5, 29);
   expect_error(d, "node 'threshold': parameter 'dirt_threshold': 2 is above the maximum 1", 6, 93);

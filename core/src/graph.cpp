@@ -1088,6 +1088,20 @@ GraphConfig load_graph_string(const std::string& yaml, const std::string& displa
 
 GraphConfig load_graph_file(const fs::path& file, PluginLoader& loader,
                             const std::vector<ParamOverride>& overrides) {
+  // Only a regular file of a sensible size is read: /dev/zero, a FIFO or a folder would hang,
+  // grow without bound or read as an empty graph.
+  auto refuse = [&](const std::string& why) {
+    return ConfigError({Diagnostic{{file.string(), 0, 0}, why}});
+  };
+  std::error_code ec;
+  const fs::file_status status = fs::status(file, ec);
+  if (!fs::exists(status)) throw refuse("the graph file does not exist");
+  if (fs::is_directory(status)) throw refuse("is a folder, not a graph file");
+  if (!fs::is_regular_file(status))
+    throw refuse("is not a regular file (a device, FIFO or socket); give a YAML graph file");
+  if (const auto size = fs::file_size(file, ec); !ec && size > kMaxGraphFileBytes)
+    throw refuse("the graph file is " + std::to_string(size) + " bytes; more than " +
+                 std::to_string(kMaxGraphFileBytes) + " is not a graph");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError({Diagnostic{{file.string(), 0, 0}, "cannot open the graph file"}});
   std::ostringstream text;

@@ -6,6 +6,8 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -819,8 +821,33 @@ TEST_F(GraphTest, FileWithPluginPath) {
     load_graph_file(dir / "nope.yaml", loader_);
     ADD_FAILURE() << "missing file accepted";
   } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("nope.yaml: error: cannot open the graph file"));
+    EXPECT_THAT(e.what(), HasSubstr("nope.yaml: error: the graph file does not exist"));
   }
+}
+
+TEST_F(GraphTest, OnlyARegularGraphFileOfASensibleSizeIsRead) {
+  // /dev/zero grew to 16.8 GB, a folder read as an empty graph, a FIFO would hang.
+  auto message = [&](const std::filesystem::path& file) -> std::string {
+    try {
+      load_graph_file(file, loader_);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  EXPECT_THAT(message("/dev/zero"), HasSubstr("/dev/zero: error: is not a regular file"));
+  const auto dir = std::filesystem::temp_directory_path() / ("graph_file_test_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir / "folder.yaml");
+  EXPECT_THAT(message(dir / "folder.yaml"), HasSubstr("folder.yaml: error: is a folder"));
+  ASSERT_EQ(::mkfifo((dir / "fifo.yaml").c_str(), 0600), 0);
+  EXPECT_THAT(message(dir / "fifo.yaml"), HasSubstr("fifo.yaml: error: is not a regular file"));
+  {
+    std::ofstream big(dir / "big.yaml");
+    const std::string line = "# " + std::string(1000, 'x') + "\n";
+    for (int i = 0; i < 5000; ++i) big << line;  // 5 MB of comments
+  }
+  EXPECT_THAT(message(dir / "big.yaml"), HasSubstr("big.yaml: error: the graph file is 5015000 bytes; more than 4194304"));
+  std::filesystem::remove_all(dir);
 }
 
 // ---------------------------------------------------------------------------

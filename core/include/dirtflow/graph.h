@@ -30,6 +30,7 @@
 #include <dirtflow/params.h>
 #include <dirtflow/plugin.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <stdexcept>
@@ -82,6 +83,8 @@ struct NodeConfig {
 inline constexpr int kMaxThreads = 256;
 /// Most frames in the pipeline at once (graph `max_in_flight`, `--max-in-flight`).
 inline constexpr int kMaxInFlight = 1024;
+/// Largest graph file read (bytes): a hand-written graph is a few kB.
+inline constexpr std::uintmax_t kMaxGraphFileBytes = 4u << 20;
 
 struct GraphConfig {
   std::string name;

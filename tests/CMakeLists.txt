@@ -23,6 +23,7 @@ foreach(src ${stage_tests})
     continue()
   endif()
   dirtflow_gtest(${stem} SOURCES ${src} LIBS ${stage_lib})
+  target_compile_definitions(${stem} PRIVATE DIRTFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 
 add_subdirectory(plugins)  # test plugin libraries, used by the engine tests

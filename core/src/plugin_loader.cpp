@@ -1,6 +1,7 @@
 #include <dirtflow/plugin_loader.h>
 
 #include <dlfcn.h>
+#include <link.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -45,12 +46,21 @@ void PluginLoader::load_library(const fs::path& file) {
     throw PluginError(where + ": cannot open plugin library: " + (err ? err : "unknown error"));
   }
   using EntryPoint = const DirtflowPluginDescriptor* (*)();
-  auto entry = reinterpret_cast<EntryPoint>(dlsym(handle, DIRTFLOW_PLUGIN_ENTRY_POINT));
-  if (!entry) {
+  void* symbol = dlsym(handle, DIRTFLOW_PLUGIN_ENTRY_POINT);
+  if (!symbol) {
     throw PluginError(where + ": not a dirtflow plugin: it exports no '" +
                       std::string(DIRTFLOW_PLUGIN_ENTRY_POINT) +
                       "' (define it with DIRTFLOW_PLUGIN(...))");
   }
+  // The ELF symbol must be a function: a data object of that name would be jumped into.
+  Dl_info info{};
+  void* symbol_entry = nullptr;
+  if (dladdr1(symbol, &info, &symbol_entry, RTLD_DL_SYMENT) != 0 && symbol_entry &&
+      ELF64_ST_TYPE(static_cast<const ElfW(Sym)*>(symbol_entry)->st_info) != STT_FUNC) {
+    throw PluginError(where + ": '" + std::string(DIRTFLOW_PLUGIN_ENTRY_POINT) +
+                      "' is not a function (define it with DIRTFLOW_PLUGIN(...))");
+  }
+  auto entry = reinterpret_cast<EntryPoint>(symbol);
   const DirtflowPluginDescriptor* d = nullptr;
   try {
     d = entry();

@@ -51,6 +51,15 @@ TEST(PluginLoader, RefusesALibraryWithoutEntryPoint) {
                     HasSubstr("dirtflow_plugin_descriptor")));
 }
 
+TEST(PluginLoader, RefusesAnEntryPointThatIsNotAFunction) {
+  // It segfaulted the loader: the symbol was called although it names data.
+  Registry registry;
+  PluginLoader loader(registry);
+  const auto file = test_plugin("test_data_entry");
+  EXPECT_THAT(load_error(loader, file),
+              AllOf(HasSubstr(file.string()), HasSubstr("is not a function")));
+}
+
 TEST(PluginLoader, RefusesAnotherAbiMajorVersionNamingBoth) {
   Registry registry;
   PluginLoader loader(registry);
@@ -104,10 +113,10 @@ TEST(PluginLoader, DirectoryScanRecordsBrokenLibrariesAndLoadsTheRest) {
   loader.load_directory(DIRTFLOW_TEST_PLUGIN_DIR);
   EXPECT_NE(registry.find("test_work"), nullptr);
   EXPECT_TRUE(loader.errors().empty());
-  // The broken folder: bad_abi, newer_minor, no_entry and throwing_register are
+  // The broken folder: bad_abi, newer_minor, no_entry, data_entry and throwing_register are
   // refused; duplicate_plugin and same_library_name clash with test_nodes.
   loader.load_directory(std::filesystem::path(DIRTFLOW_TEST_PLUGIN_DIR) / "broken");
-  EXPECT_EQ(loader.errors().size(), 6u);
+  EXPECT_EQ(loader.errors().size(), 7u);
   for (const auto& e : loader.errors()) EXPECT_THAT(e, HasSubstr("/broken/libdirtflow_test_"));
   EXPECT_NE(registry.find("test_work"), nullptr);  // still the good one
 }

@@ -32,6 +32,9 @@ dirtflow_plugin_descriptor() {
 }
 #elif defined(TEST_CASE_NO_ENTRY)
 extern "C" __attribute__((visibility("default"))) int not_a_dirtflow_plugin() { return 42; }
+#elif defined(TEST_CASE_DATA_ENTRY)
+// The entry point's name on a data object: calling it would jump into data.
+extern "C" __attribute__((visibility("default"))) const char dirtflow_plugin_descriptor[] = "data";
 #elif defined(TEST_CASE_THROWING_REGISTER)
 DIRTFLOW_PLUGIN("test_throwing_register", "register throws", register_throws)
 #elif defined(TEST_CASE_DUPLICATE_PLUGIN)

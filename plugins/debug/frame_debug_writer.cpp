@@ -1,11 +1,15 @@
 // Plugin `frame_debug_writer`: writes, for every n-th frame, one picture of what the detector saw
 // and decided, so a person can see *why* a spot was (or was not) called dirt:
 //
-//   +------------------------------+------------------------------+
-//   | bird's-eye colour, labels    | D_s (dirt saliency) as a     |
-//   | (green), blobs (red), lines  | heat map, 0 ... 2 T_d        |
-//   | removed (blue)               |                              |
-//   +------------------------------+------------------------------+
+//   +------------------------------+------------------------------+----------------------+
+//   | bird's-eye colour, labels    | D_s (dirt saliency) as a     | each map of          |
+//   | (green), blobs (red), lines  | heat map, 0 ... 2 T_d        | `evidence` (optional)|
+//   | removed (blue)               |                              | the same way         |
+//   +------------------------------+------------------------------+----------------------+
+//
+// With `evidence` naming the evidence slots of a fused graph (e.g. saliency_evidence,
+// colour_evidence), each is drawn beside D_s with its name, so a person sees which evidence
+// called a spot.
 //
 // Slots read: birdseye, dirt_saliency, dirt_blobs; line_mask when a node writes it (drawn blue).
 // Labels come from the scene (synthetic scenes, sequence folders with labels).
@@ -14,6 +18,7 @@
 //   folder          debug      sub-folder of the run's output folder
 //   every           10         every n-th frame (frame index % every == 0)
 //   dirt_threshold  0.15       T_d for the heat map's scale (red = 2 T_d and above)
+//   evidence        []         further CV_32F evidence slots to draw, in the same units
 //
 // Graph node example (add it to any graph that has a threshold node):
 //   - name: debug
@@ -61,13 +66,33 @@ void draw_labels(cv::Mat& image, const stages::BirdseyeMapping& mapping,
   }
 }
 
+// A CV_32F map as a heat map 0 ... 2 T_d, black off the floor, the T_d contour in white.
+cv::Mat heat_map(const cv::Mat& map, const cv::Mat& valid_mask, double threshold) {
+  cv::Mat heat8;
+  map.convertTo(heat8, CV_8U, 255.0 / (2.0 * threshold));
+  cv::Mat heat;
+  cv::applyColorMap(heat8, heat, cv::COLORMAP_JET);
+  heat.setTo(cv::Scalar::all(0), valid_mask == 0);
+  cv::Mat above = map > threshold;
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(above, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::drawContours(heat, contours, -1, cv::Scalar::all(255), 1);
+  return heat;
+}
+
+void caption(cv::Mat& image, const std::string& text) {
+  cv::putText(image, text, {6, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar::all(255), 1,
+              cv::LINE_AA);
+}
+
 class FrameDebugWriter : public Node {
  public:
   explicit FrameDebugWriter(const NodeContext& ctx)
       : run_(ctx.run), log_(ctx.log),
         folder_(ctx.run.output_dir / ctx.params.get_string("folder")),
         every_(ctx.params.get_int("every")),
-        threshold_(ctx.params.get_double("dirt_threshold")) {
+        threshold_(ctx.params.get_double("dirt_threshold")),
+        evidence_(ctx.params.get_strings("evidence")) {
     std::error_code ec;
     fs::create_directories(folder_, ec);
     if (ec)
@@ -93,18 +118,14 @@ class FrameDebugWriter : public Node {
         cv::line(left, corners[i], corners[(i + 1) % 4], cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
     }
 
-    cv::Mat heat8;
-    saliency.convertTo(heat8, CV_8U, 255.0 / (2.0 * threshold_));
-    cv::Mat heat;
-    cv::applyColorMap(heat8, heat, cv::COLORMAP_JET);
-    heat.setTo(cv::Scalar::all(0), view.valid_mask == 0);
-    cv::Mat above = saliency > threshold_;
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(above, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-    cv::drawContours(heat, contours, -1, cv::Scalar::all(255), 1);
-
+    std::vector<cv::Mat> panels{left, heat_map(saliency, view.valid_mask, threshold_)};
+    if (!evidence_.empty()) caption(panels.back(), slots::kDirtSaliency.name);
+    for (const std::string& name : evidence_) {
+      panels.push_back(heat_map(frame.get(Slot<cv::Mat>{name.c_str()}), view.valid_mask, threshold_));
+      caption(panels.back(), name);
+    }
     cv::Mat panel;
-    cv::hconcat(left, heat, panel);
+    cv::hconcat(panels, panel);
     char name[64];
     std::snprintf(name, sizeof name, "frame_%06llu.png",
                   static_cast<unsigned long long>(frame.index));
@@ -118,6 +139,7 @@ class FrameDebugWriter : public Node {
   fs::path folder_;
   std::int64_t every_;
   double threshold_;
+  std::vector<std::string> evidence_;  // slot names, owned for the lifetime of the node
 };
 
 void register_plugins(Registry& registry) {
@@ -130,9 +152,18 @@ void register_plugins(Registry& registry) {
       ParamSpec::string("folder", "debug").doc("sub-folder of the output folder"),
       ParamSpec::integer("every", 10).range(1, 1000000).doc("every n-th frame"),
       ParamSpec::real("dirt_threshold", 0.15).range(1e-6, 1).doc("T_d: the heat map spans 0 ... 2 T_d"),
+      ParamSpec::strings("evidence", {})
+          .doc("further evidence slots (CV_32F, D_s units) drawn beside D_s, e.g. [saliency_evidence, colour_evidence]"),
   };
-  spec.slots.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDirtSaliency),
-                      SlotUse::of(slots::kDirtBlobs)};
+  spec.contract = [](const Params& p) {
+    SlotContract c;
+    c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDirtSaliency),
+               SlotUse::of(slots::kDirtBlobs)};
+    for (const std::string& name : p.get_strings("evidence"))
+      c.reads.push_back(SlotUse{name, type_name<cv::Mat>()});
+    return c;
+  };
+  spec.slots = spec.contract(Params::defaults(spec.params));
   spec.example =
       "- name: debug\n"
       "  plugin: frame_debug_writer\n"

@@ -238,5 +238,39 @@ TEST_F(PipelineTest, FrameDebugWriterDrawsEveryNthFrame) {
   EXPECT_FALSE(fs::exists(out_ / "debug" / "frame_000001.png"));
 }
 
+// With a fused graph, each evidence map is drawn beside D_s: the saliency evidence panel equals
+// D_s's panel when the fusion is the saliency alone (max of one input).
+TEST_F(PipelineTest, FrameDebugWriterDrawsEachEvidenceMap) {
+  const std::string yaml =
+      "source: {plugin: synthetic_scene, params: {floor: office, dirt: paper2, frame_count: 4}}\n"
+      "nodes:\n"
+      "  - {name: segmentation, plugin: ground_segmentation}\n"
+      "  - {name: warp, plugin: birdseye_warp}\n"
+      "  - {name: saliency, plugin: spectral_residual_saliency, params: {variant: phase_only}}\n"
+      "  - {name: normalise, plugin: artificial_dirt_normalise, params: {mode: local, output: saliency_evidence}}\n"
+      "  - {name: colour, plugin: floor_appearance_model, after: [warp], params: {output: colour_evidence}}\n"
+      "  - {name: fusion, plugin: evidence_fusion, after: [normalise, colour], params: {inputs: [saliency_evidence], mode: max}}\n"
+      "  - {name: threshold, plugin: dirt_threshold, after: [fusion], params: {remove_lines: false}}\n"
+      "  - {name: debug, plugin: frame_debug_writer, after: [threshold, colour],\n"
+      "     params: {every: 2, evidence: [saliency_evidence, colour_evidence]}}\n";
+  const GraphConfig g = load_graph_string(yaml, "evidence.yaml", loader_);
+  RunOptions options;
+  options.threads = 2;
+  options.output_dir = out_;
+  GraphRunner runner(g, options);
+  ASSERT_EQ(runner.run().frames_done, 4u);
+  const cv::Mat picture = cv::imread((out_ / "debug" / "frame_000002.png").string());
+  ASSERT_FALSE(picture.empty());
+  ASSERT_EQ(picture.size(), cv::Size(4 * 640, 480));
+  // Below the caption the D_s panel and the saliency evidence panel are the same picture.
+  const cv::Rect below_caption(0, 30, 640, 450);
+  const cv::Mat ds = picture(below_caption + cv::Point(640, 0));
+  const cv::Mat evidence = picture(below_caption + cv::Point(2 * 640, 0));
+  EXPECT_EQ(cv::norm(ds, evidence, cv::NORM_INF), 0.0);
+  // An evidence slot nobody writes is a validation error naming it.
+  const std::string broken = yaml.substr(0, yaml.find("colour_evidence]}}")) + "no_such_map]}}\n";
+  EXPECT_THROW(load_graph_string(broken, "evidence.yaml", loader_), ConfigError);
+}
+
 }  // namespace
 }  // namespace dirtflow

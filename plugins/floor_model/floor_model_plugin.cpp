@@ -33,9 +33,7 @@ stages::FloorModelParams to_model_params(const Params& p) {
 class FloorModelNode : public Node {
  public:
   explicit FloorModelNode(const NodeContext& ctx)
-      : name_(ctx.node_name),
-        output_name_(ctx.params.get_string("output")),
-        model_(to_model_params(ctx.params)) {}
+      : output_name_(ctx.params.get_string("output")), model_(to_model_params(ctx.params)) {}
 
   void process(Frame& frame) override {
     const auto& view = frame.get(slots::kBirdseye);
@@ -44,7 +42,6 @@ class FloorModelNode : public Node {
   }
 
  private:
-  std::string name_;
   std::string output_name_;  // owns the slot name for the lifetime of the node
   stages::FloorModel model_;
 };
@@ -52,8 +49,7 @@ class FloorModelNode : public Node {
 class FusionNode : public Node {
  public:
   explicit FusionNode(const NodeContext& ctx)
-      : name_(ctx.node_name),
-        inputs_(ctx.params.get_strings("inputs")),
+      : inputs_(ctx.params.get_strings("inputs")),
         output_name_(ctx.params.get_string("output")),
         weights_(ctx.params.get_doubles("weights")),
         mode_(parse_enum(ctx.params, "mode", stages::parse_fusion_mode)) {
@@ -70,8 +66,7 @@ class FusionNode : public Node {
   }
 
  private:
-  std::string name_;
-  std::vector<std::string> inputs_;
+  std::vector<std::string> inputs_;  // the slot names, owned for the lifetime of the node
   std::string output_name_;
   std::vector<double> weights_;
   stages::FusionMode mode_;

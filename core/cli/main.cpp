@@ -337,7 +337,7 @@ void apply_log_level(const std::string& level) {
 }  // namespace
 
 // A CLI11 validator refusing an empty value ("--out ''" would write into the current folder).
-CLI::Validator non_empty(const std::string& option) {
+static CLI::Validator non_empty(const std::string& option) {
   return CLI::Validator(
       [option](std::string& value) {
         return value.empty() ? option + " must not be empty" : std::string();

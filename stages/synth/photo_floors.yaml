@@ -1,5 +1,6 @@
-# Photographic floor textures for synthetic scenes (`dirtflow eval --photo-floors`,
-# `dirtflow synth --photo-floor`). The images come from two Debian packages, fetched
+# Photographic floor textures for synthetic scenes (`dirtflow eval --photo-floors`; one
+# scene by hand: `dirtflow synth --set floor_image_path=data/textures/<file> --set
+# floor_image_tile_m=<width_m> --floor <material>`). The images come from two Debian packages, fetched
 # and unpacked by `scripts/setup.sh textures` into data/textures/ (never committed):
 #   sweethome3d  Sweet Home 3D's texture catalogue (JPEG inside its jar); the sizes
 #                are the catalogue's own (DefaultTexturesCatalog.properties, cm)

@@ -340,7 +340,7 @@ RunStats GraphRunner::run() {
   const GraphConfig& graph = m.graph;
   const int threads = m.options.threads > 0   ? m.options.threads
                       : graph.threads > 0     ? graph.threads
-                                              : int(std::max(1u, std::thread::hardware_concurrency()));
+                                              : std::clamp(int(std::thread::hardware_concurrency()), 1, kMaxThreads);
   const int max_in_flight = m.options.max_in_flight > 0 ? m.options.max_in_flight : graph.max_in_flight;
   if (max_in_flight < 1 || max_in_flight > kMaxInFlight)
     throw RunError("max_in_flight must be in [1, " + std::to_string(kMaxInFlight) + "], got " +

@@ -1,1 +1,1 @@
-dirtflow_stage(floor_model SOURCES floor_model.cpp)
+dirtflow_stage(floor_model SOURCES floor_model.cpp DEPS dirtflow_stage_saliency)

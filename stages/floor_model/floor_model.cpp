@@ -1,5 +1,7 @@
 #include "floor_model/floor_model.h"
 
+#include "saliency/spectral_residual.h"
+
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ml.hpp>
 
@@ -211,7 +213,7 @@ cv::Mat score_features(const cv::Size& size, const FloorMixture& mixture,
     out = ws.evidence_small.clone();
   else
     cv::resize(ws.evidence_small, out, size, 0, 0, cv::INTER_LINEAR);
-  out.setTo(0.0f, ws.eroded == 0);
+  apply_restriction_mask(out, ws.eroded);  // off the eroded floor: nothing
   return out;
 }
 
@@ -235,7 +237,7 @@ cv::Mat FloorModel::process(const cv::Mat& bgr, const cv::Mat& valid_mask,
   floor_features(bgr, valid_mask, params_, workspace_);
   // Remember samples_per_frame random floor pixels of this frame (seeded by the frame index, so
   // a scene gives the same model on every run).
-  std::vector<cv::Point> floor;
+  std::vector<cv::Point>& floor = workspace_.floor_pixels;  // reused: no allocation per frame
   cv::findNonZero(workspace_.small_mask, floor);
   if (!floor.empty()) {
     cv::RNG rng(static_cast<std::uint64_t>(frame_index) * 0x9e3779b97f4a7c15ULL + 1);

@@ -96,6 +96,7 @@ FloorMixture fit_floor_mixture(const cv::Mat& samples, const FloorModelParams& p
 /// Per-frame working data (reused between frames).
 struct FloorModelWorkspace {
   cv::Mat small_bgr, small_mask, eroded, lab, features, evidence_small;
+  std::vector<cv::Point> floor_pixels;  ///< the working-size floor pixels of the last frame
 };
 
 class FloorModel {

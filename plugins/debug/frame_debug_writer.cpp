@@ -160,7 +160,7 @@ void register_plugins(Registry& registry) {
     c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDirtSaliency),
                SlotUse::of(slots::kDirtBlobs)};
     for (const std::string& name : p.get_strings("evidence"))
-      c.reads.push_back(SlotUse{name, type_name<cv::Mat>()});
+      c.reads.push_back(SlotUse::named<cv::Mat>(name));
     return c;
   };
   spec.slots = spec.contract(Params::defaults(spec.params));

@@ -121,7 +121,7 @@ void register_plugins(Registry& registry) {
   model.contract = [](const Params& p) {
     SlotContract c;
     c.reads = {SlotUse::of(slots::kBirdseye)};
-    c.writes = {SlotUse{p.get_string("output"), type_name<cv::Mat>()}};
+    c.writes = {SlotUse::named<cv::Mat>(p.get_string("output"))};
     return c;
   };
   model.slots = model.contract(Params::defaults(model.params));
@@ -153,8 +153,8 @@ void register_plugins(Registry& registry) {
   fusion.contract = [](const Params& p) {
     SlotContract c;
     for (const std::string& in : p.get_strings("inputs"))
-      c.reads.push_back(SlotUse{in, type_name<cv::Mat>()});
-    c.writes = {SlotUse{p.get_string("output"), type_name<cv::Mat>()}};
+      c.reads.push_back(SlotUse::named<cv::Mat>(in));
+    c.writes = {SlotUse::named<cv::Mat>(p.get_string("output"))};
     return c;
   };
   fusion.slots = fusion.contract(Params::defaults(fusion.params));

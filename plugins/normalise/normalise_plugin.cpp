@@ -100,8 +100,8 @@ void register_plugins(Registry& registry) {
   spec.contract = [](const Params& p) {
     SlotContract c;
     c.reads = {SlotUse::of(slots::kBirdseye),
-               SlotUse{p.get_string("input"), type_name<slots::SaliencyOutput>()}};
-    c.writes = {SlotUse{p.get_string("output"), type_name<cv::Mat>()}};
+               SlotUse::named<slots::SaliencyOutput>(p.get_string("input"))};
+    c.writes = {SlotUse::named<cv::Mat>(p.get_string("output"))};
     return c;
   };
   spec.slots = spec.contract(Params::defaults(spec.params));

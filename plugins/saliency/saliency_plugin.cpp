@@ -169,7 +169,7 @@ void register_plugins(Registry& registry) {
   sr.contract = [](const Params& p) {
     SlotContract c;
     c.reads = {SlotUse::of(slots::kBirdseye)};
-    c.writes = {SlotUse{p.get_string("output"), type_name<slots::SaliencyOutput>()}};
+    c.writes = {SlotUse::named<slots::SaliencyOutput>(p.get_string("output"))};
     return c;
   };
   sr.slots = sr.contract(Params::defaults(sr.params));

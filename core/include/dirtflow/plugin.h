@@ -45,6 +45,11 @@ struct SlotUse {
   static SlotUse of(const Slot<T>& slot) {
     return {slot.name, type_name<T>()};
   }
+  /// A slot whose name a parameter gives (`output: colour_evidence`), of type T.
+  template <class T>
+  static SlotUse named(std::string name) {
+    return {std::move(name), type_name<T>()};
+  }
 };
 
 /// The slots one node reads and writes (may depend on its parameters).

@@ -3,6 +3,12 @@ add_library(dirtflow_types INTERFACE)
 target_include_directories(dirtflow_types INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dirtflow_types INTERFACE dirtflow_thirdparty)
 
+# Atomic file output (temporary file, flush, fsync, rename): used by the command line
+# (--stats) and by the io stage's writers, so it sits below both (the stages do not link the
+# engine). Static: it keeps no state to share between libraries.
+add_library(dirtflow_atomic_file STATIC src/atomic_file.cpp)
+target_include_directories(dirtflow_atomic_file PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
 # The engine: frame packet, plugin ABI and loader, parameter schemas, graph
 # loading and validation, the TBB runner, statistics, logging. A shared library,
 # because every type that crosses the plugin boundary must live in one place.
@@ -25,7 +31,7 @@ target_link_libraries(dirtflow_core
 
 # The command line.
 add_executable(dirtflow cli/main.cpp)
-target_link_libraries(dirtflow PRIVATE dirtflow::core CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(dirtflow PRIVATE dirtflow::core dirtflow_atomic_file CLI11::CLI11 spdlog::spdlog)
 if(DIRTFLOW_SCALABLE_MALLOC)
   target_link_libraries(dirtflow PRIVATE TBB::tbbmalloc_proxy)
 endif()

@@ -7,6 +7,7 @@
 //   dirtflow <plugin command> ...      (synth, eval: added by plugins)
 //
 // Exit codes: 0 success, 1 runtime failure, 2 usage or configuration error.
+#include <dirtflow/atomic_file.h>
 #include <dirtflow/graph.h>
 #include <dirtflow/log.h>
 #include <dirtflow/plugin_loader.h>
@@ -17,9 +18,10 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
+#include <cstring>
 #include <map>
 #include <limits>
 #include <iostream>
@@ -159,10 +161,10 @@ int run_graph(const GraphConfig& graph, const RunCommand& cmd, const fs::path& o
 
   if (!cmd.quiet) std::cout << stats.table();
   if (!stats_file.empty()) {
-    std::ofstream f(stats_file);
-    f << stats.json();
-    if (!f) {
-      std::cerr << "dirtflow: cannot write statistics to " << stats_file << "\n";
+    try {
+      write_file_atomically(stats_file, stats.json());
+    } catch (const OutputError& e) {
+      std::cerr << "dirtflow: cannot write statistics: " << e.what() << "\n";
       return kRuntimeFailure;
     }
   }
@@ -175,6 +177,33 @@ int run_graph(const GraphConfig& graph, const RunCommand& cmd, const fs::path& o
   for (const auto& e : stats.errors) std::cerr << "dirtflow: " << e << "\n";
   if (!stats.errors.empty() || stats.frames_failed > 0 || stats.aborted) return kRuntimeFailure;
   return kOk;
+}
+
+// `path` made absolute and normal, without a trailing separator, for comparing folders.
+fs::path normal_folder(const fs::path& path) {
+  fs::path p = fs::absolute(path).lexically_normal();
+  return p.has_filename() ? p : p.parent_path();
+}
+
+// The statistics are written after the run: a --stats path that cannot be written would throw
+// away a whole run's numbers, so it is checked before the first frame. Returns why it cannot be
+// written, or "". Its folder may be the output folder, which the run itself creates.
+std::string stats_location_problem(const fs::path& stats, const fs::path& out) {
+  std::error_code ec;
+  const fs::file_status target = fs::status(stats, ec);
+  if (fs::is_directory(target)) return "is a folder";
+  if (fs::exists(target) && !fs::is_regular_file(target))
+    return "exists and is not a regular file (a device, FIFO or socket)";
+  const fs::path folder = stats.has_parent_path() ? stats.parent_path() : fs::path(".");
+  const fs::file_status folder_status = fs::status(folder, ec);
+  if (!fs::exists(folder_status)) {
+    if (normal_folder(folder) == normal_folder(out)) return "";
+    return "the folder '" + folder.string() + "' does not exist";
+  }
+  if (!fs::is_directory(folder_status)) return "'" + folder.string() + "' is not a folder";
+  if (::access(folder.c_str(), W_OK | X_OK) != 0)
+    return "the folder '" + folder.string() + "' is not writable: " + std::strerror(errno);
+  return "";
 }
 
 // Sets an input list entry's extra source parameters the source declares.
@@ -196,6 +225,13 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
       return kUsageError;
     }
     const fs::path out = cmd.out_dir.empty() ? fs::path("out") / graph.name : fs::path(cmd.out_dir);
+    if (!cmd.stats_file.empty()) {
+      if (const std::string why = stats_location_problem(cmd.stats_file, out); !why.empty()) {
+        std::cerr << "dirtflow: --stats '" << cmd.stats_file << "': " << why
+                  << "; nothing was run\n";
+        return kUsageError;
+      }
+    }
     return run_graph(graph, cmd, out, cmd.stats_file);
   }
 

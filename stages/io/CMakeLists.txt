@@ -27,6 +27,7 @@ dirtflow_stage(io
     rgbd_reader.cpp
   DEPS
     dirtflow::stage_common
+    dirtflow_atomic_file
     yaml-cpp
     tinyxml2
     nlohmann_json::nlohmann_json

@@ -2,8 +2,11 @@
 //
 // InputError: a file dirtflow reads is missing, unreadable or malformed. The message
 // always starts with "path:line: " (when a line is known, 1-based) or "path: ", so
-// that editors and CI jump to the spot. OutputError: a file could not be written.
+// that editors and CI jump to the spot. OutputError: a file could not be written (core's,
+// thrown by the atomic writer).
 #pragma once
+
+#include <dirtflow/atomic_file.h>
 
 #include <filesystem>
 #include <stdexcept>
@@ -30,10 +33,6 @@ class InputError : public std::runtime_error {
   int line_ = 0;
 };
 
-class OutputError : public std::runtime_error {
- public:
-  OutputError(const std::filesystem::path& path, const std::string& what)
-      : std::runtime_error(path.string() + ": " + what) {}
-};
+using dirtflow::OutputError;
 
 }  // namespace dirtflow::stages

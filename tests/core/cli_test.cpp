@@ -7,12 +7,14 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -25,10 +27,11 @@ struct Result {
   std::string output;  // stdout and stderr
 };
 
-// Runs dirtflow with the engine's test plugins on its search path.
-Result dirtflow(const std::string& args) {
-  const std::string cmd = "DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR " DIRTFLOW_LOG_LEVEL=warn " +
-                          std::string(DIRTFLOW_EXE) + " " + args + " 2>&1";
+// Runs dirtflow with the engine's test plugins on its search path; `shell_setup` runs in the
+// same shell first ("ulimit -f 0;").
+Result dirtflow(const std::string& args, const std::string& shell_setup = "") {
+  const std::string cmd = shell_setup + " DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR
+                          " DIRTFLOW_LOG_LEVEL=warn " + std::string(DIRTFLOW_EXE) + " " + args + " 2>&1";
   Result r;
   FILE* pipe = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
@@ -101,6 +104,53 @@ TEST_F(CliTest, RunWritesStatisticsAndExits0) {
   EXPECT_THAT(json.str(), HasSubstr("\"frames_per_second\""));
   EXPECT_THAT(json.str(), HasSubstr("\"p99_ms\""));
   EXPECT_TRUE(fs::is_directory(dir_ / "out"));
+}
+
+// The names in a folder, sorted (temporaries included: they start with '.').
+std::vector<std::string> names_in(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream f(path);
+  std::stringstream text;
+  text << f.rdbuf();
+  return text.str();
+}
+
+TEST_F(CliTest, AFailedStatisticsWriteExits1AndKeepsThePreviousFile) {
+  const std::string graph = write("good.yaml", kGoodGraph);
+  const std::string stats = write("stats.json", "the previous run\n");
+  // A file size limit of 0 stands in for a full disk: every byte written to a file fails.
+  const Result r = dirtflow("run " + graph + " --out " + (dir_ / "out").string() + " --stats " + stats,
+                            "ulimit -f 0;");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("cannot write statistics: " + stats + ": write failed"));
+  EXPECT_EQ(read_text(stats), "the previous run\n");
+  EXPECT_EQ(names_in(dir_), (std::vector<std::string>{"good.yaml", "out", "stats.json"}));
+}
+
+TEST_F(CliTest, AStatisticsPathThatCannotBeWrittenIsRefusedBeforeTheRun) {
+  const std::string graph = write("good.yaml", kGoodGraph);
+  const fs::path out = dir_ / "out";
+  const std::string missing = (dir_ / "no" / "such" / "stats.json").string();
+  Result r = dirtflow("run " + graph + " --out " + out.string() + " --stats " + missing);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--stats '" + missing + "': the folder '" +
+                                  (dir_ / "no" / "such").string() + "' does not exist"));
+  EXPECT_THAT(r.output, Not(HasSubstr("frames:")));
+  r = dirtflow("run " + graph + " --out " + out.string() + " --stats " + dir_.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--stats '" + dir_.string() + "': is a folder"));
+  EXPECT_FALSE(fs::exists(out));  // the run never started
+  EXPECT_EQ(names_in(dir_), std::vector<std::string>{"good.yaml"});
+  // Inside the output folder, which the run creates, is fine.
+  r = dirtflow("run " + graph + " --out " + out.string() + " --stats " + (out / "stats.json").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(read_text(out / "stats.json"), HasSubstr("\"frames_per_second\""));
 }
 
 TEST_F(CliTest, SetOverridesAreValidatedLikeTheFile) {

@@ -22,6 +22,8 @@ stages::LineMaskParams to_stage_params(const Params& p) {
   s.min_length_px = p.get_double("min_length_px");
   s.max_gap_px = p.get_double("max_gap_px");
   s.thickness_px = int(p.get_int("thickness_px"));
+  s.min_alignment = p.get_double("min_alignment");
+  s.alignment_tolerance_deg = p.get_double("alignment_tolerance_deg");
   return s;
 }
 
@@ -61,6 +63,12 @@ void register_plugins(Registry& registry) {
           .doc("largest gap joined within one segment"),
       ParamSpec::integer("thickness_px", d.thickness_px).range(1, 200).unit_of("px")
           .doc("width of the band removed along each segment"),
+      ParamSpec::real("min_alignment", d.min_alignment).range(0, 1)
+          .doc("keep a segment only if this fraction of its pixels has an edge whose gradient "
+               "is perpendicular to it (0 = keep all, the reference; drops lines chained from "
+               "busy texture)"),
+      ParamSpec::real("alignment_tolerance_deg", d.alignment_tolerance_deg).range(0.1, 90)
+          .unit_of("deg").doc("angle between an edge's gradient and the segment's normal that counts as aligned"),
   };
   spec.check = check_with(to_stage_params);
   spec.slots.reads = {SlotUse::of(slots::kBirdseye)};

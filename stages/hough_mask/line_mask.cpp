@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -27,6 +28,10 @@ std::string LineMaskParams::validate() const {
     err << "max_gap_px must be >= 0 (got " << max_gap_px << "); ";
   if (thickness_px < 1 || thickness_px > 255)
     err << "thickness_px must be in [1, 255] (got " << thickness_px << "); ";
+  if (!(min_alignment >= 0 && min_alignment <= 1))
+    err << "min_alignment must be in [0, 1] (got " << min_alignment << "); ";
+  if (!(alignment_tolerance_deg > 0 && alignment_tolerance_deg <= 90))
+    err << "alignment_tolerance_deg must be in (0, 90] (got " << alignment_tolerance_deg << "); ";
   std::string s = err.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
   return s;
@@ -53,12 +58,49 @@ std::vector<cv::Vec4i> detect_lines(const cv::Mat& image, const LineMaskParams& 
           std::to_string(image.type()) + ")");
   }
   cv::Canny(ws.grey, ws.edges, params.canny_low, params.canny_high, params.canny_aperture);
-  // Drop the reference to the caller's image so the workspace does not keep it alive.
-  if (image.type() == CV_8UC1) ws.grey = cv::Mat();
   std::vector<cv::Vec4i> lines;
   cv::HoughLinesP(ws.edges, lines, params.rho_px, params.theta_deg * CV_PI / 180.0,
                   params.votes, params.min_length_px, params.max_gap_px);
+  if (params.min_alignment > 0 && !lines.empty()) {
+    // The same Sobel aperture as Canny's, so "edge" and "its gradient" agree.
+    cv::Sobel(ws.grey, ws.gradient_x, CV_16S, 1, 0, params.canny_aperture);
+    cv::Sobel(ws.grey, ws.gradient_y, CV_16S, 0, 1, params.canny_aperture);
+    std::erase_if(lines, [&](const cv::Vec4i& l) {
+      return edge_alignment(l, ws.edges, ws.gradient_x, ws.gradient_y,
+                            params.alignment_tolerance_deg) < params.min_alignment;
+    });
+  }
+  // Drop the reference to the caller's image so the workspace does not keep it alive.
+  if (image.type() == CV_8UC1) ws.grey = cv::Mat();
   return lines;
+}
+
+double edge_alignment(const cv::Vec4i& segment, const cv::Mat& edges, const cv::Mat& gradient_x,
+                      const cv::Mat& gradient_y, double tolerance_deg) {
+  const double dx = segment[2] - segment[0], dy = segment[3] - segment[1];
+  const double length = std::hypot(dx, dy);
+  if (length == 0) return 0.0;
+  const double ux = dx / length, uy = dy / length;  // along the segment
+  // Aligned: the gradient's component along the segment is at most sin(tolerance) of it.
+  const double max_along = std::sin(tolerance_deg * CV_PI / 180.0);
+  // One step across the segment (the axis closest to its normal): the pixel beside it.
+  const int across_x = std::abs(uy) >= std::abs(ux) ? 1 : 0, across_y = 1 - across_x;
+  auto aligned_edge_at = [&](int x, int y) {
+    if (x < 0 || y < 0 || x >= edges.cols || y >= edges.rows || edges.at<uchar>(y, x) == 0)
+      return false;
+    const double gx = gradient_x.at<short>(y, x), gy = gradient_y.at<short>(y, x);
+    const double magnitude = std::hypot(gx, gy);
+    return magnitude > 0 && std::abs(gx * ux + gy * uy) <= max_along * magnitude;
+  };
+  cv::LineIterator it(edges, {segment[0], segment[1]}, {segment[2], segment[3]}, 8);
+  int aligned = 0;
+  for (int i = 0; i < it.count; ++i, ++it) {
+    const cv::Point p = it.pos();
+    if (aligned_edge_at(p.x, p.y) || aligned_edge_at(p.x + across_x, p.y + across_y) ||
+        aligned_edge_at(p.x - across_x, p.y - across_y))
+      ++aligned;
+  }
+  return it.count > 0 ? double(aligned) / it.count : 0.0;
 }
 
 namespace {

@@ -22,6 +22,14 @@
 //   min_length_px  30    shortest segment kept (px)
 //   max_gap_px     10    largest gap bridged inside one segment (px)
 //   thickness_px   13    width of the band painted as 0 (px)
+//   min_alignment  0     keep a segment only if at least this fraction of its pixels has
+//                        an edge (on it or 1 px beside it) whose gradient is perpendicular
+//                        to it within alignment_tolerance_deg; 0 = keep every segment (the
+//                        reference). A groove or seam has such edges all along; on busy
+//                        texture (granite, roughcast, the sharp near field) the Hough
+//                        transform also chains random edges into "lines", whose gradients
+//                        point every way -- painting those out wipes whole areas of floor.
+//   alignment_tolerance_deg 15  the angle allowed between an edge's gradient and the normal
 //
 // Reentrant: all scratch lives in the LineMaskWorkspace the caller passes (one per thread).
 //
@@ -49,6 +57,9 @@ struct LineMaskParams {
   double min_length_px = 30.0; ///< minimum segment length (px)
   double max_gap_px = 10.0;    ///< maximum gap between collinear points of one segment (px)
   int thickness_px = 13;       ///< thickness of the painted band (px)
+  /// fraction of a segment's pixels that must have a perpendicular-gradient edge (0 = off)
+  double min_alignment = 0.0;
+  double alignment_tolerance_deg = 15.0;  ///< gradient-to-normal angle counted as aligned
 
   /// Empty string when all values are in range, else a description of every problem.
   std::string validate() const;
@@ -58,7 +69,14 @@ struct LineMaskParams {
 struct LineMaskWorkspace {
   cv::Mat grey;
   cv::Mat edges;
+  cv::Mat gradient_x, gradient_y;  // CV_16S Sobel, only with min_alignment > 0
 };
+
+/// Fraction of the segment's pixels with an edge (in `edges`, on the pixel or 1 px across the
+/// segment) whose gradient (gradient_x, gradient_y: CV_16S) lies within `tolerance_deg` of the
+/// segment's normal. 0 for a zero-length segment.
+double edge_alignment(const cv::Vec4i& segment, const cv::Mat& edges, const cv::Mat& gradient_x,
+                      const cv::Mat& gradient_y, double tolerance_deg);
 
 /// Canny on the grey image + cv::HoughLinesP. Accepts CV_8UC1, CV_8UC3 (BGR) or CV_8UC4 (BGRA).
 /// Throws std::invalid_argument on an empty image, another type, or invalid params.

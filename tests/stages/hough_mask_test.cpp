@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -140,4 +141,80 @@ TEST(HoughMask, BadInputIsRejected) {
   const std::string e = p.validate();
   EXPECT_NE(e.find("votes"), std::string::npos);
   EXPECT_NE(e.find("theta_deg"), std::string::npos);
+}
+
+namespace {
+
+// A busy floor (random grey speckle of 2x2 px grains, like granite or roughcast seen sharply)
+// with one dark groove 3 px wide along y = 240.
+cv::Mat speckle_with_groove() {
+  cv::Mat grains(240, 320, CV_8UC1);
+  cv::RNG rng(7);
+  rng.fill(grains, cv::RNG::UNIFORM, 40, 220);
+  cv::Mat grey;
+  cv::resize(grains, grey, {640, 480}, 0, 0, cv::INTER_NEAREST);
+  grey(cv::Rect(0, 239, 640, 3)).setTo(0);
+  cv::Mat bgr;
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+bool is_the_groove(const cv::Vec4i& l) {
+  return std::abs(l[1] - 240) <= 3 && std::abs(l[3] - 240) <= 3;
+}
+
+}  // namespace
+
+TEST(HoughMask, EdgeAlignmentOfAStraightEdgeIsOne) {
+  ds::LineMaskParams p;
+  ds::LineMaskWorkspace ws;
+  const cv::Mat img = two_halves();
+  const auto lines = ds::detect_lines(img, p, ws);
+  ASSERT_FALSE(lines.empty());
+  cv::Mat grey, gx, gy;
+  cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+  cv::Sobel(grey, gx, CV_16S, 1, 0, 3);
+  cv::Sobel(grey, gy, CV_16S, 0, 1, 3);
+  // Every pixel of the vertical edge has a horizontal gradient: perpendicular to the segment.
+  for (const cv::Vec4i& l : lines) EXPECT_DOUBLE_EQ(ds::edge_alignment(l, ws.edges, gx, gy, 15), 1.0);
+  // A horizontal segment crossing that edge meets one edge pixel whose gradient runs along it.
+  EXPECT_DOUBLE_EQ(ds::edge_alignment({0, 100, 639, 100}, ws.edges, gx, gy, 15), 0.0);
+  EXPECT_DOUBLE_EQ(ds::edge_alignment({5, 5, 5, 5}, ws.edges, gx, gy, 15), 0.0);
+}
+
+// On speckle the Hough transform chains random edges into many "lines"; the alignment test
+// keeps the groove and drops (nearly) all of them, so the floor around the groove is no longer
+// painted out.
+TEST(HoughMask, AlignmentDropsLinesChainedFromTextureAndKeepsTheGroove) {
+  ds::LineMaskParams p;
+  p.canny_low = 40;
+  p.canny_high = 90;
+  p.min_length_px = 60;
+  ds::LineMaskWorkspace ws;
+  const cv::Mat img = speckle_with_groove();
+  const auto all = ds::detect_lines(img, p, ws);
+  const auto groove_count = [](const std::vector<cv::Vec4i>& ls) {
+    return std::count_if(ls.begin(), ls.end(), is_the_groove);
+  };
+  ASSERT_GE(groove_count(all), 1);
+  const long texture_lines = long(all.size()) - groove_count(all);
+  EXPECT_GE(texture_lines, 100) << "the speckle should fool the plain Hough transform";
+
+  p.min_alignment = 0.5;
+  const auto kept = ds::detect_lines(img, p, ws);
+  EXPECT_GE(groove_count(kept), 1);
+  EXPECT_LE(long(kept.size()) - groove_count(kept), texture_lines / 100);
+  // Painted out: the plain mask covers much of the floor, the aligned one little beyond the
+  // groove's band.
+  const double floor_px = 640.0 * 480.0;
+  const double plain = cv::countNonZero(ds::line_mask(img.size(), all, 7)) / floor_px;
+  const double aligned = cv::countNonZero(ds::line_mask(img.size(), kept, 7)) / floor_px;
+  EXPECT_GT(plain, 0.5);
+  EXPECT_LT(aligned, 0.05);
+
+  p.min_alignment = 1.5;
+  EXPECT_NE(p.validate().find("min_alignment"), std::string::npos);
+  p.min_alignment = 0.5;
+  p.alignment_tolerance_deg = 0;
+  EXPECT_NE(p.validate().find("alignment_tolerance_deg"), std::string::npos);
 }

@@ -7,6 +7,7 @@
 //   3. schema: unknown keys, wrong types, missing keys; plugin_path folders loaded
 //   4. plugins resolved against the registry, kinds checked
 //   5. parameters against each plugin's schema, then the --set overrides
+//      (and the files each node writes into the output folder: no name twice)
 //   6. wiring: names, `after`, duplicates, cycles, a topological order
 //   7. slots (only when passes 4-6 left a complete graph): every read written upstream,
 //      types agree, no two unordered nodes touch the same slot
@@ -496,6 +497,7 @@ class GraphReader {
     read_schema(root);                                // pass 3
     resolve_plugins();                                // pass 4
     read_params();                                    // pass 5
+    check_output_files();                             // pass 5, continued
     wire();                                           // pass 6
     GraphConfig graph = build();
     if (wiring_complete_ && contracts_complete_) {    // pass 7
@@ -891,6 +893,39 @@ class GraphReader {
         if (n->params_ok)
           error(n->where, n->label() + ": plugin '" + n->plugin +
                               "' could not declare its slots: " + e.what());
+      }
+    }
+  }
+
+  // Two nodes writing one name into the output folder would overwrite each other (the last to
+  // finish wins) or mix their files, so every file and folder a node declares is its own.
+  void check_output_files() {
+    std::vector<const RawNode*> writers;
+    if (source_) writers.push_back(&*source_);
+    for (const auto& n : nodes_) writers.push_back(&n);
+    std::map<std::string, const RawNode*> owner;  // by name, a folder's without its '/'
+    for (const RawNode* n : writers) {
+      if (!n->spec || !n->params_ok || !n->spec->output_files) continue;
+      std::vector<std::string> names;
+      try {
+        names = n->spec->output_files(n->values);
+      } catch (const std::exception& e) {
+        error(n->where, n->label() + ": plugin '" + n->plugin +
+                            "' could not name its output files: " + e.what());
+        continue;
+      }
+      std::set<std::string> own;
+      for (const std::string& name : names) {
+        std::string key = name;
+        while (!key.empty() && key.back() == '/') key.pop_back();
+        if (key.empty() || !own.insert(key).second) continue;
+        const auto [first, inserted] = owner.emplace(key, n);
+        if (inserted) continue;
+        const RawNode& other = *first->second;
+        error(n->where, n->label() + " and " + other.label() + " (line " +
+                            std::to_string(other.where.line) + ") both write '" + name +
+                            "' into the output folder; give one of them another " +
+                            (name.back() == '/' ? "folder" : "file") + " name");
       }
     }
   }

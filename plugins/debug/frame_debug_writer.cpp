@@ -169,6 +169,9 @@ void register_plugins(Registry& registry) {
       "  plugin: frame_debug_writer\n"
       "  after: [threshold]\n"
       "  params: {every: 5}\n";
+  spec.output_files = [](const Params& p) {
+    return std::vector<std::string>{p.get_string("folder") + "/"};
+  };
   spec.create_node = [](const NodeContext& ctx) { return std::make_unique<FrameDebugWriter>(ctx); };
   registry.add(std::move(spec));
 }

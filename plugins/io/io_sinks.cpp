@@ -171,6 +171,25 @@ class MapWriterNode : public Node {
   Params p_;
 };
 
+// The files map_writer writes for these parameters, as MapWriterNode::finish() names them. The
+// scene part of the .map names is the source's scene name when `scene` is empty, known only at
+// run time: "<scene>" stands for it (two such writers in one graph collide all the same).
+std::vector<std::string> map_writer_output_files(const Params& p) {
+  std::vector<std::string> files;
+  if (p.get_bool("map_server")) {
+    files.push_back(p.get_string("basename") + ".pgm");
+    files.push_back(p.get_string("basename") + ".yaml");
+  }
+  if (p.get_bool("text_maps")) {
+    const std::string scene = p.get_string("scene").empty() ? "<scene>" : p.get_string("scene");
+    const double t_d = parse_number(p.get_string("dirt_threshold_label")).value_or(0);
+    const stages::MapTextNames names = stages::map_text_names(scene, t_d);
+    files.insert(files.end(), {names.detections, names.observations, names.ground_truth});
+  }
+  if (p.get_bool("picture")) files.push_back(p.get_string("picture_file"));
+  return files;
+}
+
 void register_map_writer(Registry& registry) {
   const stages::MapServerParams d;
   const stages::MapPictureOptions pic;
@@ -232,6 +251,7 @@ void register_map_writer(Registry& registry) {
       "  - name: map_out\n"
       "    plugin: map_writer\n"
       "    params: {basename: dirt_map, dirt_threshold_label: \"0.15\", picture: true}\n";
+  spec.output_files = map_writer_output_files;
   spec.create_node = [](const NodeContext& ctx) { return std::make_unique<MapWriterNode>(ctx); };
   registry.add(std::move(spec));
 }
@@ -274,6 +294,7 @@ void register_detections_writer(Registry& registry) {
       ParamSpec::string("file", "detections.jsonl").doc("file name in the run's output folder"),
   };
   spec.check = [](const Params& p) { return check_file_name("file", p.get_string("file")); };
+  spec.output_files = [](const Params& p) { return std::vector<std::string>{p.get_string("file")}; };
   spec.slots.reads = {SlotUse::of(slots::kDetections)};
   spec.example =
       "sinks:\n"

@@ -112,6 +112,22 @@ void register_test_plugins(Registry& registry) {
   }
 }
 
+// A sink writing `file` and, when `folder` is not empty, the folder `folder` into the output
+// folder; registered by the tests that need it only (it would join every "available:" list).
+PluginSpec file_writer_spec() {
+  PluginSpec s;
+  s.name = "file_writer";
+  s.kind = PluginKind::kSink;
+  s.create_node = no_node;
+  s.params = {ParamSpec::string("file", "out.txt"), ParamSpec::string("folder", "")};
+  s.output_files = [](const Params& p) {
+    std::vector<std::string> names{p.get_string("file")};
+    if (!p.get_string("folder").empty()) names.push_back(p.get_string("folder") + "/");
+    return names;
+  };
+  return s;
+}
+
 // Raw strings start on the line after R"(; drop that first newline so line 1 is line 1.
 std::string yaml(const char* text) {
   std::string s = text;
@@ -556,6 +572,30 @@ nodes:
 )"));
   ASSERT_EQ(d.size(), 1u) << dump(d);
   expect_error(d, "node 'second' reads slot 'mask' as std::vector<int> but 'first' writes it as cv::Mat", 4, 5);
+}
+
+TEST_F(GraphTest, TwoNodesWritingOneOutputFile) {
+  registry_.add(file_writer_spec());
+  const auto d = errors(yaml(R"(
+source: {plugin: synthetic_scene}
+sinks:
+  - {name: first, plugin: file_writer}
+  - {name: second, plugin: file_writer, params: {file: other.txt}}
+  - {name: third, plugin: file_writer, params: {file: third.txt, folder: out.txt}}
+  - {name: fourth, plugin: file_writer, params: {file: other.txt}}
+)"));
+  ASSERT_EQ(d.size(), 2u) << dump(d);
+  expect_error(d, "sink 'third' and sink 'first' (line 3) both write 'out.txt/' into the output "
+                  "folder; give one of them another folder name", 5, 5);
+  expect_error(d, "sink 'fourth' and sink 'second' (line 4) both write 'other.txt' into the output "
+                  "folder; give one of them another file name", 6, 5);
+  // The names follow the parameters, --set included.
+  EXPECT_NO_THROW(load(yaml(R"(
+source: {plugin: synthetic_scene}
+sinks:
+  - {name: first, plugin: file_writer}
+  - {name: second, plugin: file_writer}
+)"), {parse_override("second.file=second.txt")}));
 }
 
 TEST_F(GraphTest, ReadsOfSourceSlotsAreSatisfied) {

@@ -38,6 +38,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace dirtflow;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 constexpr int kFrames = 8;
 constexpr int kBlankFrame = 3;  // written without depth: segmentation skips it
@@ -516,6 +517,43 @@ TEST_F(IoPluginsTest, MissingBagNamesTheFile) {
   } catch (const RunError& e) {
     EXPECT_THAT(e.what(), HasSubstr("nowhere.bag"));
   }
+}
+
+TEST_F(IoPluginsTest, TwoWritersOfOneOutputFileFailValidation) {
+  // Each pair would overwrite the other's file at the end of the run.
+  const fs::path graph = g_data->root / "clash.yaml";
+  std::ofstream(graph) << R"(name: clash
+source: {plugin: sequence_folder, params: {path: x}}
+sinks:
+  - {name: map_a, plugin: map_writer, params: {picture: false}}
+  - {name: map_b, plugin: map_writer, params: {picture_file: other.png}}
+  - {name: detections, plugin: detections_writer, params: {file: other.png}}
+  - {name: pictures, plugin: frame_debug_writer, params: {folder: dirt_map.yaml}}
+)";
+  const Cli r = dirtflow_cli("validate " + graph.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  const std::string at = graph.string() + ":5:5: error: ";
+  EXPECT_THAT(r.output, HasSubstr(at + "sink 'map_b' and sink 'map_a' (line 4) both write "
+                                       "'dirt_map.pgm' into the output folder"));
+  EXPECT_THAT(r.output, HasSubstr(at + "sink 'map_b' and sink 'map_a' (line 4) both write "
+                                       "'<scene>-dt0.15-pv.map' into the output folder"));
+  EXPECT_THAT(r.output, HasSubstr(graph.string() + ":6:5: error: sink 'detections' and sink "
+                                  "'map_b' (line 5) both write 'other.png' into the output folder; "
+                                  "give one of them another file name"));
+  EXPECT_THAT(r.output, HasSubstr(graph.string() + ":7:5: error: sink 'pictures' and sink "
+                                  "'map_a' (line 4) both write 'dirt_map.yaml/' into the output "
+                                  "folder; give one of them another folder name"));
+  // Told apart by their names, the same writers validate.
+  std::ofstream(graph) << R"(name: apart
+source: {plugin: sequence_folder, params: {path: x}}
+sinks:
+  - {name: map_a, plugin: map_writer, params: {picture: false}}
+  - {name: map_b, plugin: map_writer, params: {basename: b, scene: b, picture_file: b.png}}
+  - {name: detections, plugin: detections_writer}
+  - {name: pictures, plugin: frame_debug_writer}
+)";
+  const Cli ok = dirtflow_cli("validate " + graph.string());
+  EXPECT_THAT(ok.output, Not(HasSubstr("into the output folder")));
 }
 
 TEST_F(IoPluginsTest, BadParametersFailGraphValidationWithPositions) {

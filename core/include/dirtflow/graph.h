@@ -21,8 +21,9 @@
 // required values; unknown plugins (listing those available); `after` naming a
 // node that does not exist; cycles; a slot read that no upstream node writes;
 // two nodes that may run at the same time touching the same slot (write/write or
-// write/read); slot type mismatches. Diagnostics come pass by pass; the slot pass
-// runs only when the wiring is complete (every name, plugin and `after` resolved,
+// write/read); slot type mismatches; two nodes that write the same file or folder
+// into the output folder (PluginSpec::output_files). Diagnostics come pass by pass;
+// the slot pass runs only when the wiring is complete (every name, plugin and `after` resolved,
 // no cycle). A sink's default `after` is every node (not sink) that no other node
 // lists in `after`; the source when there are no nodes.
 #pragma once

@@ -33,7 +33,8 @@ namespace dirtflow {
 // public headers; MINOR when adding. A plugin is refused when its major differs
 // from the engine's or its minor is newer (GStreamer's rule).
 // ---------------------------------------------------------------------------
-inline constexpr std::uint32_t kPluginAbiMajor = 1;
+// 2: PluginSpec gained `output_files` (its layout changed).
+inline constexpr std::uint32_t kPluginAbiMajor = 2;
 inline constexpr std::uint32_t kPluginAbiMinor = 0;
 
 /// A slot a plugin reads or writes, with the type it expects there.
@@ -120,6 +121,12 @@ struct PluginSpec {
   std::function<std::string(const Params&)> check;
   /// Optional: the contract for given parameters (overrides `slots`).
   std::function<SlotContract(const Params&)> contract;
+  /// Optional, for nodes that write into the run's output folder: what they write there for
+  /// given parameters, relative to the folder ("dirt_map.pgm"; a folder ends in '/': "debug/").
+  /// A part known only at run time is written as a placeholder ("<scene>-gt.map"). Validation
+  /// rejects two nodes of one graph that name the same file or folder. Only computes names:
+  /// it must not touch the disk.
+  std::function<std::vector<std::string>(const Params&)> output_files;
   /// Factory for kStage and kSink.
   std::function<std::unique_ptr<Node>(const NodeContext&)> create_node;
   /// Factory for kSource.

@@ -10,8 +10,9 @@ add_library(dirtflow_atomic_file STATIC src/atomic_file.cpp)
 target_include_directories(dirtflow_atomic_file PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 # The engine: frame packet, plugin ABI and loader, parameter schemas, graph
-# loading and validation, the TBB runner, statistics, logging. A shared library,
-# because every type that crosses the plugin boundary must live in one place.
+# loading and validation, the TBB runner, statistics, logging, the output folder's
+# lock. A shared library, because every type that crosses the plugin boundary must
+# live in one place.
 set(core_sources
   src/params.cpp
   src/slot_map.cpp
@@ -21,6 +22,7 @@ set(core_sources
   src/log.cpp
   src/stats.cpp
   src/graph.cpp
+  src/output_lock.cpp
   src/runner.cpp)
 add_library(dirtflow_core SHARED ${core_sources})
 add_library(dirtflow::core ALIAS dirtflow_core)

@@ -10,6 +10,7 @@
 #include <dirtflow/atomic_file.h>
 #include <dirtflow/graph.h>
 #include <dirtflow/log.h>
+#include <dirtflow/output_lock.h>
 #include <dirtflow/plugin_loader.h>
 #include <dirtflow/runner.h>
 
@@ -24,6 +25,7 @@
 #include <cstring>
 #include <map>
 #include <limits>
+#include <optional>
 #include <iostream>
 #include <thread>
 
@@ -206,6 +208,21 @@ std::string stats_location_problem(const fs::path& stats, const fs::path& out) {
   return "";
 }
 
+// Takes the lock of the output folder for the whole run (`lock` holds it); returns kOk, or the
+// exit code after saying why not: another run writing there is a usage error.
+int lock_output_folder(const fs::path& out, std::optional<OutputFolderLock>& lock) {
+  try {
+    lock.emplace(out);
+    return kOk;
+  } catch (const OutputFolderBusy& e) {
+    std::cerr << "dirtflow: " << e.what() << "\n";
+    return kUsageError;
+  } catch (const std::exception& e) {
+    std::cerr << "dirtflow: " << e.what() << "\n";
+    return kRuntimeFailure;
+  }
+}
+
 // Sets an input list entry's extra source parameters the source declares.
 void apply_entry_params(GraphConfig& graph, const InputEntry& entry) {
   for (const auto& [name, text] : entry.source_params) {
@@ -232,6 +249,8 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
         return kUsageError;
       }
     }
+    std::optional<OutputFolderLock> lock;
+    if (const int code = lock_output_folder(out, lock); code != kOk) return code;
     return run_graph(graph, cmd, out, cmd.stats_file);
   }
 
@@ -252,6 +271,8 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
     return kUsageError;
   }
   const fs::path out_root = cmd.out_dir.empty() ? fs::path("out") / base.name : fs::path(cmd.out_dir);
+  std::optional<OutputFolderLock> lock;
+  if (const int code = lock_output_folder(out_root, lock); code != kOk) return code;
   int failed = 0;
   // Each scene writes into its own folder directly inside --out: a name that is not a plain
   // folder name ("..", "a/b") would write elsewhere, and two scenes of one name would overwrite

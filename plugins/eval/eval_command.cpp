@@ -14,6 +14,7 @@
 // and the plots (plots/*.png, drawn by plot_eval.py with python3-matplotlib).
 #include <dirtflow/graph.h>
 #include <dirtflow/log.h>
+#include <dirtflow/output_lock.h>
 #include <dirtflow/plugin_loader.h>
 #include <dirtflow/runner.h>
 
@@ -30,6 +31,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -587,7 +589,13 @@ int run_eval(CommandContext& ctx) {
   if (jobs <= 0) jobs = cores;
   const int threads = std::max(1, cores / jobs);
   const fs::path out_dir(out);
-  fs::create_directories(out_dir);
+  std::optional<OutputFolderLock> lock;  // held until every file of this evaluation is written
+  try {
+    lock.emplace(out_dir);
+  } catch (const OutputFolderBusy& e) {
+    std::cerr << "dirtflow eval: " << e.what() << "\n";
+    return kUsage;
+  }
   std::vector<std::pair<std::size_t, std::size_t>> tasks;
   for (std::size_t g = 0; g < graphs.size(); ++g)
     for (std::size_t s = 0; s < scene_jobs.size(); ++s) tasks.emplace_back(g, s);

@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <signal.h>
 #include <unistd.h>
@@ -151,6 +153,28 @@ TEST_F(CliTest, AStatisticsPathThatCannotBeWrittenIsRefusedBeforeTheRun) {
   r = dirtflow("run " + graph + " --out " + out.string() + " --stats " + (out / "stats.json").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(read_text(out / "stats.json"), HasSubstr("\"frames_per_second\""));
+}
+
+TEST_F(CliTest, ASecondRunIntoALockedOutputFolderIsRefusedAtOnce) {
+  const std::string graph = write("good.yaml", kGoodGraph);
+  const fs::path out = dir_ / "out";
+  const std::string stats = (dir_ / "stats.json").string();
+  fs::create_directories(out);
+  // This process stands for the first run: it holds the folder's lock.
+  const int held = ::open((out / ".dirtflow.lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(::flock(held, LOCK_EX | LOCK_NB), 0);
+  Result r = dirtflow("run " + graph + " --out " + out.string() + " --stats " + stats);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("output folder '" + out.string() +
+                                  "' is in use: another dirtflow run holds its lock"));
+  EXPECT_THAT(r.output, Not(HasSubstr("frames:")));
+  EXPECT_EQ(names_in(out), std::vector<std::string>{".dirtflow.lock"});
+  EXPECT_FALSE(fs::exists(stats));
+  ::close(held);  // the first run has ended
+  r = dirtflow("run " + graph + " --out " + out.string() + " --stats " + stats);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(stats));
 }
 
 TEST_F(CliTest, SetOverridesAreValidatedLikeTheFile) {

@@ -22,6 +22,9 @@ if(TARGET dirtflow_plugin_io AND TARGET dirtflow_stage_synth)
       add_dependencies(io_plugins_test ${plugin})
     endif()
   endforeach()
+  if(TARGET dirtflow_plugin_eval)
+    add_dependencies(io_plugins_test dirtflow_plugin_eval)  # `dirtflow eval` into a locked folder
+  endif()
   add_dependencies(io_plugins_test dirtflow)
 endif()
 

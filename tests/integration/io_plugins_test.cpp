@@ -8,6 +8,8 @@
 #include <dirtflow/runner.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -554,6 +556,25 @@ sinks:
 )";
   const Cli ok = dirtflow_cli("validate " + graph.string());
   EXPECT_THAT(ok.output, Not(HasSubstr("into the output folder")));
+}
+
+TEST_F(IoPluginsTest, EvalIntoALockedOutputFolderIsRefusedAtOnce) {
+  if (!registry_->find_command("eval")) GTEST_SKIP() << "the eval plugin is not built";
+  const fs::path out = g_data->root / "eval_locked";
+  fs::create_directories(out);
+  // This process stands for a run already writing there.
+  const int held = ::open((out / ".dirtflow.lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(::flock(held, LOCK_EX | LOCK_NB), 0);
+  const Cli r = dirtflow_cli("eval --synthetic --floors kitchen --groups food --frames 2 --no-plots --out " +
+                             out.string());
+  ::close(held);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("dirtflow eval: output folder '" + out.string() +
+                                  "' is in use: another dirtflow run holds its lock"));
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(out)) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{".dirtflow.lock"});
 }
 
 TEST_F(IoPluginsTest, BadParametersFailGraphValidationWithPositions) {

@@ -1,0 +1,40 @@
+// One run at a time per output folder.
+//
+// Two dirtflow processes writing into one folder would mix their files (one run's map beside
+// the other's detections, each overwriting the other's). So `dirtflow run` and `dirtflow eval`
+// take an advisory lock (flock) on `<folder>/.dirtflow.lock` before their first frame and keep
+// it until they exit; a second process refuses at once instead of waiting. The kernel releases
+// the lock when the process ends, however it ends, so a crash never leaves a folder locked.
+#pragma once
+
+#include <filesystem>
+#include <stdexcept>
+
+namespace dirtflow {
+
+/// Another process holds the lock of the output folder. The message names the folder.
+class OutputFolderBusy : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The lock of one output folder, held while this object lives.
+class OutputFolderLock {
+ public:
+  /// The lock file's name inside the folder. It stays there after the run: removing it would
+  /// let a third process lock a new file while a second still holds the old one.
+  static constexpr const char* kFileName = ".dirtflow.lock";
+
+  /// Creates `folder` if needed and takes its lock without waiting. Throws OutputFolderBusy
+  /// when another process holds it, std::runtime_error (naming the path) when the folder or
+  /// the lock file cannot be made.
+  explicit OutputFolderLock(const std::filesystem::path& folder);
+  ~OutputFolderLock();
+  OutputFolderLock(const OutputFolderLock&) = delete;
+  OutputFolderLock& operator=(const OutputFolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace dirtflow

@@ -22,6 +22,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <limits>
@@ -37,6 +38,12 @@ namespace fs = std::filesystem;
 constexpr int kOk = 0;
 constexpr int kRuntimeFailure = 1;
 constexpr int kUsageError = 2;
+
+// Most pixels an image file may declare before OpenCV decodes it (OPENCV_IO_MAX_IMAGE_PIXELS):
+// camera frames and floor textures are a few megapixels, and a header claiming 30000x30000
+// would otherwise be allocated (2.7 GB) before the data turns out to be missing. OpenCV's own
+// default is 2^30 pixels.
+constexpr const char* kMaxImagePixels = "100000000";
 
 // ---- signals: stop taking frames, finish those in flight, write outputs ----
 std::atomic<bool>* g_stop_flag = nullptr;
@@ -406,6 +413,9 @@ int main(int argc, char** argv) {
   // Past a file size limit (ulimit -f) a write then fails with EFBIG and the output writer
   // names the file, instead of the process dying of SIGXFSZ without a word.
   std::signal(SIGXFSZ, SIG_IGN);
+  // Set before any plugin (and with it OpenCV's image codecs) is loaded: OpenCV reads it once,
+  // then. A value the user set stays.
+  setenv("OPENCV_IO_MAX_IMAGE_PIXELS", kMaxImagePixels, /*overwrite=*/0);
   init_logging_from_env();
   // Plugin commands are dispatched before CLI11 sees the arguments: their
   // options are theirs. Global options must then come after the command.

@@ -3,7 +3,8 @@
 // The passes (each collects every error it finds; one ConfigError at the end):
 //   1. YAML syntax (stops here: nothing else can be read)
 //   2. duplicate keys, found on the event stream (yaml-cpp 0.7 keeps both pairs of a
-//      duplicated key and lookups return one of them silently)
+//      duplicated key and lookups return one of them silently); nesting deeper than
+//      kMaxGraphNesting stops here
 //   3. schema: unknown keys, wrong types, missing keys; plugin_path folders loaded
 //   4. plugins resolved against the registry, kinds checked
 //   5. parameters against each plugin's schema, then the --set overrides
@@ -276,8 +277,14 @@ bool is_snake_case(const std::string& s) {
 }
 
 // ---------------------------------------------------------------------------
-// Pass 2: duplicate keys, on the parser's event stream.
+// Pass 2: duplicate keys and nesting depth, on the parser's event stream.
 // ---------------------------------------------------------------------------
+
+/// Thrown by the event handler at the first list or map nested deeper than kMaxGraphNesting,
+/// which ends the parse there (before yaml-cpp recurses any further).
+struct NestingTooDeep {
+  YAML::Mark mark;
+};
 
 class DuplicateKeyFinder : public YAML::EventHandler {
  public:
@@ -295,13 +302,13 @@ class DuplicateKeyFinder : public YAML::EventHandler {
   void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
                        YAML::EmitterStyle::value) override {
     item(mark, nullptr);
-    stack_.push_back(Level{false, true, {}});
+    enter(mark, false);
   }
   void OnSequenceEnd() override { stack_.pop_back(); }
   void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
                   YAML::EmitterStyle::value) override {
     item(mark, nullptr);
-    stack_.push_back(Level{true, true, {}});
+    enter(mark, true);
   }
   void OnMapEnd() override { stack_.pop_back(); }
 
@@ -311,6 +318,11 @@ class DuplicateKeyFinder : public YAML::EventHandler {
     bool expect_key = true;
     std::map<std::string, YAML::Mark> keys;
   };
+
+  void enter(const YAML::Mark& mark, bool is_map) {
+    if (static_cast<int>(stack_.size()) >= kMaxGraphNesting) throw NestingTooDeep{mark};
+    stack_.push_back(Level{is_map, true, {}});
+  }
 
   // Every item of a map alternates key, value; a container item is toggled when it
   // starts, its own events go to its own level.
@@ -527,6 +539,11 @@ class GraphReader {
           [&](const YAML::Mark& m, std::string msg) { error(at(m), std::move(msg)); });
       parser.HandleNextDocument(finder);
       return YAML::Load(text);
+    } catch (const NestingTooDeep& e) {
+      diagnostics_.clear();
+      error(at(e.mark), "nesting deeper than " + std::to_string(kMaxGraphNesting) +
+                            " levels of lists and maps; a graph needs a few");
+      fail();
     } catch (const YAML::ParserException& e) {
       diagnostics_.clear();  // duplicate keys found before the syntax error only add noise
       error(at(e.mark), "YAML syntax: " + e.msg);

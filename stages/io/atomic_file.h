@@ -8,6 +8,7 @@
 
 #include <dirtflow/atomic_file.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -17,7 +18,18 @@ using dirtflow::AtomicFileStream;
 using dirtflow::temporary_path_for;
 using dirtflow::write_file_atomically;
 
-/// Reads a whole file. Throws InputError("path: cannot open ...") when missing.
+/// Largest file read_file_bytes reads (bytes). What it reads (frame lists, trajectories, label
+/// and configuration files, database indexes) is kilobytes to a few megabytes even for an hour
+/// of recording; a file beyond this is not one of them, and would be held in memory whole.
+inline constexpr std::uintmax_t kMaxReadFileBytes = 64u << 20;
+
+/// Reads a whole regular file of at most kMaxReadFileBytes. Throws InputError naming the path
+/// when it is missing, a folder, not a regular file (a FIFO would block the read), larger, or
+/// unreadable.
 std::string read_file_bytes(const std::filesystem::path& path);
+
+/// Why `path` cannot be read as a file ("is a folder, ...", "is not a regular file ..."), or ""
+/// for a regular file. Checked before opening, so a FIFO never blocks the reader.
+std::string regular_file_problem(const std::filesystem::path& path);
 
 }  // namespace dirtflow::stages

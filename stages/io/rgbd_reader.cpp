@@ -1,5 +1,6 @@
 #include "io/rgbd_reader.h"
 
+#include "io/atomic_file.h"
 #include "io/bag.h"
 #include "io/input_error.h"
 #include "io/sequence_folder.h"
@@ -58,6 +59,7 @@ std::unique_ptr<RgbdReader> open_reader(const fs::path& path, const ReaderOption
       throw InputError(path, "folder is not a sequence folder (no rgb.txt)");
     return std::make_unique<SequenceFolderReader>(path, options);
   }
+  if (const std::string why = regular_file_problem(path); !why.empty()) throw InputError(path, why);
   bool bag = path.extension() == ".bag";
   if (!bag) {
     std::ifstream in(path, std::ios::binary);

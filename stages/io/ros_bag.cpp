@@ -269,6 +269,8 @@ BagReader::BagReader(const fs::path& path, const ReaderOptions& options)
   }
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path, "bag file does not exist");
+  if (const std::string why = regular_file_problem(path); !why.empty())
+    throw InputError(path, "bag " + why);
   try {
     d.bag.open(path.string(), rosbag::bagmode::Read);
     // Counts come from the bag's index: nothing is decompressed here.

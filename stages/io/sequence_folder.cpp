@@ -10,6 +10,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -69,6 +70,13 @@ void check_order(const fs::path& path, int line, double prev, int prev_line, dou
     throw InputError(path, line,
                      "timestamps not sorted: " + format_double(t) + " after " + format_double(prev) +
                          " on line " + std::to_string(prev_line));
+}
+
+// The pixel limit OpenCV applies when decoding, as a user reads it.
+std::string image_pixel_limit_text() {
+  const char* limit = std::getenv("OPENCV_IO_MAX_IMAGE_PIXELS");
+  return limit ? std::string("OPENCV_IO_MAX_IMAGE_PIXELS=") + limit
+               : std::string("OpenCV's default, OPENCV_IO_MAX_IMAGE_PIXELS unset");
 }
 
 }  // namespace
@@ -239,6 +247,8 @@ SequenceFolderReader::SequenceFolderReader(const fs::path& folder, const ReaderO
 }
 
 cv::Mat SequenceFolderReader::decode(const fs::path& path, int expected_type) {
+  if (const std::string why = regular_file_problem(path); !why.empty())
+    throw InputError(path, "image " + why);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "image file does not exist or cannot be opened");
   in.seekg(0, std::ios::end);
@@ -251,6 +261,11 @@ cv::Mat SequenceFolderReader::decode(const fs::path& path, int expected_type) {
   try {
     img = cv::imdecode(bytes_, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
+    // OpenCV checks the size the header declares before it allocates anything
+    // (OPENCV_IO_MAX_IMAGE_PIXELS, which dirtflow sets): say so in words.
+    if (e.err.find("CV_IO_MAX_IMAGE") != std::string::npos)
+      throw InputError(path, "the image header declares more pixels than the limit (" +
+                                 image_pixel_limit_text() + "); not decoded");
     throw InputError(path, std::string("cannot decode image: ") + e.what());
   }
   if (img.empty()) throw InputError(path, "cannot decode image (truncated or not an image)");

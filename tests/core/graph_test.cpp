@@ -243,6 +243,24 @@ nodes:
   expect_error(d, "YAML syntax: illegal map value", 3, 18);
 }
 
+TEST_F(GraphTest, NestingDeeperThanTheLimitIsNamed) {
+  // The root map, the source map and its params map, then lists inside lists.
+  const std::string head = "source: {plugin: synthetic_scene, params: {width: ";
+  auto nested = [&](int lists) {
+    return head + std::string(std::size_t(lists), '[') + std::string(std::size_t(lists), ']') + "}}\n";
+  };
+  for (int lists : {kMaxGraphNesting, 100000}) {  // yaml-cpp alone said "bad file" past ~2000
+    const auto d = errors(nested(lists));
+    ASSERT_EQ(d.size(), 1u) << dump(d);
+    // The first list past the limit: container kMaxGraphNesting + 1, list kMaxGraphNesting - 2.
+    expect_error(d, "nesting deeper than 64 levels of lists and maps", 1,
+                 int(head.size()) + kMaxGraphNesting - 2);
+  }
+  const auto d = errors(nested(kMaxGraphNesting - 3));  // 64 levels: read, then judged as a value
+  ASSERT_EQ(d.size(), 1u) << dump(d);
+  expect_error(d, "parameter 'width': expected an integer, got a list", 1, int(head.size()) + 1);
+}
+
 TEST_F(GraphTest, UnclosedFlowIsASyntaxError) {
   // yaml-cpp reports an unclosed bracket where it gave up: the end of the text.
   const auto d = errors(yaml(R"(

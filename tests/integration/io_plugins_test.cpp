@@ -237,9 +237,10 @@ struct Cli {
   int exit_code = -1;
   std::string output;
 };
-Cli dirtflow_cli(const std::string& args) {
-  const std::string cmd =
-      "DIRTFLOW_LOG_LEVEL=warn " + std::string(DIRTFLOW_EXE) + " " + args + " 2>&1";
+// `environment`: more VAR=value settings for the command ("OPENCV_IO_MAX_IMAGE_PIXELS=1000").
+Cli dirtflow_cli(const std::string& args, const std::string& environment = "") {
+  const std::string cmd = environment + " DIRTFLOW_LOG_LEVEL=warn " + std::string(DIRTFLOW_EXE) +
+                          " " + args + " 2>&1";
   Cli r;
   FILE* pipe = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
@@ -575,6 +576,55 @@ TEST_F(IoPluginsTest, EvalIntoALockedOutputFolderIsRefusedAtOnce) {
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(out)) names.push_back(e.path().filename().string());
   EXPECT_EQ(names, std::vector<std::string>{".dirtflow.lock"});
+}
+
+// A PNG whose header says width x height, followed by one byte of image data: enough for a
+// decoder to read the header, nothing to decode.
+std::string png_claiming(std::uint32_t width, std::uint32_t height) {
+  auto crc32 = [](const std::string& bytes) {
+    std::uint32_t c = 0xffffffffu;
+    for (unsigned char b : bytes) {
+      c ^= b;
+      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xffffffffu;
+  };
+  auto be32 = [](std::uint32_t v) {
+    return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+  };
+  auto chunk = [&](const std::string& type, const std::string& data) {
+    return be32(std::uint32_t(data.size())) + type + data + be32(crc32(type + data));
+  };
+  const std::string header = be32(width) + be32(height) + std::string{8, 2, 0, 0, 0};  // 8-bit RGB
+  const std::string one_zero_byte("\x78\x01\x01\x01\x00\xfe\xff\x00\x00\x01\x00\x01", 12);  // zlib
+  return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", header) + chunk("IDAT", one_zero_byte) +
+         chunk("IEND", "");
+}
+
+TEST_F(IoPluginsTest, AnImageDeclaringTooManyPixelsIsNotDecoded) {
+  data();
+  const fs::path folder = g_data->root / "huge_image";
+  fs::remove_all(folder);
+  fs::copy(g_data->folder, folder, fs::copy_options::recursive);
+  std::ifstream rgb_list(folder / "rgb.txt");
+  std::string line;
+  while (std::getline(rgb_list, line) && (line.empty() || line[0] == '#')) {
+  }
+  const fs::path first_rgb = folder / line.substr(line.find(' ') + 1);
+  // 30000 x 30000 = 900 megapixels: under OpenCV's default limit (2^30), over dirtflow's.
+  std::ofstream(first_rgb, std::ios::binary) << png_claiming(30000, 30000);
+  const fs::path out = g_data->root / "out_huge_image";
+  const std::string graph = (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string();
+  Cli r = dirtflow_cli("run " + graph + " --input " + folder.string() + " --out " + out.string() +
+                       " --quiet");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(first_rgb.string() + ": the image header declares more pixels "
+                                  "than the limit (OPENCV_IO_MAX_IMAGE_PIXELS=100000000)"));
+  // A limit the user sets stays: here one below a 320x240 frame.
+  r = dirtflow_cli("run " + graph + " --input " + g_data->folder.string() + " --out " +
+                   out.string() + " --quiet", "OPENCV_IO_MAX_IMAGE_PIXELS=1000");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("declares more pixels than the limit (OPENCV_IO_MAX_IMAGE_PIXELS=1000)"));
 }
 
 TEST_F(IoPluginsTest, BadParametersFailGraphValidationWithPositions) {

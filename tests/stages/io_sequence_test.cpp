@@ -1,4 +1,5 @@
 // Sequence folders, camera.yaml / scene.yaml and the database index.
+#include "io/atomic_file.h"
 #include "io/database_index.h"
 #include "io/input_error.h"
 #include "io/sequence_folder.h"
@@ -6,7 +7,13 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
+#include <future>
 
 namespace dirtflow::stages {
 namespace {
@@ -212,6 +219,67 @@ TEST(IoSequence, BadInputsNameTheFile) {
   cv::imwrite(depth0.string(), depth_image(0));
   SequenceFolderReader r(folder);
   EXPECT_TRUE(r.next(s));
+}
+
+// Runs `f` on another thread; should it block on opening `fifo` (the failure this guards
+// against), opens the FIFO's other end after 5 s to release it and fails the test.
+template <class F>
+void expect_no_block_on_fifo(const fs::path& fifo, F f) {
+  auto done = std::async(std::launch::async, f);
+  if (done.wait_for(std::chrono::seconds(5)) == std::future_status::timeout) {
+    ADD_FAILURE() << "blocked on the FIFO " << fifo;
+    const int writer = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (writer >= 0) ::close(writer);
+  }
+  done.get();
+}
+
+TEST(IoSequence, ListsAndImagesThatAreNotRegularFilesOrTooLargeAreRefused) {
+  TempDir dir;
+  const fs::path folder = write_sequence(dir);
+  const std::string f = folder.string();
+  RgbdSample s;
+
+  // A list larger than any recording's (sparse: nothing is written), then a FIFO as a list.
+  const std::string good_rgb = testing::read_text(folder / "rgb.txt");
+  fs::resize_file(folder / "rgb.txt", kMaxReadFileBytes + 1);
+  expect_error<InputError>([&] { SequenceFolderReader r(folder); }, f + "/rgb.txt: ",
+                           "is " + std::to_string(kMaxReadFileBytes + 1) + " bytes; more than " +
+                               std::to_string(kMaxReadFileBytes));
+  fs::remove(folder / "groundtruth.txt");
+  ASSERT_EQ(::mkfifo((folder / "groundtruth.txt").c_str(), 0600), 0);
+  write_text(folder / "rgb.txt", good_rgb);
+  expect_no_block_on_fifo(folder / "groundtruth.txt", [&] {
+    expect_error<InputError>([&] { SequenceFolderReader r(folder); }, f + "/groundtruth.txt: ",
+                             "is not a regular file");
+  });
+  fs::remove(folder / "groundtruth.txt");
+  write_sequence(dir);
+
+  // An image entry that is a folder, then a FIFO.
+  const fs::path rgb0 = folder / "rgb" / "100.000000.png";
+  fs::remove(rgb0);
+  fs::create_directory(rgb0);
+  {
+    SequenceFolderReader r(folder);
+    expect_error<InputError>([&] { r.next(s); }, rgb0.string() + ": ", "image is a folder");
+  }
+  fs::remove(rgb0);
+  ASSERT_EQ(::mkfifo(rgb0.c_str(), 0600), 0);
+  {
+    SequenceFolderReader r(folder);
+    expect_no_block_on_fifo(rgb0, [&] {
+      expect_error<InputError>([&] { r.next(s); }, rgb0.string() + ": ",
+                               "image is not a regular file");
+    });
+  }
+
+  // A database index larger than the limit.
+  const fs::path index = dir / "index.txt";
+  write_text(index, ".\n1\nseq 0 0\n");
+  fs::resize_file(index, kMaxReadFileBytes + 1);
+  expect_error<InputError>([&] { read_database_index(index); }, index.string() + ": ",
+                           "more than " + std::to_string(kMaxReadFileBytes));
 }
 
 TEST(IoSequence, OptionsValidate) {

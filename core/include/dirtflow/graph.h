@@ -86,6 +86,9 @@ inline constexpr int kMaxThreads = 256;
 inline constexpr int kMaxInFlight = 1024;
 /// Largest graph file read (bytes): a hand-written graph is a few kB.
 inline constexpr std::uintmax_t kMaxGraphFileBytes = 4u << 20;
+/// Deepest nesting of lists and maps in a graph file: a graph needs 4 or 5 levels, and a file
+/// nested thousands deep would otherwise exhaust yaml-cpp's recursion ("bad file").
+inline constexpr int kMaxGraphNesting = 64;
 
 struct GraphConfig {
   std::string name;

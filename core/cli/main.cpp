@@ -19,6 +19,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -46,10 +47,17 @@ constexpr int kUsageError = 2;
 constexpr const char* kMaxImagePixels = "100000000";
 
 // ---- signals: stop taking frames, finish those in flight, write outputs ----
+// A second signal while that goes on (a slow writer, a stuck input) means "now": the process
+// exits at once with 128 + signal, writing nothing more. Only async-signal-safe calls here:
+// lock-free atomics, write(2) and _Exit.
 std::atomic<bool>* g_stop_flag = nullptr;
 std::atomic<int> g_signal{0};
 extern "C" void on_signal(int sig) {
-  g_signal = sig;
+  if (g_signal.exchange(sig) != 0) {
+    static const char kMessage[] = "\ndirtflow: second signal; exiting now, outputs not written\n";
+    [[maybe_unused]] const ssize_t ignored = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+    std::_Exit(128 + sig);
+  }
   if (g_stop_flag) g_stop_flag->store(true);
 }
 

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -237,6 +238,44 @@ TEST_F(CliTest, SigintStopsTakingFramesFinishesAndExitsNonZero) {
   text << log.rdbuf();
   EXPECT_THAT(text.str(), HasSubstr("interrupted by signal 2"));
   EXPECT_TRUE(fs::exists(stats));  // outputs written after the graph drained
+}
+
+TEST_F(CliTest, ASecondSigintWhileStoppingExitsAtOnce) {
+  const std::string graph = write("long.yaml", kGoodGraph);
+  const std::string stats = (dir_ / "stats.json").string();
+  // b's finish() takes 60 s, like an output writer stuck on a slow disk.
+  const std::string cmd = "DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR " DIRTFLOW_LOG_LEVEL=warn exec " +
+                          std::string(DIRTFLOW_EXE) + " run " + graph +
+                          " --set source.frames=100000000 --set b.finish_sleep_ms=60000 --stats " +
+                          stats + " --out " + (dir_ / "run_out").string() + " > " +
+                          (dir_ / "log.txt").string() + " 2>&1";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int i = 0; i < 300 && !fs::exists(dir_ / "run_out"); ++i) usleep(50 * 1000);
+  usleep(300 * 1000);
+  kill(pid, SIGINT);  // stop taking frames; the run drains and reaches b's finish()
+  usleep(700 * 1000);
+  const auto second = std::chrono::steady_clock::now();
+  kill(pid, SIGINT);
+  int status = 0;
+  pid_t done = 0;
+  while ((done = waitpid(pid, &status, WNOHANG)) == 0 &&
+         std::chrono::steady_clock::now() - second < std::chrono::seconds(5))
+    usleep(20 * 1000);
+  if (done == 0) {
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    FAIL() << "still running 5 s after the second SIGINT";
+  }
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT);
+  EXPECT_THAT(read_text(dir_ / "log.txt"), HasSubstr("second signal; exiting now, outputs not written"));
+  EXPECT_FALSE(fs::exists(stats));
+  EXPECT_EQ(names_in(dir_ / "run_out"), std::vector<std::string>{".dirtflow.lock"});
 }
 
 TEST_F(CliTest, DescribeShowsParametersUnitsDefaultsAndSlots) {

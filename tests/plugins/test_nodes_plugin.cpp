@@ -47,6 +47,7 @@ class WorkNode : public Node {
         skip_every_(ctx.params.get_int("skip_every")),
         writes_(ctx.params.get_string("writes")),
         reads_(ctx.params.get_strings("reads")),
+        finish_sleep_ms_(int(ctx.params.get_int("finish_sleep_ms"))),
         run_(ctx.run) {}
 
   void process(Frame& frame) override {
@@ -70,6 +71,7 @@ class WorkNode : public Node {
     if (!writes_.empty()) frame.set(Slot<std::int64_t>{writes_.c_str()}, std::int64_t(frame.index));
   }
   void finish() override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(finish_sleep_ms_));
     run_.scene.set(Slot<std::int64_t>{intern(name_ + ".peak_concurrency")}, std::int64_t(peak_.load()));
     run_.scene.set(Slot<std::int64_t>{intern(name_ + ".bad_reads")}, std::int64_t(bad_reads_.load()));
   }
@@ -89,6 +91,7 @@ class WorkNode : public Node {
   std::int64_t throw_every_, skip_every_;
   std::string writes_;
   std::vector<std::string> reads_;
+  int finish_sleep_ms_;
   RunContext& run_;
   std::atomic<int> active_{0}, peak_{0}, bad_reads_{0};
 };
@@ -155,6 +158,8 @@ void register_plugins(Registry& registry) {
       ParamSpec::integer("skip_every", 0).at_least(0).doc("skip frames with index % n == 2 (0: never)"),
       ParamSpec::string("writes", "").doc("slot to write (int64 frame index)"),
       ParamSpec::strings("reads", {}).doc("slots to read and check"),
+      ParamSpec::integer("finish_sleep_ms", 0).range(0, 600000).unit_of("ms")
+          .doc("sleep in finish(), like a slow output writer"),
   };
   work.contract = work_contract;
   work.create_node = [](const NodeContext& ctx) { return std::make_unique<WorkNode>(ctx); };

@@ -68,8 +68,7 @@ struct CommonOptions {
 
 void load_plugins(PluginLoader& loader, const CommonOptions& common) {
   loader.load_default_path();
-  for (const auto& p : common.plugin_paths) loader.load_directory(p);
-  for (const auto& e : loader.errors()) engine_logger()->warn("plugin not loaded: {}", e);
+  for (const auto& p : common.plugin_paths) loader.load_directory(p);  // logs what fails
 }
 
 std::vector<ParamOverride> parse_overrides(const std::vector<std::string>& sets) {

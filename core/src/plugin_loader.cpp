@@ -1,5 +1,9 @@
 #include <dirtflow/plugin_loader.h>
 
+#include <dirtflow/log.h>
+
+#include <spdlog/spdlog.h>
+
 #include <dlfcn.h>
 #include <link.h>
 #include <unistd.h>
@@ -103,10 +107,17 @@ void PluginLoader::load_library(const fs::path& file) {
   loaded_files_.push_back(key);
 }
 
+void PluginLoader::record_error(std::string error) {
+  // Said at once, wherever the folder came from (the default path, --plugin-path, a graph's
+  // plugin_path): a plugin that is not there is otherwise only noticed as an unknown name.
+  engine_logger()->warn("plugin not loaded: {}", error);
+  errors_.push_back(std::move(error));
+}
+
 void PluginLoader::load_directory(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
-    errors_.push_back(dir.string() + ": plugin folder does not exist");
+    record_error(dir.string() + ": plugin folder does not exist");
     return;
   }
   std::vector<fs::path> files;
@@ -121,7 +132,7 @@ void PluginLoader::load_directory(const fs::path& dir) {
     try {
       load_library(file);
     } catch (const PluginError& e) {
-      errors_.push_back(e.what());
+      record_error(e.what());
     }
   }
 }

@@ -278,6 +278,21 @@ TEST_F(CliTest, ASecondSigintWhileStoppingExitsAtOnce) {
   EXPECT_EQ(names_in(dir_ / "run_out"), std::vector<std::string>{".dirtflow.lock"});
 }
 
+TEST_F(CliTest, ABrokenLibraryInTheGraphsPluginPathIsNamedWithTheReason) {
+  fs::create_directories(dir_ / "plugins");
+  const fs::path text = dir_ / "plugins" / "libdirtflow_text.so";
+  write("plugins/libdirtflow_text.so", std::string(200, 'x'));  // not a library at all
+  const fs::path no_entry = dir_ / "plugins" / "libdirtflow_test_no_entry.so";
+  fs::copy_file(fs::path(DIRTFLOW_TEST_PLUGIN_DIR) / "broken" / no_entry.filename(), no_entry);
+  const std::string graph = write("with_path.yaml", "plugin_path: [plugins]\n" + std::string(kGoodGraph));
+  const Result r = dirtflow("validate " + graph);
+  EXPECT_EQ(r.exit_code, 0) << r.output;  // the graph needs neither library
+  EXPECT_THAT(r.output, HasSubstr("plugin not loaded: " + text.string() + ": cannot open plugin library: " +
+                                  text.string() + ": invalid ELF header"));
+  EXPECT_THAT(r.output, HasSubstr("plugin not loaded: " + no_entry.string() +
+                                  ": not a dirtflow plugin: it exports no 'dirtflow_plugin_descriptor'"));
+}
+
 TEST_F(CliTest, DescribeShowsParametersUnitsDefaultsAndSlots) {
   Result r = dirtflow("describe test_work");
   EXPECT_EQ(r.exit_code, 0) << r.output;

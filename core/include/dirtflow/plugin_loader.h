@@ -21,7 +21,8 @@ class PluginLoader {
   void load_library(const std::filesystem::path& file);
 
   /// Loads every `libdirtflow_*.so` in `dir` (sorted). A library that fails is
-  /// recorded in errors() and skipped, so one broken plugin does not hide the rest.
+  /// recorded in errors(), logged as a warning (the file and why, dlerror() included) and
+  /// skipped, so one broken plugin does not hide the rest.
   void load_directory(const std::filesystem::path& dir);
 
   /// Loads the default search path: the build's plugin folder (next to the
@@ -40,6 +41,8 @@ class PluginLoader {
   static std::vector<std::filesystem::path> default_search_path();
 
  private:
+  void record_error(std::string error);
+
   Registry& registry_;
   std::vector<std::string> errors_;
   std::vector<std::pair<std::string, std::filesystem::path>> libraries_;

@@ -19,6 +19,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <csignal>
@@ -468,24 +469,50 @@ int main(int argc, char** argv) {
   auto* describe = app.add_subcommand("describe", "parameters, slots and an example of a plugin");
   describe->add_option("plugin", plugin_name, "plugin name")->required();
 
+  std::vector<std::string> built_in;
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    built_in.push_back(sub->get_name());
+  // Every subcommand, the command line's own and those the plugins add (load them first).
+  auto subcommand_names = [&] {
+    std::vector<std::string> names = built_in;
+    for (const CommandSpec* c : registry.commands()) names.push_back(c->name);
+    return names;
+  };
+  auto list_subcommands = [&] {
+    std::string list;
+    for (const auto& name : subcommand_names()) list += (list.empty() ? "" : ", ") + name;
+    return "subcommands: " + list + " (dirtflow --help for more)";
+  };
+
   // Plugin commands: `dirtflow synth ...`. Look for the first non-option word.
   {
     int first = 1;
+    bool only_global_options = true;  // before the first word; else CLI11 names what is wrong
     while (first < argc && argv[first][0] == '-') {
       const std::string a = argv[first];
-      first += (a == "--plugin-path" || a == "--log-level") ? 2 : 1;
+      const bool global = a == "--plugin-path" || a == "--log-level";
+      only_global_options = only_global_options && global;
+      first += global ? 2 : 1;
+    }
+    // The global options in front of the word, for what is decided here.
+    auto apply_front_options = [&] {
+      std::vector<std::string> front(argv + 1, argv + std::min(first, argc));
+      for (std::size_t i = 0; i + 1 < front.size(); i += 2) {
+        if (front[i] == "--plugin-path") common.plugin_paths.push_back(front[i + 1]);
+        if (front[i] == "--log-level") common.log_level = front[i + 1];
+      }
+      apply_log_level(common.log_level);
+      load_plugins(loader, common);
+    };
+    if (first >= argc && only_global_options) {
+      apply_front_options();
+      std::cerr << "dirtflow: no subcommand given; " << list_subcommands() << "\n";
+      return kUsageError;
     }
     if (first < argc) {
       const std::string word = argv[first];
-      if (word != "run" && word != "validate" && word != "plugins" && word != "describe") {
-        // Parse the global options in front of it, then hand over.
-        std::vector<std::string> front(argv + 1, argv + first);
-        for (std::size_t i = 0; i + 1 < front.size(); i += 2) {
-          if (front[i] == "--plugin-path") common.plugin_paths.push_back(front[i + 1]);
-          if (front[i] == "--log-level") common.log_level = front[i + 1];
-        }
-        apply_log_level(common.log_level);
-        load_plugins(loader, common);
+      if (std::find(built_in.begin(), built_in.end(), word) == built_in.end()) {
+        apply_front_options();  // then hand over to a plugin's command
         if (const CommandSpec* cmd = registry.find_command(word)) {
           CommandContext ctx{std::vector<std::string>(argv + first + 1, argv + argc), loader, "dirtflow"};
           try {
@@ -497,6 +524,13 @@ int main(int argc, char** argv) {
             std::cerr << "dirtflow " << word << ": " << e.what() << "\n";
             return kRuntimeFailure;
           }
+        }
+        if (only_global_options) {
+          const std::string guess = did_you_mean(word, subcommand_names());
+          std::cerr << "dirtflow: unknown subcommand '" << word << "'"
+                    << (guess.empty() ? "" : " (did you mean '" + guess + "'?)") << "; "
+                    << list_subcommands() << "\n";
+          return kUsageError;
         }
       }
     }

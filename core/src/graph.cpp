@@ -162,21 +162,30 @@ std::string describe(const YAML::Node& n) {
   return "a map";
 }
 
-std::optional<std::int64_t> parse_int(const YAML::Node& n) {
-  if (!is_plain_scalar(n)) return std::nullopt;
+/// A scalar read as a number: its value, or none and whether it was a number too large (or,
+/// for a double, too close to 0) for the type: "1e400" is a number, not a typo.
+template <class T>
+struct NumberRead {
+  std::optional<T> value;
+  bool out_of_range = false;
+};
+
+NumberRead<std::int64_t> read_int(const YAML::Node& n) {
+  if (!is_plain_scalar(n)) return {};
   std::string s = n.Scalar();
   if (!s.empty() && s[0] == '+') s.erase(0, 1);
-  if (s.empty()) return std::nullopt;
+  if (s.empty()) return {};
   std::int64_t v = 0;
   const char* end = s.data() + s.size();
   auto [ptr, ec] = std::from_chars(s.data(), end, v);
-  if (ec != std::errc() || ptr != end) return std::nullopt;
-  return v;
+  if (ec == std::errc::result_out_of_range && ptr == end) return {std::nullopt, true};
+  if (ec != std::errc() || ptr != end) return {};
+  return {v};
 }
 
-std::optional<double> parse_number(const YAML::Node& n) {
-  if (auto i = parse_int(n)) return double(*i);
-  if (!is_plain_scalar(n)) return std::nullopt;
+NumberRead<double> read_number(const YAML::Node& n) {
+  if (auto i = read_int(n).value) return {double(*i)};
+  if (!is_plain_scalar(n)) return {};
   std::string s = n.Scalar();
   bool negative = false;
   if (!s.empty() && (s[0] == '+' || s[0] == '-')) {
@@ -184,17 +193,31 @@ std::optional<double> parse_number(const YAML::Node& n) {
     s.erase(0, 1);
   }
   if (s == ".inf" || s == ".Inf" || s == ".INF")
-    return negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
-  if (s == ".nan" || s == ".NaN" || s == ".NAN") return std::numeric_limits<double>::quiet_NaN();
+    return {negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity()};
+  if (s == ".nan" || s == ".NaN" || s == ".NAN") return {std::numeric_limits<double>::quiet_NaN()};
   // Only digits, '.', exponent: from_chars alone would also take "inf" and "nan".
   if (s.empty() || s.find_first_not_of("0123456789.eE+-") != std::string::npos ||
       s.find_first_of("0123456789") == std::string::npos)
-    return std::nullopt;
+    return {};
   double v = 0;
   const char* end = s.data() + s.size();
   auto [ptr, ec] = std::from_chars(s.data(), end, v);
-  if (ec != std::errc() || ptr != end) return std::nullopt;
-  return negative ? -v : v;
+  if (ec == std::errc::result_out_of_range && ptr == end) return {std::nullopt, true};
+  if (ec != std::errc() || ptr != end) return {};
+  return {negative ? -v : v};
+}
+
+std::optional<std::int64_t> parse_int(const YAML::Node& n) { return read_int(n).value; }
+std::optional<double> parse_number(const YAML::Node& n) { return read_number(n).value; }
+
+/// Why `n` is not an integer / a number, for a parameter's error.
+std::string not_an_integer(const YAML::Node& n) {
+  if (read_int(n).out_of_range) return describe(n) + " is out of range for an integer (64 bits)";
+  return "expected an integer, got " + describe(n);
+}
+std::string not_a_number(const YAML::Node& n) {
+  if (read_number(n).out_of_range) return describe(n) + " is out of range for a number";
+  return "expected a number, got " + describe(n);
 }
 
 std::optional<bool> parse_bool(const YAML::Node& n) {
@@ -221,11 +244,11 @@ Converted convert_param(const YAML::Node& v, const ParamSpec& spec) {
       break;
     case ParamType::kInt:
       if (auto i = parse_int(v)) value = *i;
-      else return fail("expected an integer, got " + describe(v));
+      else return fail(not_an_integer(v));
       break;
     case ParamType::kDouble:
       if (auto d = parse_number(v)) value = *d;
-      else return fail("expected a number, got " + describe(v));
+      else return fail(not_a_number(v));
       break;
     case ParamType::kString:
       if (v.IsScalar()) value = v.Scalar();
@@ -250,10 +273,10 @@ Converted convert_param(const YAML::Node& v, const ParamSpec& spec) {
         const std::string at = "element " + std::to_string(i + 1) + ": ";
         if (spec.type == ParamType::kDoubleList) {
           if (auto d = parse_number(e)) doubles.push_back(*d);
-          else return fail(at + "expected a number, got " + describe(e));
+          else return fail(at + not_a_number(e));
         } else if (spec.type == ParamType::kIntList) {
           if (auto n = parse_int(e)) ints.push_back(*n);
-          else return fail(at + "expected an integer, got " + describe(e));
+          else return fail(at + not_an_integer(e));
         } else {
           if (e.IsScalar()) strings.push_back(e.Scalar());
           else return fail(at + "expected a string, got " + describe(e));

@@ -21,6 +21,12 @@ std::string regular_file_problem(const fs::path& path) {
   return {};
 }
 
+std::string_view without_utf8_bom(std::string_view text) {
+  constexpr std::string_view kBom = "\xEF\xBB\xBF";
+  if (text.substr(0, kBom.size()) == kBom) text.remove_prefix(kBom.size());
+  return text;
+}
+
 std::string read_file_bytes(const fs::path& path) {
   if (const std::string why = regular_file_problem(path); !why.empty()) throw InputError(path, why);
   std::error_code ec;

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace dirtflow::stages {
 
@@ -27,6 +28,10 @@ inline constexpr std::uintmax_t kMaxReadFileBytes = 64u << 20;
 /// when it is missing, a folder, not a regular file (a FIFO would block the read), larger, or
 /// unreadable.
 std::string read_file_bytes(const std::filesystem::path& path);
+
+/// `text` without a leading UTF-8 byte order mark, which some Windows editors write at the start
+/// of a text file (it would otherwise be part of the first line's first word).
+std::string_view without_utf8_bom(std::string_view text);
 
 /// Why `path` cannot be read as a file ("is a folder, ...", "is not a regular file ..."), or ""
 /// for a regular file. Checked before opening, so a FIFO never blocks the reader.

@@ -24,8 +24,8 @@ bool parse_double(const std::string& s, double& v) {
 }  // namespace
 
 std::vector<IndexEntry> read_database_index(const fs::path& path, const DatabaseIndexOptions& options) {
-  const std::string text = read_file_bytes(path);
-  std::istringstream in(text);
+  const std::string bytes = read_file_bytes(path);
+  std::istringstream in{std::string(without_utf8_bom(bytes))};
   std::string raw;
   int n = 0;
   fs::path folder;

@@ -29,9 +29,9 @@ std::string_view trim(std::string_view s) {
 
 // Splits a list file into (line number, content) of its non-comment, non-blank lines.
 std::vector<std::pair<int, std::string>> content_lines(const fs::path& path) {
-  const std::string text = read_file_bytes(path);
+  const std::string bytes = read_file_bytes(path);
   std::vector<std::pair<int, std::string>> out;
-  std::istringstream in(text);
+  std::istringstream in{std::string(without_utf8_bom(bytes))};
   std::string line;
   int n = 0;
   while (std::getline(in, line)) {

@@ -321,6 +321,23 @@ TEST_F(CliTest, UsageErrorsExit2) {
   EXPECT_THAT(r.output, HasSubstr("/nonexistent/graph.yaml"));
 }
 
+TEST_F(CliTest, AnUnknownOrMissingSubcommandListsTheSubcommands) {
+  Result r = dirtflow("frobnicate");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("dirtflow: unknown subcommand 'frobnicate'; subcommands: run, "
+                                  "validate, plugins, describe"));
+  r = dirtflow("--log-level warn valdiate g.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("unknown subcommand 'valdiate' (did you mean 'validate'?)"));
+  r = dirtflow("");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("dirtflow: no subcommand given; subcommands: run, validate"));
+  // A misplaced option is still CLI11's to name.
+  r = dirtflow("--threads 2 run g.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--threads"));
+}
+
 TEST_F(CliTest, CommandLineValuesAreCheckedLikeTheGraphFile) {
   const std::string graph = write("g.yaml", kGoodGraph);
   const std::string out = " --out " + (dir_ / "out").string();

@@ -412,6 +412,27 @@ nodes:
   expect_error(d, "node 'threshold': parameter 'dirt_threshold': 1.5 is above the maximum 1", 6, 30);
 }
 
+TEST_F(GraphTest, NumbersNoTypeHoldsAreOutOfRangeNotMisspelt) {
+  const auto d = errors(yaml(R"(
+source: {plugin: synthetic_scene}
+nodes:
+  - name: segment
+    plugin: ground_ransac
+    params: {inlier_distance: 1e400, iterations: 99999999999999999999}
+)"));
+  ASSERT_EQ(d.size(), 2u) << dump(d);
+  expect_error(d, "parameter 'inlier_distance': '1e400' is out of range for a number", 5, 31);
+  expect_error(d, "parameter 'iterations': '99999999999999999999' is out of range for an integer (64 bits)",
+               5, 50);
+  const auto set = errors(yaml(R"(
+source: {plugin: synthetic_scene}
+nodes:
+  - {name: segment, plugin: ground_ransac}
+)"), {parse_override("segment.inlier_distance=-1e400")});
+  ASSERT_EQ(set.size(), 1u) << dump(set);
+  EXPECT_THAT(set[0].str(), HasSubstr("'-1e400' is out of range for a number"));
+}
+
 TEST_F(GraphTest, ParamWrongType) {
   const auto d = errors(yaml(R"(
 source: {plugin: synthetic_scene}

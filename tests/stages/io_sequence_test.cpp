@@ -282,6 +282,19 @@ TEST(IoSequence, ListsAndImagesThatAreNotRegularFilesOrTooLargeAreRefused) {
                            "more than " + std::to_string(kMaxReadFileBytes));
 }
 
+TEST(IoSequence, AByteOrderMarkBeforeTheFirstLineIsSkipped) {
+  TempDir dir;
+  const fs::path folder = write_sequence(dir);
+  for (const char* list : {"rgb.txt", "depth.txt", "groundtruth.txt"})
+    write_text(folder / list, "\xEF\xBB\xBF" + testing::read_text(folder / list));
+  SequenceFolderReader r(folder);
+  RgbdSample s;
+  int frames = 0;
+  while (r.next(s)) ++frames;
+  EXPECT_EQ(frames, 3);
+  EXPECT_EQ(r.report().skipped, 0u);
+}
+
 TEST(IoSequence, OptionsValidate) {
   ReaderOptions o;
   EXPECT_EQ(o.validate(), "");
@@ -334,6 +347,11 @@ TEST(IoSequence, DatabaseIndex) {
   EXPECT_EQ(g.rows, 200);
   EXPECT_NEAR(g.origin.x(), -4.0, 1e-12);
   EXPECT_NEAR(g.origin.y(), -9.5, 1e-12);
+
+  // A byte order mark before the first line (Windows editors) is not part of the folder name.
+  write_text(dir / "bom.txt", "\xEF\xBB\xBF" + dir.path().string() + "\n1\nseq 0 0\n");
+  ASSERT_EQ(read_database_index(dir / "bom.txt").size(), 1u);
+  EXPECT_EQ(read_database_index(dir / "bom.txt")[0].path, dir / "seq");
 
   const std::string idx = (dir / "bad.txt").string();
   write_text(dir / "bad.txt", dir.path().string() + "\n3\ncarpet-food 1.0 -4.5\n");

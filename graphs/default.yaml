@@ -10,7 +10,7 @@
 #                                   +-> lines -----------------+
 #                                   +-> mosaic (picture of the floor)
 name: default
-description: dirtflow's default dirt detector (subsampled RANSAC, closed-form warp, hole-free floor mask, anti-aliased phase-only saliency, local sigma normalisation, line removal, filled footprints, undecided fringe cells)
+description: dirtflow's default dirt detector (subsampled RANSAC, closed-form warp, hole-free floor mask, anti-aliased phase-only saliency, local sigma normalisation, line removal of edge-aligned segments, filled footprints, undecided fringe cells)
 threads: 0          # all cores
 max_in_flight: 4    # frames in the pipeline at once: enough to keep 2 cores busy
 
@@ -58,11 +58,20 @@ nodes:
   # Line removal beside the saliency branch. Lower Canny thresholds than the
   # reference (40/90 vs 90/170) find the faint tile grooves and plank seams of the
   # far field too; at least 60 px (20 cm) long, so the edges of a 6 cm item never
-  # make a line; 7 px wide.
+  # make a line; 7 px wide. Only segments with edges perpendicular to them along at
+  # least half their length are lines (min_alignment 0.5): on granite, roughcast
+  # and other busy floors Canny marks edges everywhere and the Hough transform
+  # chains them into hundreds of random segments that painted out most of the
+  # floor and the dirt on it. Measured on the photographic tuning floors
+  # (benchmarks/results/photo_floors, T_d 0.15): IPA R 0.889 / P 0.608, 80.5 % of
+  # the items, 2.18 false alarms per m2, against R 0.843 / P 0.602, 74.2 %, 1.92
+  # without the test; at equal false alarms 5-6 points more of the items (T_d
+  # 0.25: 72.3 % vs 66.9 % at 0.30 per m2); 0.7 measured the same as 0.5.
+  # Procedural floors unchanged (R 0.882 / P 0.565 / 80.1 % vs 0.882 / 0.574 / 80.1 %).
   - name: lines
     plugin: hough_line_mask
     after: [warp]
-    params: {canny_low: 40.0, canny_high: 90.0, votes: 80, min_length_px: 60.0, max_gap_px: 10.0, thickness_px: 7}
+    params: {canny_low: 40.0, canny_high: 90.0, votes: 80, min_length_px: 60.0, max_gap_px: 10.0, thickness_px: 7, min_alignment: 0.5}
 
   # T_d = 0.15 (3.75 sigma); external contours only; every blob counts (the
   # local normalisation already rejects isolated noise; 1 vs 4 px: same or better).

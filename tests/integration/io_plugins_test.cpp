@@ -567,7 +567,8 @@ TEST_F(IoPluginsTest, EvalIntoALockedOutputFolderIsRefusedAtOnce) {
   const int held = ::open((out / ".dirtflow.lock").c_str(), O_RDWR | O_CREAT, 0644);
   ASSERT_GE(held, 0);
   ASSERT_EQ(::flock(held, LOCK_EX | LOCK_NB), 0);
-  const Cli r = dirtflow_cli("eval --synthetic --floors kitchen --groups food --frames 2 --no-plots --out " +
+  const Cli r = dirtflow_cli("eval --graph " + (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/default.yaml").string() +
+                             " --synthetic --floors kitchen --groups food --frames 2 --no-plots --out " +
                              out.string());
   ::close(held);
   EXPECT_EQ(r.exit_code, 2) << r.output;

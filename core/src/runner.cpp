@@ -377,9 +377,18 @@ RunStats GraphRunner::run() {
   }
   const double wall = seconds_since(start);
 
-  // finish(): nodes in topological order, so a sink sees its upstream finished.
+  // finish(): nodes in topological order, so a sink sees its upstream finished. A run that
+  // broke down (source error, stop, abort) before any frame got through has nothing to write:
+  // its sinks would replace the outputs of an earlier run in the same folder with empty ones.
   std::vector<std::string> finish_errors;
+  const bool broke_down = !m.source_error.empty() || !m.abort_reason.empty() ||
+                          m.context.stop_requested;
+  const bool nothing_to_write = broke_down && m.done == 0;
+  if (nothing_to_write)
+    finish_errors.push_back(
+        "no frame was processed: outputs not written (the files of an earlier run are kept)");
   for (auto& rt : m.nodes) {
+    if (nothing_to_write) break;
     try {
       rt->node->finish();
     } catch (const std::exception& e) {

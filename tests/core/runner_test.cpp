@@ -149,6 +149,26 @@ TEST_F(RunnerTest, SourceFailureEndsTheRunWithAnErrorAndKeepsTheAccounting) {
   EXPECT_EQ(seen(runner, "order").size(), 30u);  // finish() still ran
 }
 
+// A source that fails before its first frame leaves nothing to write: no node's finish() runs,
+// so the writers cannot replace an earlier run's outputs with empty ones.
+TEST_F(RunnerTest, SourceFailingBeforeTheFirstFrameWritesNothing) {
+  const GraphConfig graph = GraphBuilder(registry_)
+                                .source("test_counter", {{"frames", std::int64_t(100)},
+                                                         {"fail_after", std::int64_t(0)}})
+                                .node("order", "test_order", {}, {"source"})
+                                .threads(2)
+                                .build();
+  GraphRunner runner(graph, {});
+  const RunStats stats = runner.run();
+  EXPECT_EQ(stats.frames_in, 0u);
+  EXPECT_EQ(stats.frames_done, 0u);
+  ASSERT_EQ(stats.errors.size(), 2u);
+  EXPECT_THAT(stats.errors[0], ::testing::HasSubstr("counter broke down"));
+  EXPECT_EQ(stats.errors[1],
+            "no frame was processed: outputs not written (the files of an earlier run are kept)");
+  EXPECT_FALSE(runner.context().scene.has("order.seen"));  // finish() did not run
+}
+
 TEST_F(RunnerTest, StopRequestFromAnotherThreadDrainsTheGraph) {
   const GraphConfig graph = GraphBuilder(registry_)
                                 .source("test_counter", {{"frames", std::int64_t(1000000)}})

@@ -581,6 +581,11 @@ TEST_F(IoPluginsTest, EvalIntoALockedOutputFolderIsRefusedAtOnce) {
 
 // A PNG whose header says width x height, followed by one byte of image data: enough for a
 // decoder to read the header, nothing to decode.
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 std::string png_claiming(std::uint32_t width, std::uint32_t height) {
   auto crc32 = [](const std::string& bytes) {
     std::uint32_t c = 0xffffffffu;
@@ -616,11 +621,20 @@ TEST_F(IoPluginsTest, AnImageDeclaringTooManyPixelsIsNotDecoded) {
   std::ofstream(first_rgb, std::ios::binary) << png_claiming(30000, 30000);
   const fs::path out = g_data->root / "out_huge_image";
   const std::string graph = (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string();
-  Cli r = dirtflow_cli("run " + graph + " --input " + folder.string() + " --out " + out.string() +
-                       " --quiet");
+  // An earlier, good run into the same folder: its map must survive the failed run.
+  fs::remove_all(out);
+  Cli r = dirtflow_cli("run " + graph + " --input " + g_data->folder.string() + " --out " +
+                       out.string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string good_map = read_file(out / "dirt_map.pgm");
+  ASSERT_FALSE(good_map.empty());
+  r = dirtflow_cli("run " + graph + " --input " + folder.string() + " --out " + out.string() +
+                   " --quiet");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr(first_rgb.string() + ": the image header declares more pixels "
                                   "than the limit (OPENCV_IO_MAX_IMAGE_PIXELS=100000000)"));
+  EXPECT_THAT(r.output, HasSubstr("no frame was processed: outputs not written"));
+  EXPECT_EQ(read_file(out / "dirt_map.pgm"), good_map);
   // A limit the user sets stays: here one below a 320x240 frame.
   r = dirtflow_cli("run " + graph + " --input " + g_data->folder.string() + " --out " +
                    out.string() + " --quiet", "OPENCV_IO_MAX_IMAGE_PIXELS=1000");

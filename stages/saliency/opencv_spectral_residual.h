@@ -24,7 +24,7 @@
 //
 // Graph node example:
 //   - name: saliency
-//     plugin: opencv_spectral_residual_saliency
+//     plugin: opencv_saliency
 //     params: {resized_width: 64, resized_height: 64}
 #pragma once
 

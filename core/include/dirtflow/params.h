@@ -25,7 +25,7 @@ using ParamValue = std::variant<bool, std::int64_t, double, std::string, std::ve
 std::string format_value(const ParamValue& value);
 
 /// One declared parameter. Build with the named constructors and chain setters:
-///   ParamSpec::real("inlier_distance", 0.05).range(0.001, 1.0).unit("m")
+///   ParamSpec::real("inlier_distance", 0.05).range(0.001, 1.0).unit_of("m")
 ///       .doc("max distance of a floor point from the plane")
 struct ParamSpec {
   std::string name;

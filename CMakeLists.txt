@@ -23,6 +23,9 @@ option(DIRTFLOW_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 # within the noise (interleaved runs: 2398 vs 2418 ms, 2958 vs 3033 ms per 240
 # frames, glibc vs scalable); see README "Performance".
 option(DIRTFLOW_SCALABLE_MALLOC "Replace malloc with oneTBB's scalable allocator in dirtflow" ON)
+# Fuzz targets of the input readers linked with libFuzzer (clang only; the `fuzz` preset,
+# scripts/fuzz.sh). Without it the same targets replay their corpus as plain tests.
+option(DIRTFLOW_FUZZ "Build the fuzz targets with libFuzzer (clang)" OFF)
 
 # Every binary lands in build/bin, every plugin in build/plugins: the engine
 # finds its plugins relative to its own executable, so a build tree runs as is.
@@ -61,6 +64,10 @@ if(DIRTFLOW_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(DIRTFLOW_BUILD_TESTS OR DIRTFLOW_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 if(DIRTFLOW_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -1,0 +1,6 @@
+floor: carpet
+dirt: food
+grid:
+  origin: [-5, -5]
+  size: [200, 200]
+  cell: 0.05

@@ -1,0 +1,3 @@
+source: &s {plugin: synthetic_scene, params: {width: !!int "12"}}
+nodes: [*s]
+sinks: ~

@@ -1,0 +1,2 @@
+source: [plugin: synthetic_scene
+nodes: {

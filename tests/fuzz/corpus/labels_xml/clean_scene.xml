@@ -1,0 +1,2 @@
+<tagset><image><taggedRectangles>
+</taggedRectangles></image></tagset>

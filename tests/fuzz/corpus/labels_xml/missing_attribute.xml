@@ -1,0 +1,7 @@
+<tagset>
+<image>
+<taggedRectangles>
+<taggedRectangle center_x="1" center_y="2" center_z="0" width_x="1.5" width_y="2" width_z="0" height_x="1" height_z="0" text="no height_y" />
+</taggedRectangles>
+</image>
+</tagset>

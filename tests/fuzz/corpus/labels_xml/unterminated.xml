@@ -1,0 +1,2 @@
+<tagset>
+<taggedRectangle center_x="1

@@ -8,6 +8,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -24,6 +25,10 @@ namespace {
 constexpr std::array<const char*, 9> kNumberKeys = {"center_x", "center_y", "center_z",
                                                     "width_x",  "width_y",  "width_z",
                                                     "height_x", "height_y", "height_z"};
+
+// Farthest a label's corner may lie from a rasterised grid's origin, in cells: 5e7 km at 5 cm
+// cells, far beyond any floor.
+constexpr double kMaxLabelCells = 1e15;
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
 
@@ -154,30 +159,58 @@ cv::Mat rasterise_labels(const DirtLabels& labels, const GridSpec& grid, LabelRa
     };
     const Eigen::Vector2d c = to_cell(l.centre);
     const Eigen::Vector2d w = to_cell(l.width_end) - c, h = to_cell(l.height_end) - c;
+    // Finite metres can still be absurd cells (a label 1e300 m away): refused, so that every
+    // count and index below fits its integer type.
+    const Eigen::Vector2d corners[4] = {c - w - h, c + w - h, c + w + h, c - w + h};
+    for (const Eigen::Vector2d& p : corners)
+      if (!(std::abs(p.x()) <= kMaxLabelCells && std::abs(p.y()) <= kMaxLabelCells))
+        throw std::invalid_argument("rasterise_labels: label '" + l.text +
+                                    "' lies too far from the grid (more than " +
+                                    format_double(kMaxLabelCells) + " cells)");
     auto mark = [&](const Eigen::Vector2d& p) {
-      const int col = static_cast<int>(std::floor(p.x())), row = static_cast<int>(std::floor(p.y()));
-      if (grid.contains(col, row)) touched.at<uint8_t>(row, col) = 1;
+      // Compared as doubles: a point far outside the grid does not fit an int.
+      if (p.x() >= 0 && p.x() < grid.cols && p.y() >= 0 && p.y() < grid.rows)
+        touched.at<uint8_t>(static_cast<int>(p.y()), static_cast<int>(p.x())) = 1;
     };
     mark(c);
     if (mode == LabelRaster::ipa_cross) {
-      // Sample both full axes densely enough to hit every cell they cross.
+      // Sample both full axes densely enough to hit every cell they cross: samples i = 0..n,
+      // of which only those that can fall inside the grid are visited (the others mark
+      // nothing), so a label far larger than the grid costs no more than the grid.
       for (const Eigen::Vector2d& axis : {w, h}) {
-        const int n = 2 * static_cast<int>(std::ceil(axis.norm() * 4.0)) + 1;
-        for (int i = 0; i <= n; ++i) mark(c - axis + axis * (2.0 * i / n));
+        const std::int64_t n = 2 * static_cast<std::int64_t>(std::ceil(axis.norm() * 4.0)) + 1;
+        const Eigen::Vector2d start = c - axis, step = axis * (2.0 / n);
+        double lo = 0, hi = static_cast<double>(n);
+        for (int d = 0; d < 2; ++d) {
+          const double size = d == 0 ? grid.cols : grid.rows;
+          if (step(d) == 0) {
+            if (!(start(d) >= 0 && start(d) < size)) hi = -1;
+            continue;
+          }
+          const double t0 = -start(d) / step(d), t1 = (size - start(d)) / step(d);
+          lo = std::max(lo, std::floor(std::min(t0, t1)) - 1);
+          hi = std::min(hi, std::ceil(std::max(t0, t1)) + 1);
+        }
+        for (auto i = static_cast<std::int64_t>(lo); i <= static_cast<std::int64_t>(hi); ++i)
+          mark(c - axis + axis * (2.0 * i / n));
       }
     } else {
       // A cell is touched when the rectangle and the cell square overlap: test by the
       // separating axis theorem on the two rectangle axes and the two grid axes.
-      const Eigen::Vector2d corners[4] = {c - w - h, c + w - h, c + w + h, c - w + h};
       double lo_x = corners[0].x(), hi_x = lo_x, lo_y = corners[0].y(), hi_y = lo_y;
       for (const auto& p : corners) {
         lo_x = std::min(lo_x, p.x()); hi_x = std::max(hi_x, p.x());
         lo_y = std::min(lo_y, p.y()); hi_y = std::max(hi_y, p.y());
       }
-      const int c0 = std::max(0, static_cast<int>(std::floor(lo_x)));
-      const int c1 = std::min(grid.cols - 1, static_cast<int>(std::floor(hi_x)));
-      const int r0 = std::max(0, static_cast<int>(std::floor(lo_y)));
-      const int r1 = std::min(grid.rows - 1, static_cast<int>(std::floor(hi_y)));
+      // The bounding box's cells, clamped to the grid (an empty range when it lies outside).
+      auto first = [](double v, int size) {
+        return v <= 0 ? 0 : v >= size ? size : static_cast<int>(std::floor(v));
+      };
+      auto last = [](double v, int size) {
+        return v < 0 ? -1 : v >= size ? size - 1 : static_cast<int>(std::floor(v));
+      };
+      const int c0 = first(lo_x, grid.cols), c1 = last(hi_x, grid.cols);
+      const int r0 = first(lo_y, grid.rows), r1 = last(hi_y, grid.rows);
       const double wn = w.norm(), hn = h.norm();
       for (int row = r0; row <= r1; ++row) {
         for (int col = c0; col <= c1; ++col) {

@@ -51,7 +51,8 @@ std::optional<LabelRaster> parse_label_raster(std::string_view s);  ///< "filled
 std::string to_string(LabelRaster r);
 
 /// Ground-truth grid (CV_32SC1, grid.rows x grid.cols). Throws std::invalid_argument
-/// for an empty grid or a non-finite label.
+/// for an empty grid, a non-finite label or a label with a corner more than 1e15 cells from
+/// the grid's origin. A label larger than the grid costs no more than the grid.
 cv::Mat rasterise_labels(const DirtLabels& labels, const GridSpec& grid,
                          LabelRaster mode = LabelRaster::filled);
 

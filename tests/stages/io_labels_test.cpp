@@ -3,6 +3,8 @@
 #include "io/labels.h"
 #include "io_test_util.h"
 
+#include <gmock/gmock.h>
+
 namespace dirtflow::stages {
 namespace {
 using testing::expect_error;
@@ -126,6 +128,28 @@ TEST(IoLabels, RasteriseFilledAndCross) {
   EXPECT_EQ(parse_label_raster("ipa_cross"), LabelRaster::ipa_cross);
   EXPECT_EQ(to_string(LabelRaster::filled), "filled");
   EXPECT_THROW(rasterise_labels(labels, GridSpec{}), std::invalid_argument);
+}
+
+TEST(IoLabels, RasteriseLabelsFarLargerOrFartherThanTheGrid) {
+  GridSpec g{Eigen::Vector2d(0, 0), 10, 8, 0.1};
+  // A 2e8 m cross through cell (5, 4): only the cells inside the grid, in no more time.
+  const DirtLabel huge = label(0.55, 0.45, 1e8, 0.45, 0.55, 1e8, "huge");
+  const cv::Mat cross = rasterise_labels({huge}, g, LabelRaster::ipa_cross);
+  EXPECT_EQ(cv::countNonZero(cross), 10 + 8 - 1);
+  EXPECT_EQ(cv::countNonZero(rasterise_labels({huge}, g)), 10 * 8);
+  // Far outside the grid, to either side: nothing.
+  for (const double x : {-1e12, 1e12})
+    for (const LabelRaster mode : {LabelRaster::filled, LabelRaster::ipa_cross})
+      EXPECT_EQ(cv::countNonZero(rasterise_labels({label(x, x, x + 0.1, x, x, x + 0.1, "far")}, g, mode)), 0);
+  // Finite metres, but more cells than any count holds.
+  for (const LabelRaster mode : {LabelRaster::filled, LabelRaster::ipa_cross}) {
+    try {
+      rasterise_labels({label(0.5, 0.5, 0.6, 0.5, 0.5, 3e55, "pencil")}, g, mode);
+      ADD_FAILURE() << "expected std::invalid_argument";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("label 'pencil' lies too far from the grid"));
+    }
+  }
 }
 
 TEST(IoLabels, GridCoveringPointsAndLabels) {

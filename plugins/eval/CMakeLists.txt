@@ -10,5 +10,6 @@ dirtflow_plugin(eval
        dirtflow::stage_warp dirtflow::stage_segmentation dirtflow::stage_mosaic dirtflow::stage_io
        dirtflow::stage_synth CLI11::CLI11)
 # The photo floor catalogue's default location: this source tree.
-target_compile_definitions(dirtflow_plugin_eval PRIVATE DIRTFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(dirtflow_plugin_eval PRIVATE DIRTFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  DIRTFLOW_VERSION="${PROJECT_VERSION}")  # part of a sharded study's identity
 target_include_directories(dirtflow_plugin_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -4,6 +4,8 @@
 //                 (--input index|folder|bag ... | --synthetic [--floors a,b] [--groups x,y]
 //                  [--frames N] [--seeds 1,2])
 //                 --out DIR [--thresholds 0.10,0.15,...] [--fixed-threshold 0.15] [--jobs N]
+//                 [--set node.param=v ...] [--sweep node.param=v1,v2,... ...] [--shard K/N]
+//   dirtflow eval merge SHARD_DIR... --out DIR [--no-plots]
 //
 // Per graph, the dirt_threshold and dirt_map nodes are replaced by one multi_threshold_map
 // node configured from their parameters and the T_d list, sinks are dropped, and the graph
@@ -12,6 +14,17 @@
 // of stages/eval; outputs in --out: curves.csv, objects.csv, scenes.csv, items.csv,
 // eval.json, summary.md, <graph>/<scene>/*.map (the 2012 files), <graph>/<scene>/map.png,
 // and the plots (plots/*.png, drawn by plot_eval.py with python3-matplotlib).
+//
+// --sweep makes graph variants without editing a graph file: every combination of the values
+// of every --sweep (crossed, the first one slowest), each loaded and validated like a --set,
+// named `<graph>[node.param=v,...]`. The study is the (variant, scene) tasks; --shard K/N runs
+// block K of N of them (stages/eval/eval_shard.h) and writes only eval_shard.json (every
+// scene's counters, and the study's identity: the graph files' content hashes, --set,
+// --sweep, the T_d list, the scenes, the tool's version and build ids) plus the scenes' map
+// files; `eval merge` checks the shards make one whole study and writes what one run writes.
+// A shard exits 0 once its file is written, even when scenes were not counted (the merge
+// reports them and exits 1, as one run would), so a batch scheduler's "after ok" means "the
+// shard ran".
 #include <dirtflow/graph.h>
 #include <dirtflow/log.h>
 #include <dirtflow/output_lock.h>
@@ -21,6 +34,8 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <elf.h>
+#include <link.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,7 +44,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -39,6 +57,7 @@
 #include "common/plugin_support.h"
 #include "common/slots.h"
 #include "eval/eval_report.h"
+#include "eval/eval_shard.h"
 #include "io/atomic_file.h"
 #include "io/config_files.h"
 #include "io/database_index.h"
@@ -74,7 +93,14 @@ struct EvalGraph {
   GraphConfig config;  ///< with multi_threshold_map, no sinks
   stages::GraphEval eval;
   stages::LabelRaster raster = stages::LabelRaster::filled;
-  std::vector<ParamOverride> overrides;  ///< --set, for a source chosen per scene
+  std::vector<ParamOverride> overrides;  ///< --set and the variant's --sweep values
+};
+
+// One --sweep: a parameter and its values.
+struct Sweep {
+  std::string arg;  ///< the whole argument, for messages
+  std::string key;  ///< node.param
+  std::vector<std::string> values;
 };
 
 std::vector<std::string> split_list(const std::string& s) {
@@ -105,6 +131,100 @@ std::vector<double> parse_thresholds(const std::string& text) {
   }
   if (out.empty()) throw std::invalid_argument("--thresholds: empty list");
   return out;
+}
+
+// "node.param=v1,v2,...": the values split at commas outside brackets, so that a list value
+// ("grid_origin=[0, 1],[2, 3]") stays whole.
+Sweep parse_sweep(const std::string& arg) {
+  Sweep sw;
+  sw.arg = arg;
+  const auto eq = arg.find('=');
+  if (eq == std::string::npos || eq == 0 || arg.substr(0, eq).find('.') == std::string::npos)
+    throw std::invalid_argument("--sweep '" + arg + "': expected node.param=v1,v2,...");
+  sw.key = arg.substr(0, eq);
+  const std::string list = arg.substr(eq + 1);
+  std::string item;
+  int depth = 0;
+  auto flush = [&] {
+    const auto a = item.find_first_not_of(" \t"), b = item.find_last_not_of(" \t");
+    const std::string v = a == std::string::npos ? std::string() : item.substr(a, b - a + 1);
+    if (v.empty()) throw std::invalid_argument("--sweep '" + arg + "': empty value");
+    if (std::find(sw.values.begin(), sw.values.end(), v) != sw.values.end())
+      throw std::invalid_argument("--sweep '" + arg + "': value '" + v + "' given twice");
+    sw.values.push_back(v);
+    item.clear();
+  };
+  for (char c : list) {
+    if (c == '[' || c == '{') ++depth;
+    if (c == ']' || c == '}') --depth;
+    if (c == ',' && depth == 0)
+      flush();
+    else
+      item += c;
+  }
+  flush();
+  return sw;
+}
+
+std::string fnv1a64(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::string file_hash(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::invalid_argument("cannot read " + file.string());
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return fnv1a64(ss.str());
+}
+
+// The GNU build id of the dirtflow program and of every libdirtflow* library loaded (core and
+// plugins): two shards of one study must run the same code, and a build id changes with it.
+nlohmann::json build_ids() {
+  std::map<std::string, std::string> ids;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, std::size_t, void* data) -> int {
+        const std::string path = info->dlpi_name ? info->dlpi_name : "";
+        std::string name = path.empty() ? "dirtflow" : fs::path(path).filename().string();
+        if (!path.empty() && name.rfind("libdirtflow", 0) != 0) return 0;
+        if (path.empty()) {  // the program itself: name it after its file
+          std::error_code ec;
+          const auto exe = fs::read_symlink("/proc/self/exe", ec);
+          if (!ec) name = exe.filename().string();
+        }
+        std::string id = "unknown";
+        for (int i = 0; i < info->dlpi_phnum; ++i) {
+          const ElfW(Phdr)& ph = info->dlpi_phdr[i];
+          if (ph.p_type != PT_NOTE) continue;
+          const char* p = reinterpret_cast<const char*>(info->dlpi_addr + ph.p_vaddr);
+          const char* end = p + ph.p_memsz;
+          while (p + sizeof(ElfW(Nhdr)) <= end) {
+            const auto* note = reinterpret_cast<const ElfW(Nhdr)*>(p);
+            const char* note_name = p + sizeof(ElfW(Nhdr));
+            const char* desc = note_name + ((note->n_namesz + 3) & ~3u);
+            if (desc + note->n_descsz > end) break;
+            if (note->n_type == NT_GNU_BUILD_ID && note->n_namesz == 4 &&
+                std::memcmp(note_name, "GNU", 4) == 0) {
+              static const char* kHex = "0123456789abcdef";
+              id.clear();
+              for (std::size_t b = 0; b < note->n_descsz; ++b) {
+                const auto byte = static_cast<unsigned char>(desc[b]);
+                id += kHex[byte >> 4];
+                id += kHex[byte & 15];
+              }
+            }
+            p = desc + ((note->n_descsz + 3) & ~3u);
+          }
+        }
+        (*static_cast<std::map<std::string, std::string>*>(data))[name] = id;
+        return 0;
+      },
+      &ids);
+  return ids;
 }
 
 const ParamSpec* find_param(const PluginSpec& spec, const std::string& name) {
@@ -436,9 +556,151 @@ std::vector<SceneJob> input_jobs(const std::vector<std::string>& inputs) {
   return jobs;
 }
 
+// What a scene's results depend on, for the study's identity. Input files are known by their
+// absolute path and size (a bag is gigabytes: no hash); a photographic floor by its image's
+// content.
+nlohmann::json scene_identity(const SceneJob& job) {
+  nlohmann::json s{{"name", job.name}};
+  if (job.synthetic) {
+    s["floor"] = job.floor;
+    s["dirt"] = job.dirt;
+    s["seed"] = job.seed;
+    s["frames"] = job.frames;
+    if (job.photo)
+      s["photo"] = {{"name", job.photo->name},
+                    {"image_hash", file_hash(job.photo->image)},
+                    {"width_m", job.photo->width_m},
+                    {"material", stages::to_string(job.photo->material)}};
+  } else {
+    s["input"] = fs::absolute(job.path).lexically_normal().string();
+    std::error_code ec;
+    if (fs::is_regular_file(job.path, ec)) s["bytes"] = fs::file_size(job.path, ec);
+    if (job.entry) s["offset"] = {job.entry->offset.x(), job.entry->offset.y()};
+    if (!job.problem.empty()) s["problem"] = job.problem;
+  }
+  return s;
+}
+
 fs::path write_out(const fs::path& out, const std::string& name, const std::string& text) {
   stages::write_file_atomically(out / name, text);
   return out / name;
+}
+
+// What a study writes, from its graphs' scene results: the CSVs, eval.json, summary.md (also
+// printed) and the plots. Returns the exit code: 1 when some scene was not counted.
+int write_report(const fs::path& out_dir, std::vector<stages::GraphEval> results, bool no_plots,
+                 const std::string& timing) {
+  for (auto& g : results) stages::accumulate(g);
+  write_out(out_dir, "curves.csv", stages::curves_csv(results));
+  write_out(out_dir, "objects.csv", stages::objects_csv(results));
+  write_out(out_dir, "scenes.csv", stages::scenes_csv(results));
+  write_out(out_dir, "items.csv", stages::items_csv(results));
+  write_out(out_dir, "eval.json", stages::eval_json(results));
+  const std::string summary = stages::summary_markdown(results);
+  write_out(out_dir, "summary.md", summary);
+
+  int not_counted = 0;
+  for (const auto& g : results)
+    for (const auto& s : g.scenes) not_counted += s.counted ? 0 : 1;
+  std::cout << summary << timing;
+
+  if (!no_plots) {
+    const fs::path script = write_out(out_dir, "plot_eval.py", kPlotScript);
+    const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + out_dir.string() +
+                            "' > '" + (out_dir / "plot.log").string() + "' 2>&1";
+    if (std::system(cmd.c_str()) != 0)
+      std::cerr << "dirtflow eval: plotting failed (is python3-matplotlib installed?), see "
+                << (out_dir / "plot.log").string() << "\n";
+    else
+      std::cout << "plots in " << (out_dir / "plots").string() << "\n";
+  }
+  std::cout << "results in " << out_dir.string() << "\n";
+  if (not_counted > 0) {
+    std::cerr << "dirtflow eval: " << not_counted << " scene run(s) not counted (see summary.md)\n";
+    return kFailure;
+  }
+  return kOk;
+}
+
+// `dirtflow eval merge`: the shards' results, checked to be one whole study, written as one run.
+int run_merge(CommandContext& ctx) {
+  CLI::App app{"Merges the eval_shard.json files of `dirtflow eval --shard K/N` runs into the "
+               "report one run of the whole study writes."};
+  app.name(ctx.program + " eval merge");
+  std::vector<std::string> inputs;
+  std::string out;
+  bool no_plots = false;
+  app.add_option("shards", inputs, "the shards' output folders (or their eval_shard.json files)")
+      ->required();
+  app.add_option("--out,-o", out, "output folder")->required();
+  app.add_flag("--no-plots", no_plots, "skip the PNG plots");
+  std::vector<std::string> args(ctx.args.rbegin(), ctx.args.rend() - 1);  // without "merge"
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kUsage;
+  }
+  std::vector<stages::ShardFile> shards;
+  std::vector<fs::path> folders;
+  std::vector<std::string> problems;
+  for (const auto& in : inputs) {
+    const fs::path file = fs::is_directory(in) ? fs::path(in) / stages::kShardFileName : fs::path(in);
+    try {
+      if (!fs::is_regular_file(file))
+        throw std::invalid_argument(file.string() + ": no shard file (did that shard finish?)");
+      std::ifstream f(file, std::ios::binary);
+      std::stringstream ss;
+      ss << f.rdbuf();
+      if (!f) throw std::invalid_argument(file.string() + ": cannot read");
+      shards.push_back(stages::read_shard_json(ss.str(), file.string()));
+      folders.push_back(file.parent_path());
+    } catch (const std::exception& e) {
+      problems.push_back(e.what());
+    }
+  }
+  // With a file missing or unreadable, the merge of the others still says which tasks are
+  // missing, and from which shard.
+  std::vector<stages::GraphEval> results;
+  if (!shards.empty()) {
+    try {
+      results = stages::merge_shards(shards);
+    } catch (const stages::MergeError& e) {
+      problems.insert(problems.end(), e.problems().begin(), e.problems().end());
+    }
+  }
+  if (!problems.empty()) {
+    std::cerr << "dirtflow eval merge: the shards do not make one whole study; nothing written:\n";
+    for (const auto& p : problems) std::cerr << "  " << p << "\n";
+    return kUsage;
+  }
+  const fs::path out_dir(out);
+  std::optional<OutputFolderLock> lock;
+  try {
+    lock.emplace(out_dir);
+  } catch (const OutputFolderBusy& e) {
+    std::cerr << "dirtflow eval merge: " << e.what() << "\n";
+    return kUsage;
+  }
+  // The scenes' own files (.map, map.png) from each shard's folder, as one run has them.
+  std::size_t runs = 0;
+  try {
+    for (std::size_t i = 0; i < shards.size(); ++i)
+      for (const auto& t : shards[i].tasks) {
+        ++runs;
+        const fs::path rel = fs::path(shards[i].graphs[t.graph].name) / shards[i].scenes[t.scene];
+        const fs::path from = folders[i] / rel, to = out_dir / rel;
+        std::error_code ec;
+        if (!fs::is_directory(from) || fs::equivalent(from, to, ec)) continue;
+        fs::create_directories(to);
+        fs::copy(from, to, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+      }
+  } catch (const std::exception& e) {
+    std::cerr << "dirtflow eval merge: cannot copy a scene's files: " << e.what() << "\n";
+    return kFailure;
+  }
+  const std::string timing = "\n" + std::to_string(runs) + " scene runs from " +
+                             std::to_string(shards.size()) + " shard(s) merged\n";
+  return write_report(out_dir, std::move(results), no_plots, timing);
 }
 
 int run_eval(CommandContext& ctx) {
@@ -448,7 +710,8 @@ int run_eval(CommandContext& ctx) {
   std::string floors_text, groups_text, seeds_text = "1", log_level = "warn";
   std::string photo_set, catalogue = std::string(DIRTFLOW_SOURCE_DIR) + "/stages/synth/photo_floors.yaml";
   std::string textures = std::getenv("DIRTFLOW_TEXTURES") ? std::getenv("DIRTFLOW_TEXTURES") : "data/textures";
-  std::vector<std::string> compare, inputs, sets;
+  std::vector<std::string> compare, inputs, sets, sweep_args;
+  std::string shard_text;
   bool synthetic = false, no_plots = false, no_maps = false, no_pictures = false;
   double fixed = -1;
   long long frames = 0;
@@ -475,10 +738,22 @@ int run_eval(CommandContext& ctx) {
   app.add_option("--jobs,-j", jobs, "scenes at a time (default: cores, 1 thread each)")
       ->check(CLI::Range(1, kMaxThreads));
   app.add_option("--set", sets, "node.param=value for every graph (as in `dirtflow run`)");
+  app.add_option("--sweep", sweep_args,
+                 "node.param=v1,v2,...: one graph variant per value, named <graph>[node.param=v]; "
+                 "several --sweep are crossed");
+  app.add_option("--shard", shard_text,
+                 "K/N: run block K of N of the (variant, scene) tasks and write only eval_shard.json "
+                 "(then `dirtflow eval merge`)");
   app.add_option("--log-level", log_level, "engine log level")->capture_default_str();
   app.add_flag("--no-plots", no_plots, "skip the PNG plots");
   app.add_flag("--no-maps", no_maps, "skip the .map files");
   app.add_flag("--no-pictures", no_pictures, "skip the map pictures");
+  app.footer(
+      "\n" + ctx.program +
+      " eval merge SHARD_DIR... --out DIR [--no-plots]: checks that the shards' eval_shard.json "
+      "files make one whole study and writes what one run would (see `" + ctx.program +
+      " eval merge --help`)\n");
+  if (!ctx.args.empty() && ctx.args.front() == "merge") return run_merge(ctx);
   std::vector<std::string> args(ctx.args.rbegin(), ctx.args.rend());
   try {
     app.parse(args);
@@ -494,10 +769,23 @@ int run_eval(CommandContext& ctx) {
   Registry& registry = ctx.loader.registry();
 
   std::vector<double> thresholds;
+  std::optional<stages::ShardSpec> shard;
+  std::vector<Sweep> sweeps;
   try {
     thresholds = parse_thresholds(thresholds_text);
     if (fixed != -1 && !(fixed >= 0 && fixed <= 1))
       throw std::invalid_argument("--fixed-threshold must be in [0, 1]");
+    if (!shard_text.empty()) shard = stages::parse_shard(shard_text);
+    for (const auto& a : sweep_args) {
+      sweeps.push_back(parse_sweep(a));
+      for (std::size_t i = 0; i + 1 < sweeps.size(); ++i)
+        if (sweeps[i].key == sweeps.back().key)
+          throw std::invalid_argument("--sweep '" + a + "': " + sweeps[i].key + " is swept twice");
+      for (const auto& set : sets)
+        if (set.rfind(sweeps.back().key + "=", 0) == 0)
+          throw std::invalid_argument("--sweep '" + a + "': " + sweeps.back().key +
+                                      " is also given by --set '" + set + "'");
+    }
   } catch (const std::invalid_argument& e) {
     std::cerr << "dirtflow eval: " << e.what() << "\n";
     return kUsage;
@@ -559,19 +847,52 @@ int run_eval(CommandContext& ctx) {
     return kUsage;
   }
 
-  // Graphs.
+  // Graphs: every file, and per file every combination of the --sweep values.
   std::vector<std::string> graph_files = compare.empty() ? std::vector<std::string>{graph_file} : compare;
   std::vector<ParamOverride> overrides;
   std::vector<EvalGraph> graphs;
+  nlohmann::json variants = nlohmann::json::array(), graph_hashes = nlohmann::json::array();
+  std::vector<std::string> diagnostics;  // every problem of every variant, each once
   try {
     for (const auto& s : sets) overrides.push_back(parse_override(s));
+    std::size_t combos = 1;
+    for (const auto& sw : sweeps) combos *= sw.values.size();
     for (const auto& file : graph_files) {
-      // With --input the source is replaced per scene and takes the `source.*` overrides then.
-      graphs.push_back(make_eval_graph(
-          load_graph_file(file, ctx.loader, synthetic ? overrides : without_source_overrides(overrides)),
-          registry,
-                                       thresholds, fixed == -1 ? std::nullopt : std::optional<double>(fixed)));
-      graphs.back().overrides = overrides;
+      graph_hashes.push_back({{"file", file}, {"hash", file_hash(file)}});
+      for (std::size_t c = 0; c < combos; ++c) {
+        std::vector<ParamOverride> variant = overrides;
+        std::vector<std::pair<std::string, std::string>> swept;  // (override text, its --sweep)
+        std::string suffix;
+        for (std::size_t i = 0, rest = c, span = combos; i < sweeps.size(); ++i) {
+          span /= sweeps[i].values.size();  // the first sweep varies slowest
+          const std::string text = sweeps[i].key + "=" + sweeps[i].values[rest / span];
+          rest %= span;
+          variant.push_back(parse_override(text));
+          swept.emplace_back(text, sweeps[i].arg);
+          suffix += (suffix.empty() ? "" : ",") + text;
+        }
+        try {
+          // With --input the source is replaced per scene and takes the `source.*` overrides then.
+          EvalGraph g = make_eval_graph(
+              load_graph_file(file, ctx.loader, synthetic ? variant : without_source_overrides(variant)),
+              registry, thresholds, fixed == -1 ? std::nullopt : std::optional<double>(fixed));
+          if (!suffix.empty()) g.eval.graph += "[" + suffix + "]";
+          g.overrides = variant;
+          nlohmann::json v{{"name", g.eval.graph}, {"file", file}, {"sweep", nlohmann::json::array()}};
+          for (const auto& [text, arg] : swept) v["sweep"].push_back(text);
+          variants.push_back(std::move(v));
+          graphs.push_back(std::move(g));
+        } catch (const ConfigError& e) {
+          for (Diagnostic d : e.diagnostics()) {
+            // An error about a swept value names the --sweep it came from.
+            for (const auto& [text, arg] : swept)
+              if (d.where.file == "--set '" + text + "'")
+                d.where.file = "--sweep '" + arg + "' (value " + text.substr(text.find('=') + 1) + ")";
+            if (std::find(diagnostics.begin(), diagnostics.end(), d.str()) == diagnostics.end())
+              diagnostics.push_back(d.str());
+          }
+        }
+      }
     }
   } catch (const ConfigError& e) {
     for (const auto& d : e.diagnostics()) std::cerr << d.str() << "\n";
@@ -580,11 +901,41 @@ int run_eval(CommandContext& ctx) {
     std::cerr << "dirtflow eval: " << e.what() << "\n";
     return kUsage;
   }
+  if (!diagnostics.empty()) {
+    for (const auto& d : diagnostics) std::cerr << d << "\n";
+    return kUsage;
+  }
   for (std::size_t i = 0; i < graphs.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (graphs[i].eval.graph == graphs[j].eval.graph) graphs[i].eval.graph += "_" + std::to_string(i);
 
-  // Run: (graph, scene) tasks, `jobs` at a time, each scene single-threaded by default.
+  // The study's identity: what the results depend on, compared by the merge.
+  nlohmann::json study;
+  try {
+    nlohmann::json scenes = nlohmann::json::array(), input_hashes = nlohmann::json::array();
+    for (const auto& job : scene_jobs) scenes.push_back(scene_identity(job));
+    for (const auto& in : inputs)
+      if (fs::is_regular_file(in)) input_hashes.push_back({{"input", in}, {"hash", file_hash(in)}});
+    nlohmann::json thresholds_json = thresholds;
+    study = {{"tool",
+              {{"version", DIRTFLOW_VERSION},
+               {"plugin_abi", std::to_string(kPluginAbiMajor) + "." + std::to_string(kPluginAbiMinor)},
+               {"build_ids", build_ids()}}},
+             {"graph_files", graph_hashes},
+             {"variants", variants},
+             {"set", sets},
+             {"sweep", sweep_args},
+             {"thresholds", thresholds_json},
+             {"fixed_threshold", fixed == -1 ? nlohmann::json() : nlohmann::json(fixed)},
+             {"index_files", input_hashes},
+             {"scenes", scenes}};
+  } catch (const std::exception& e) {
+    std::cerr << "dirtflow eval: " << e.what() << "\n";
+    return kUsage;
+  }
+
+  // Run: the (variant, scene) tasks of this shard (all without --shard), in scene-major order,
+  // `jobs` at a time, each scene single-threaded by default.
   const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
   if (jobs <= 0) jobs = cores;
   const int threads = std::max(1, cores / jobs);
@@ -596,9 +947,11 @@ int run_eval(CommandContext& ctx) {
     std::cerr << "dirtflow eval: " << e.what() << "\n";
     return kUsage;
   }
-  std::vector<std::pair<std::size_t, std::size_t>> tasks;
-  for (std::size_t g = 0; g < graphs.size(); ++g)
-    for (std::size_t s = 0; s < scene_jobs.size(); ++s) tasks.emplace_back(g, s);
+  const std::size_t all_tasks = graphs.size() * scene_jobs.size();
+  const auto [first_task, last_task] = stages::shard_range(shard.value_or(stages::ShardSpec{}), all_tasks);
+  std::vector<std::pair<std::size_t, std::size_t>> tasks;  // (graph, scene)
+  for (std::size_t t = first_task; t < last_task; ++t)
+    tasks.emplace_back(t % graphs.size(), t / graphs.size());
   for (auto& g : graphs) g.eval.scenes.resize(scene_jobs.size());
   Progress progress(isatty(STDERR_FILENO) != 0, tasks.size());
   std::atomic<std::size_t> next{0};
@@ -617,45 +970,40 @@ int run_eval(CommandContext& ctx) {
   for (auto& th : pool) th.join();
   progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  std::vector<stages::GraphEval> results;
-  for (auto& g : graphs) {
-    stages::accumulate(g.eval);
-    results.push_back(g.eval);
-  }
-  write_out(out_dir, "curves.csv", stages::curves_csv(results));
-  write_out(out_dir, "objects.csv", stages::objects_csv(results));
-  write_out(out_dir, "scenes.csv", stages::scenes_csv(results));
-  write_out(out_dir, "items.csv", stages::items_csv(results));
-  write_out(out_dir, "eval.json", stages::eval_json(results));
-  const std::string summary = stages::summary_markdown(results);
-  write_out(out_dir, "summary.md", summary);
-
-  int not_counted = 0;
-  for (const auto& g : results)
-    for (const auto& s : g.scenes) not_counted += s.counted ? 0 : 1;
-  std::cout << summary;
   char timing[160];
   std::snprintf(timing, sizeof timing, "\n%zu scene runs in %.1f s (%d at a time, %d thread(s) each)\n",
                 tasks.size(), wall, jobs, threads);
-  std::cout << timing;
 
-  if (!no_plots) {
-    const fs::path script = write_out(out_dir, "plot_eval.py", kPlotScript);
-    const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + out_dir.string() +
-                            "' > '" + (out_dir / "plot.log").string() + "' 2>&1";
-    if (std::system(cmd.c_str()) != 0)
-      std::cerr << "dirtflow eval: plotting failed (is python3-matplotlib installed?), see "
-                << (out_dir / "plot.log").string() << "\n";
-    else
-      std::cout << "plots in " << (out_dir / "plots").string() << "\n";
+  if (shard) {
+    stages::ShardFile file;
+    file.shard = *shard;
+    file.study = study;
+    for (const auto& g : graphs) file.graphs.push_back({g.eval.graph, g.eval.dirt_thresholds, g.eval.params});
+    for (const auto& job : scene_jobs) file.scenes.push_back(job.name);
+    int not_counted = 0;
+    for (const auto& [gi, si] : tasks) {
+      file.tasks.push_back({gi, si, graphs[gi].eval.scenes[si]});
+      not_counted += graphs[gi].eval.scenes[si].counted ? 0 : 1;
+    }
+    try {
+      write_out(out_dir, stages::kShardFileName, stages::shard_json(file));
+    } catch (const std::exception& e) {
+      std::cerr << "dirtflow eval: " << e.what() << "\n";
+      return kFailure;
+    }
+    std::cout << "shard " << shard->str() << ": " << tasks.size() << " of " << all_tasks
+              << " tasks (" << graphs.size() << " graph variant(s) x " << scene_jobs.size()
+              << " scene(s))" << timing << "results in " << (out_dir / stages::kShardFileName).string()
+              << "\n";
+    if (not_counted > 0)
+      std::cerr << "dirtflow eval: " << not_counted
+                << " scene run(s) not counted; `dirtflow eval merge` will report them\n";
+    return kOk;
   }
-  std::cout << "results in " << out_dir.string() << "\n";
-  if (not_counted > 0) {
-    std::cerr << "dirtflow eval: " << not_counted << " scene run(s) not counted (see summary.md)\n";
-    return kFailure;
-  }
-  return kOk;
+
+  std::vector<stages::GraphEval> results;
+  for (auto& g : graphs) results.push_back(std::move(g.eval));
+  return write_report(out_dir, std::move(results), no_plots, timing);
 }
 
 }  // namespace

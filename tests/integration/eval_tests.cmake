@@ -27,3 +27,13 @@ if(TARGET dirtflow_plugin_eval)
     DIRTFLOW_EXE="$<TARGET_FILE:dirtflow>")
   add_dependencies(eval_multi_map_test dirtflow dirtflow_plugin_eval ${dirtflow_ipa2013_plugins})
 endif()
+
+# `dirtflow eval --shard K/N` + `eval merge` equal one run byte for byte; --sweep variants; the
+# merge's refusals (default label: about 40 s on two cores).
+if(TARGET dirtflow_plugin_eval)
+  dirtflow_gtest(eval_shard_e2e_test SOURCES eval_shard_test.cpp
+    LIBS nlohmann_json::nlohmann_json dirtflow_thirdparty)
+  target_compile_definitions(eval_shard_e2e_test PRIVATE
+    DIRTFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DIRTFLOW_EXE="$<TARGET_FILE:dirtflow>")
+  add_dependencies(eval_shard_e2e_test dirtflow dirtflow_plugin_eval ${dirtflow_ipa2013_plugins})
+endif()

@@ -37,3 +37,13 @@ if(TARGET dirtflow_plugin_eval)
     DIRTFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DIRTFLOW_EXE="$<TARGET_FILE:dirtflow>")
   add_dependencies(eval_shard_e2e_test dirtflow dirtflow_plugin_eval ${dirtflow_ipa2013_plugins})
 endif()
+
+# scripts/eval_slurm.sh on a real single-node Slurm that the test starts and stops (about 30 s).
+# Label `slurm`; skipped (exit 77) where Debian's slurm-wlm and munge are not installed or the
+# test does not run as root.
+if(TARGET dirtflow_plugin_eval)
+  add_test(NAME eval_slurm_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/eval_slurm_test.sh $<TARGET_FILE:dirtflow> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(eval_slurm_test PROPERTIES
+    LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 180 ENVIRONMENT "DIRTFLOW_LOG_LEVEL=warn")
+endif()

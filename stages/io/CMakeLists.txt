@@ -18,6 +18,7 @@ target_link_libraries(dirtflow_io_ros PRIVATE dirtflow_types dirtflow_thirdparty
 dirtflow_stage(io
   SOURCES
     atomic_file.cpp
+    bag_file.cpp
     config_files.cpp
     labels.cpp
     sequence_folder.cpp
@@ -31,5 +32,6 @@ dirtflow_stage(io
     yaml-cpp
     tinyxml2
     nlohmann_json::nlohmann_json
-    rosbag_storage roscpp_serialization rostime cpp_common console_bridge tf2 boost_filesystem)
+    rosbag_storage roscpp_serialization rostime cpp_common console_bridge tf2 boost_filesystem
+    bz2 roslz4)
 target_link_libraries(dirtflow_stage_io PRIVATE dirtflow_io_ros)

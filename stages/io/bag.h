@@ -1,6 +1,7 @@
-// ROS 1 bags (the IPA dirt database, shared/spec/formats.md section 2), read and
-// written without a ROS master through Debian's rosbag_storage. No ROS header is
-// included here; the implementation (ros_bag.cpp) is the only ROS translation unit.
+// ROS 1 bags (the IPA dirt database, shared/spec/formats.md section 2), read through BagFile
+// (bag_file.h: the container, every length and offset checked) and written through Debian's
+// rosbag_storage, without a ROS master. No ROS header is included here; the implementation
+// (ros_bag.cpp) is the only ROS translation unit.
 //
 // BagReader:
 //   - clouds: sensor_msgs/PointCloud2 on options.cloud_topic, organised (height > 1),
@@ -12,9 +13,10 @@
 //     interpolated by tf2. Frame names are compared without a leading '/', so "/map"
 //     and "map" are the same frame. A cloud whose transform is not available is
 //     skipped and counted (or an InputError when strict_transforms).
-//   - chunks: uncompressed, bz2 and lz4 (rosbag_storage decompresses).
-//   - a bag that cannot be opened or is truncated, a bag without the cloud topic or
-//     without tf, or a tf tree without the map frame is an InputError "bag: ...".
+//   - chunks: uncompressed, bz2 and lz4.
+//   - a bag that cannot be opened, is truncated or damaged (bag_file.h lists the checks),
+//     a message whose fields do not fit in it, a bag without the cloud topic or without
+//     tf, or a tf tree without the map frame is an InputError "bag: ...".
 //
 // BagWriter: writes clouds and tf messages (for tests, synthetic data and tools),
 // atomically (temporary file renamed on close()).

@@ -1,12 +1,14 @@
-// The only translation unit with ROS headers (built as C++17, see CMakeLists.txt).
+// The only translation unit with ROS headers (built as C++17, see CMakeLists.txt). Bags are
+// read through BagFile (bag_file.h), which checks the container, and messages are parsed here
+// with every length checked; rosbag_storage only writes.
 #include "io/atomic_file.h"
 #include "io/bag.h"
+#include "io/bag_file.h"
 #include "io/config_files.h"
 #include "io/input_error.h"
 
 #include <geometry_msgs/TransformStamped.h>
 #include <rosbag/bag.h>
-#include <rosbag/view.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2/buffer_core.h>
 #include <tf2/exceptions.h>
@@ -19,6 +21,7 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 // tf/tfMessage (ROS 1 tf, what the IPA database recorded): the same message as
 // tf2_msgs/TFMessage under another datatype name, for BagWriter's legacy_datatype.
@@ -96,6 +99,106 @@ const sensor_msgs::PointField* find_field(const sensor_msgs::PointCloud2& c, con
   return nullptr;
 }
 
+// A serialized ROS message, read field by field (little-endian, as ROS 1 writes), every length
+// checked against what is left before anything is allocated for it: ros::serialization resizes a
+// vector to the length it reads first, so a made-up length of 4e9 would allocate 4e9 elements.
+class WireReader {
+ public:
+  explicit WireReader(BagBytes bytes) : p_(bytes.data), left_(bytes.size), size_(bytes.size) {}
+
+  uint8_t u8() { return *take(1, "a byte"); }
+  uint32_t u32() {
+    const uint8_t* p = take(4, "a 32-bit number");
+    return uint32_t{p[0]} | uint32_t{p[1]} << 8 | uint32_t{p[2]} << 16 | uint32_t{p[3]} << 24;
+  }
+  double f64() {
+    double v;
+    std::memcpy(&v, take(8, "a 64-bit float"), 8);
+    return v;
+  }
+  std::string string(const char* what) {
+    const uint32_t n = u32();
+    const auto* p = reinterpret_cast<const char*>(take(n, what));
+    return std::string(p, n);
+  }
+  ros::Time time(const char* what) {
+    const uint32_t sec = u32(), nsec = u32();
+    if (nsec >= 1000000000u)
+      throw std::runtime_error(std::string(what) + " has " + std::to_string(nsec) + " nanoseconds (>= 1e9)");
+    return ros::Time(sec, nsec);
+  }
+  void header(std_msgs::Header& h) {
+    h.seq = u32();
+    h.stamp = time("the header stamp");
+    h.frame_id = string("the frame_id");
+  }
+  /// A count of elements of at least `min_bytes` each that must fit in what is left.
+  uint32_t count(std::size_t min_bytes, const char* what) {
+    const uint32_t n = u32();
+    if (n > left_ / min_bytes)
+      throw std::runtime_error(std::to_string(n) + " " + what + " (at least " + std::to_string(min_bytes) +
+                               " bytes each) do not fit in the " + std::to_string(left_) +
+                               " bytes left of the message");
+    return n;
+  }
+  void bytes(std::vector<uint8_t>& out, const char* what) {
+    const uint32_t n = u32();
+    const uint8_t* p = take(n, what);
+    out.assign(p, p + n);
+  }
+
+ private:
+  const uint8_t* take(std::size_t n, const char* what) {
+    if (n > left_)
+      throw std::runtime_error(std::string(what) + " of " + std::to_string(n) + " bytes runs past the end of the " +
+                               std::to_string(size_) + "-byte message");
+    const uint8_t* p = p_;
+    p_ += n;
+    left_ -= n;
+    return p;
+  }
+  const uint8_t* p_;
+  std::size_t left_, size_;
+};
+
+// sensor_msgs/PointCloud2.
+void parse_cloud(BagBytes bytes, sensor_msgs::PointCloud2& c) {
+  WireReader r(bytes);
+  r.header(c.header);
+  c.height = r.u32();
+  c.width = r.u32();
+  c.fields.resize(r.count(13, "point fields"));  // name length, offset, datatype, count
+  for (sensor_msgs::PointField& f : c.fields) {
+    f.name = r.string("a field name");
+    f.offset = r.u32();
+    f.datatype = r.u8();
+    f.count = r.u32();
+  }
+  c.is_bigendian = r.u8();
+  c.point_step = r.u32();
+  c.row_step = r.u32();
+  r.bytes(c.data, "the point data");
+  c.is_dense = r.u8();
+}
+
+// tf2_msgs/TFMessage (= tf/tfMessage).
+void parse_tf(BagBytes bytes, tf2_msgs::TFMessage& m) {
+  WireReader r(bytes);
+  // header 16, child_frame_id length 4, translation and rotation 56
+  m.transforms.resize(r.count(76, "transforms"));
+  for (geometry_msgs::TransformStamped& t : m.transforms) {
+    r.header(t.header);
+    t.child_frame_id = r.string("the child_frame_id");
+    t.transform.translation.x = r.f64();
+    t.transform.translation.y = r.f64();
+    t.transform.translation.z = r.f64();
+    t.transform.rotation.x = r.f64();
+    t.transform.rotation.y = r.f64();
+    t.transform.rotation.z = r.f64();
+    t.transform.rotation.w = r.f64();
+  }
+}
+
 }  // namespace
 
 std::optional<BagCompression> parse_bag_compression(std::string_view s) {
@@ -133,9 +236,9 @@ struct BagReader::Impl {
   ReaderOptions options;
   std::string map_frame;
   std::set<std::string> tf_topics, static_topics;
-  rosbag::Bag bag;
-  std::unique_ptr<rosbag::View> view;  // clouds and tf together, in bag-time order
-  rosbag::View::iterator it;
+  std::unique_ptr<BagFile> bag;
+  std::vector<BagIndexEntry> view;  // clouds and tf together, in bag-time order
+  std::size_t it = 0;               // next entry of `view`
   bool end_reached = false;
   std::size_t cloud_count = 0;
   std::unique_ptr<tf2::BufferCore> buffer;
@@ -146,10 +249,11 @@ struct BagReader::Impl {
   [[noreturn]] void fail(const std::string& what) const { throw InputError(path, what); }
 
   std::string topics_in_bag() {
-    rosbag::View all(bag);
     std::set<std::string> topics;
-    for (const rosbag::ConnectionInfo* c : all.getConnections())
-      topics.insert(c->topic + " (" + c->datatype + ")");
+    for (const BagIndexEntry& e : bag->entries([](const BagConnection&) { return true; })) {
+      const BagConnection& c = bag->connection(e.connection);
+      topics.insert(c.topic + " (" + c.datatype + ")");
+    }
     std::string s;
     for (const auto& t : topics) s += (s.empty() ? "" : ", ") + t;
     return s.empty() ? "none" : s;
@@ -163,13 +267,26 @@ struct BagReader::Impl {
     return s.empty() ? "none" : s;
   }
 
-  void add_tf(const rosbag::MessageInstance& m) {
-    const auto msg = m.instantiate<tf2_msgs::TFMessage>();
-    if (!msg)
-      fail("topic " + m.getTopic() + " holds " + m.getDataType() +
-           ", expected tf/tfMessage or tf2_msgs/TFMessage");
-    const bool is_static = static_topics.count(m.getTopic()) > 0;
-    for (geometry_msgs::TransformStamped t : msg->transforms) {
+  // The connection's message type is T (same MD5; "*" is rosbag's wildcard).
+  template <typename T>
+  static bool holds(const BagConnection& c) {
+    return c.md5sum == "*" || c.md5sum == ros::message_traits::MD5Sum<T>::value();
+  }
+
+  void add_tf(const BagIndexEntry& e, const BagConnection& c) {
+    if (!holds<tf2_msgs::TFMessage>(c))
+      fail("topic " + c.topic + " holds " + c.datatype + ", expected tf/tfMessage or tf2_msgs/TFMessage");
+    tf2_msgs::TFMessage msg;
+    try {
+      parse_tf(bag->message(e), msg);
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::runtime_error& error) {
+      fail("message at bag time " + format_double(e.time.seconds()) + " on " + c.topic +
+           " is not a TFMessage: " + error.what());
+    }
+    const bool is_static = static_topics.count(c.topic) > 0;
+    for (geometry_msgs::TransformStamped t : msg.transforms) {
       t.header.frame_id = strip_slash(t.header.frame_id);
       t.child_frame_id = strip_slash(t.child_frame_id);
       if (t.header.frame_id.empty() || t.child_frame_id.empty()) continue;
@@ -178,13 +295,20 @@ struct BagReader::Impl {
     }
   }
 
-  void add_cloud(const rosbag::MessageInstance& m) {
+  void add_cloud(const BagIndexEntry& e, const BagConnection& c) {
     const std::size_t n = report.entries++;
     Pending p;
     p.where = "message " + std::to_string(n) + " on " + options.cloud_topic;
-    p.cloud = m.instantiate<sensor_msgs::PointCloud2>();
-    if (!p.cloud) fail(p.where + " is " + m.getDataType() + ", expected sensor_msgs/PointCloud2");
-    p.stamp = p.cloud->header.stamp.isZero() ? m.getTime().toSec() : p.cloud->header.stamp.toSec();
+    if (!holds<sensor_msgs::PointCloud2>(c)) fail(p.where + " is " + c.datatype + ", expected sensor_msgs/PointCloud2");
+    p.cloud = boost::make_shared<sensor_msgs::PointCloud2>();
+    try {
+      parse_cloud(bag->message(e), *p.cloud);
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::runtime_error& error) {
+      fail(p.where + " is not a PointCloud2: " + error.what());
+    }
+    p.stamp = p.cloud->header.stamp.isZero() ? e.time.seconds() : p.cloud->header.stamp.toSec();
     p.frame = strip_slash(p.cloud->header.frame_id);
     if (p.frame.empty()) {
       const std::string at = p.where + " t=" + format_double(p.stamp);
@@ -197,13 +321,13 @@ struct BagReader::Impl {
 
   // Reads one more message; false at the end of the bag.
   bool read_one() {
-    if (it == view->end()) return false;
-    const rosbag::MessageInstance& m = *it;
-    if (tf_topics.count(m.getTopic()))
-      add_tf(m);
+    if (it == view.size()) return false;
+    const BagIndexEntry& e = view[it++];
+    const BagConnection& c = bag->connection(e.connection);
+    if (tf_topics.count(c.topic))
+      add_tf(e, c);
     else
-      add_cloud(m);
-    ++it;
+      add_cloud(e, c);
     return true;
   }
 
@@ -211,6 +335,7 @@ struct BagReader::Impl {
     if (c.height <= 1)
       fail(where + ": cloud is not organised (width " + std::to_string(c.width) + ", height " +
            std::to_string(c.height) + ")");
+    if (c.width == 0) fail(where + ": cloud has no columns (width 0, height " + std::to_string(c.height) + ")");
     if (c.is_bigendian) fail(where + ": big-endian clouds are not supported");
     const sensor_msgs::PointField* f[4] = {find_field(c, "x"), find_field(c, "y"),
                                            find_field(c, "z"), find_field(c, "rgb")};
@@ -272,23 +397,30 @@ BagReader::BagReader(const fs::path& path, const ReaderOptions& options)
   if (const std::string why = regular_file_problem(path); !why.empty())
     throw InputError(path, "bag " + why);
   try {
-    d.bag.open(path.string(), rosbag::bagmode::Read);
+    d.bag = std::make_unique<BagFile>(path);
     // Counts come from the bag's index: nothing is decompressed here.
-    d.cloud_count = rosbag::View(d.bag, rosbag::TopicQuery(options.cloud_topic)).size();
+    const std::string cloud_topic = options.cloud_topic;
+    d.view = d.bag->entries([&](const BagConnection& c) {
+      return c.topic == cloud_topic || d.tf_topics.count(c.topic) > 0;
+    });
+    std::size_t tf_count = 0;
+    for (const BagIndexEntry& e : d.view) {
+      if (d.bag->connection(e.connection).topic == cloud_topic)
+        ++d.cloud_count;
+      else
+        ++tf_count;
+    }
     if (d.cloud_count == 0)
       d.fail("no messages on topic " + options.cloud_topic + " (topics in bag: " + d.topics_in_bag() + ")");
-    if (rosbag::View(d.bag, rosbag::TopicQuery(options.tf_topics)).size() == 0) {
+    if (tf_count == 0) {
       std::string names;
       for (const auto& t : options.tf_topics) names += (names.empty() ? "" : ", ") + t;
       d.fail("no tf messages on " + names + " (topics in bag: " + d.topics_in_bag() + ")");
     }
-    rosbag::View all(d.bag);
-    const double span = (all.getEndTime() - all.getBeginTime()).toSec();
-    d.buffer = std::make_unique<tf2::BufferCore>(ros::Duration(span + 3600.0));
-    std::vector<std::string> topics(options.tf_topics);
-    topics.push_back(options.cloud_topic);
-    d.view = std::make_unique<rosbag::View>(d.bag, rosbag::TopicQuery(topics));
-    d.it = d.view->begin();
+    // tf is kept for the whole bag (with an hour to spare); at most 2e9 s, what ros::Duration holds.
+    const auto all = d.bag->entries([](const BagConnection&) { return true; });
+    const double span = all.back().time.seconds() - all.front().time.seconds();
+    d.buffer = std::make_unique<tf2::BufferCore>(ros::Duration(std::min(span + 3600.0, 2e9)));
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {

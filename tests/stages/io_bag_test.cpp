@@ -222,6 +222,95 @@ TEST(IoBag, TruncatedAndMissingBags) {
   expect_error<InputError>([&] { BagReader r(dir / "text.bag"); }, (dir / "text.bag").string() + ": ", "cannot read bag");
 }
 
+// Bytes of a bag, for damaging it: little-endian 32-bit value at `pos`.
+void put_u32(std::string& bytes, std::size_t pos, uint32_t v) {
+  ASSERT_LE(pos + 4, bytes.size());
+  for (int i = 0; i < 4; ++i) bytes[pos + i] = static_cast<char>((v >> (8 * i)) & 0xff);
+}
+uint32_t get_u32(const std::string& bytes, std::size_t pos) {
+  uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= uint32_t(static_cast<unsigned char>(bytes[pos + i])) << (8 * i);
+  return v;
+}
+// Where `what` first occurs at or after `from`; fails the test when it does not.
+std::size_t find(const std::string& bytes, const std::string& what, std::size_t from = 0) {
+  const std::size_t at = bytes.find(what, from);
+  EXPECT_NE(at, std::string::npos) << what;
+  return at == std::string::npos ? 0 : at;
+}
+
+// Every length, count and offset of the container is checked before it is used (rosbag's own
+// reader trusts them): each damage is named, with the byte it is at.
+TEST(IoBag, DamagedStructureIsNamed) {
+  TempDir dir;
+  const std::string good = testing::read_text(write_good_bag(dir, BagCompression::none, "good.bag"));
+  const std::string good_bz2 = testing::read_text(write_good_bag(dir, BagCompression::bz2, "good_bz2.bag"));
+  const std::string index_op = std::string("op=") + '\x04';
+  const std::string chunk_op = std::string("op=") + '\x05';
+  auto expect = [&](const std::string& bytes, const std::string& part) {
+    const fs::path path = dir / "damaged.bag";
+    testing::write_text(path, bytes);
+    expect_error<InputError>([&] {
+      BagReader r(path);
+      RgbdSample s;
+      while (r.next(s)) {}
+    }, path.string() + ": ", part);
+  };
+  {
+    std::string b = good;
+    b.replace(0, 12, "#ROSBAG V1.2");
+    expect(b, "bag format version '1.2' is not supported (only 2.0)");
+  }
+  {
+    std::string b = good;
+    put_u32(b, 13, 0xfffffff0u);  // the file header's header length
+    expect(b, "cannot read bag: file header record at byte 13: a header of 4294967280 bytes runs past the end of the file");
+  }
+  {
+    std::string b = good;
+    const std::size_t at = find(b, "index_pos=") + 10;
+    put_u32(b, at, 0);
+    put_u32(b, at + 4, 0);
+    expect(b, "the bag has no index");
+  }
+  {
+    std::string b = good;  // the first index record names connection 99
+    const std::size_t op = find(b, index_op);
+    put_u32(b, b.rfind("conn=", op) + 5, 99);
+    expect(b, ": connection 99 is not declared in the bag's index");
+  }
+  {
+    std::string b = good;  // its first entry points far past the chunk
+    const std::size_t entries = find(b, "ver=", find(b, index_op)) + 4 + 4 + 4;
+    put_u32(b, entries + 8, 0xffffff00u);
+    expect(b, "entry 0 points to offset 4294967040 of a chunk of");
+  }
+  {
+    std::string b = good;
+    const std::size_t size = find(b, "size=", find(b, chunk_op)) + 5;
+    put_u32(b, size, get_u32(b, size) + 1);
+    expect(b, "an uncompressed chunk of");
+  }
+  {
+    std::string b = good_bz2;
+    const std::size_t size = find(b, "size=", find(b, chunk_op)) + 5;
+    const uint32_t real = get_u32(b, size);
+    put_u32(b, size, 0xffffffffu);
+    expect(b, "4294967295 bytes uncompressed is more than 1073741824");
+    put_u32(b, size, real - 1);
+    expect(b, "decompresses to more than the " + std::to_string(real - 1) + " bytes its header declares");
+  }
+  {
+    // The first cloud's point data claims 4 GiB (point_step 32, row_step 256, then its length).
+    std::string b = good;
+    const std::string steps("\x20\0\0\0\x00\x01\0\0", 8);
+    const std::size_t at = find(b, steps) + steps.size();
+    ASSERT_EQ(get_u32(b, at), 32u * kW * kH);
+    put_u32(b, at, 0xfffffff0u);
+    expect(b, "message 0 on /cam3d/rgb/points is not a PointCloud2: the point data of 4294967280 bytes runs past the end of the");
+  }
+}
+
 TEST(IoBag, BadCloudsAreClearErrors) {
   TempDir dir;
   const fs::path path = dir / "bad.bag";

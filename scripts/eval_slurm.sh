@@ -12,7 +12,7 @@
 # EVAL_ARGS are those of one `dirtflow eval` run of the whole study, less --out and --shard
 # (for example: --compare graphs/default.yaml graphs/ipa2013.yaml --sweep lines.votes=60,80
 # --input /data/ipa/dirt_database.txt --no-plots). Array task K runs
-#   dirtflow eval EVAL_ARGS --shard K/N --jobs <the CPUs Slurm gave it> --out DIR/shard-K
+#   dirtflow eval EVAL_ARGS --shard K/N --jobs <the CPUs Slurm gave it> --threads 1 --out DIR/shard-K
 # in the folder `submit` was called from, and the merge job
 #   dirtflow eval merge DIR/shard-1 ... DIR/shard-N --out DIR/merged
 # so DIR/merged holds what one process would have written. --sbatch passes an option to both
@@ -129,10 +129,11 @@ case "\$1" in
   shard)
     k=\$SLURM_ARRAY_TASK_ID
     jobs=()
-    # dirtflow's default is every core of the node; a shard gets the CPUs Slurm gave it.
+    # A shard runs as many scenes at a time as Slurm gave it CPUs, one thread each: without
+    # CPU binding (task/none) dirtflow would otherwise count every core of the node.
     cpus=\${SLURM_CPUS_PER_TASK:-\${SLURM_CPUS_ON_NODE:-}}
-    if [ -n "\$cpus" ] && ! printf '%s\n' "\${EVAL_ARGS[@]}" | grep -qE '^(--jobs|-j)(=|\$)'; then
-      jobs=(--jobs "\$cpus")
+    if [ -n "\$cpus" ] && ! printf '%s\n' "\${EVAL_ARGS[@]}" | grep -qE '^(--jobs|-j|--threads)(=|\$)'; then
+      jobs=(--jobs "\$cpus" --threads 1)
     fi
     # An earlier attempt's result must not outlive a failed retry.
     rm -f "\$study/shard-\$k/eval_shard.json"

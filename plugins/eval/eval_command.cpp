@@ -4,7 +4,8 @@
 //                 (--input index|folder|bag ... | --synthetic [--floors a,b] [--groups x,y]
 //                  [--frames N] [--seeds 1,2])
 //                 --out DIR [--thresholds 0.10,0.15,...] [--fixed-threshold 0.15] [--jobs N]
-//                 [--set node.param=v ...] [--sweep node.param=v1,v2,... ...] [--shard K/N]
+//                 [--threads N] [--set node.param=v ...] [--sweep node.param=v1,v2,... ...]
+//                 [--shard K/N]
 //   dirtflow eval merge SHARD_DIR... --out DIR [--no-plots]
 //
 // Per graph, the dirt_threshold and dirt_map nodes are replaced by one multi_threshold_map
@@ -36,6 +37,7 @@
 
 #include <elf.h>
 #include <link.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -715,7 +717,7 @@ int run_eval(CommandContext& ctx) {
   bool synthetic = false, no_plots = false, no_maps = false, no_pictures = false;
   double fixed = -1;
   long long frames = 0;
-  int jobs = 0;
+  int jobs = 0, threads = 0;
   app.add_option("--graph,-g", graph_file, "graph to evaluate")->capture_default_str();
   app.add_option("--compare", compare, "several graphs, evaluated on the same scenes and drawn together");
   app.add_option("--input,-i", inputs, "database index (.txt), sequence folders or bags");
@@ -736,6 +738,8 @@ int run_eval(CommandContext& ctx) {
   app.add_option("--thresholds", thresholds_text, "dirt thresholds T_d to sweep")->capture_default_str();
   app.add_option("--fixed-threshold", fixed, "the fixed T_d of the summary (default: each graph's own dirt_threshold)");
   app.add_option("--jobs,-j", jobs, "scenes at a time (default: cores, 1 thread each)")
+      ->check(CLI::Range(1, kMaxThreads));
+  app.add_option("--threads", threads, "threads per scene run (default: cores / --jobs)")
       ->check(CLI::Range(1, kMaxThreads));
   app.add_option("--set", sets, "node.param=value for every graph (as in `dirtflow run`)");
   app.add_option("--sweep", sweep_args,
@@ -936,9 +940,11 @@ int run_eval(CommandContext& ctx) {
 
   // Run: the (variant, scene) tasks of this shard (all without --shard), in scene-major order,
   // `jobs` at a time, each scene single-threaded by default.
-  const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+  // The cores this process may use (a batch job's CPU set), not every core of the machine.
+  int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+  if (cpu_set_t set; sched_getaffinity(0, sizeof set, &set) == 0) cores = std::max(1, CPU_COUNT(&set));
   if (jobs <= 0) jobs = cores;
-  const int threads = std::max(1, cores / jobs);
+  if (threads <= 0) threads = std::max(1, cores / jobs);
   const fs::path out_dir(out);
   std::optional<OutputFolderLock> lock;  // held until every file of this evaluation is written
   try {

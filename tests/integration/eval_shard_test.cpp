@@ -147,6 +147,7 @@ TEST(EvalShardCommand, BadSweepAndShardValuesAreUsageErrors) {
       {"--sweep lines.votes=3 --sweep lines.votes=4", "lines.votes is swept twice"},
       {"--shard 4/3", "--shard: '4/3': need 1 <= K <= N"},
       {"--shard 2", "--shard: '2' is not K/N"},
+      {"--threads 0", "--threads"},
   };
   for (const auto& [args, message] : cases) {
     const int rc = run(std::string("eval --synthetic --floors office --groups clean ") + args +

@@ -11,8 +11,8 @@
 // Per graph, the dirt_threshold and dirt_map nodes are replaced by one multi_threshold_map
 // node configured from their parameters and the T_d list, sinks are dropped, and the graph
 // runs once per scene (in parallel, --jobs scenes at a time). The fixed T_d is each graph's
-// own dirt_threshold unless --fixed-threshold names one (it is added to the sweep). Per scene and T_d the metrics
-// of stages/eval; outputs in --out: curves.csv, objects.csv, scenes.csv, items.csv,
+// own dirt_threshold unless --fixed-threshold names one (it is added to the sweep). Per scene and
+// T_d the metrics of stages/eval; outputs in --out: curves.csv, objects.csv, scenes.csv, items.csv,
 // eval.json, summary.md, <graph>/<scene>/*.map (the 2012 files), <graph>/<scene>/map.png,
 // and the plots (plots/*.png, drawn by plot_eval.py with python3-matplotlib).
 //
@@ -626,8 +626,9 @@ int write_report(const fs::path& out_dir, std::vector<stages::GraphEval> results
 
 // `dirtflow eval merge`: the shards' results, checked to be one whole study, written as one run.
 int run_merge(CommandContext& ctx) {
-  CLI::App app{"Merges the eval_shard.json files of `dirtflow eval --shard K/N` runs into the "
-               "report one run of the whole study writes."};
+  CLI::App app{
+      "Merges the eval_shard.json files of `dirtflow eval --shard K/N` runs into the "
+      "report one run of the whole study writes."};
   app.name(ctx.program + " eval merge");
   std::vector<std::string> inputs;
   std::string out;
@@ -646,7 +647,8 @@ int run_merge(CommandContext& ctx) {
   std::vector<fs::path> folders;
   std::vector<std::string> problems;
   for (const auto& in : inputs) {
-    const fs::path file = fs::is_directory(in) ? fs::path(in) / stages::kShardFileName : fs::path(in);
+    const fs::path file =
+        fs::is_directory(in) ? fs::path(in) / stages::kShardFileName : fs::path(in);
     try {
       if (!fs::is_regular_file(file))
         throw std::invalid_argument(file.string() + ": no shard file (did that shard finish?)");
@@ -745,9 +747,10 @@ int run_eval(CommandContext& ctx) {
   app.add_option("--sweep", sweep_args,
                  "node.param=v1,v2,...: one graph variant per value, named <graph>[node.param=v]; "
                  "several --sweep are crossed");
-  app.add_option("--shard", shard_text,
-                 "K/N: run block K of N of the (variant, scene) tasks and write only eval_shard.json "
-                 "(then `dirtflow eval merge`)");
+  app.add_option(
+      "--shard", shard_text,
+      "K/N: run block K of N of the (variant, scene) tasks and write only eval_shard.json "
+      "(then `dirtflow eval merge`)");
   app.add_option("--log-level", log_level, "engine log level")->capture_default_str();
   app.add_flag("--no-plots", no_plots, "skip the PNG plots");
   app.add_flag("--no-maps", no_maps, "skip the .map files");
@@ -755,8 +758,8 @@ int run_eval(CommandContext& ctx) {
   app.footer(
       "\n" + ctx.program +
       " eval merge SHARD_DIR... --out DIR [--no-plots]: checks that the shards' eval_shard.json "
-      "files make one whole study and writes what one run would (see `" + ctx.program +
-      " eval merge --help`)\n");
+      "files make one whole study and writes what one run would (see `" +
+      ctx.program + " eval merge --help`)\n");
   if (!ctx.args.empty() && ctx.args.front() == "merge") return run_merge(ctx);
   std::vector<std::string> args(ctx.args.rbegin(), ctx.args.rend());
   try {
@@ -878,11 +881,13 @@ int run_eval(CommandContext& ctx) {
         try {
           // With --input the source is replaced per scene and takes the `source.*` overrides then.
           EvalGraph g = make_eval_graph(
-              load_graph_file(file, ctx.loader, synthetic ? variant : without_source_overrides(variant)),
+              load_graph_file(file, ctx.loader,
+                              synthetic ? variant : without_source_overrides(variant)),
               registry, thresholds, fixed == -1 ? std::nullopt : std::optional<double>(fixed));
           if (!suffix.empty()) g.eval.graph += "[" + suffix + "]";
           g.overrides = variant;
-          nlohmann::json v{{"name", g.eval.graph}, {"file", file}, {"sweep", nlohmann::json::array()}};
+          nlohmann::json v{
+              {"name", g.eval.graph}, {"file", file}, {"sweep", nlohmann::json::array()}};
           for (const auto& [text, arg] : swept) v["sweep"].push_back(text);
           variants.push_back(std::move(v));
           graphs.push_back(std::move(g));
@@ -891,7 +896,8 @@ int run_eval(CommandContext& ctx) {
             // An error about a swept value names the --sweep it came from.
             for (const auto& [text, arg] : swept)
               if (d.where.file == "--set '" + text + "'")
-                d.where.file = "--sweep '" + arg + "' (value " + text.substr(text.find('=') + 1) + ")";
+                d.where.file =
+                    "--sweep '" + arg + "' (value " + text.substr(text.find('=') + 1) + ")";
             if (std::find(diagnostics.begin(), diagnostics.end(), d.str()) == diagnostics.end())
               diagnostics.push_back(d.str());
           }
@@ -921,18 +927,19 @@ int run_eval(CommandContext& ctx) {
     for (const auto& in : inputs)
       if (fs::is_regular_file(in)) input_hashes.push_back({{"input", in}, {"hash", file_hash(in)}});
     nlohmann::json thresholds_json = thresholds;
-    study = {{"tool",
-              {{"version", DIRTFLOW_VERSION},
-               {"plugin_abi", std::to_string(kPluginAbiMajor) + "." + std::to_string(kPluginAbiMinor)},
-               {"build_ids", build_ids()}}},
-             {"graph_files", graph_hashes},
-             {"variants", variants},
-             {"set", sets},
-             {"sweep", sweep_args},
-             {"thresholds", thresholds_json},
-             {"fixed_threshold", fixed == -1 ? nlohmann::json() : nlohmann::json(fixed)},
-             {"index_files", input_hashes},
-             {"scenes", scenes}};
+    study = {
+        {"tool",
+         {{"version", DIRTFLOW_VERSION},
+          {"plugin_abi", std::to_string(kPluginAbiMajor) + "." + std::to_string(kPluginAbiMinor)},
+          {"build_ids", build_ids()}}},
+        {"graph_files", graph_hashes},
+        {"variants", variants},
+        {"set", sets},
+        {"sweep", sweep_args},
+        {"thresholds", thresholds_json},
+        {"fixed_threshold", fixed == -1 ? nlohmann::json() : nlohmann::json(fixed)},
+        {"index_files", input_hashes},
+        {"scenes", scenes}};
   } catch (const std::exception& e) {
     std::cerr << "dirtflow eval: " << e.what() << "\n";
     return kUsage;
@@ -942,7 +949,8 @@ int run_eval(CommandContext& ctx) {
   // `jobs` at a time, each scene single-threaded by default.
   // The cores this process may use (a batch job's CPU set), not every core of the machine.
   int cores = int(std::max(1u, std::thread::hardware_concurrency()));
-  if (cpu_set_t set; sched_getaffinity(0, sizeof set, &set) == 0) cores = std::max(1, CPU_COUNT(&set));
+  if (cpu_set_t set; sched_getaffinity(0, sizeof set, &set) == 0)
+    cores = std::max(1, CPU_COUNT(&set));
   if (jobs <= 0) jobs = cores;
   if (threads <= 0) threads = std::max(1, cores / jobs);
   const fs::path out_dir(out);
@@ -954,7 +962,8 @@ int run_eval(CommandContext& ctx) {
     return kUsage;
   }
   const std::size_t all_tasks = graphs.size() * scene_jobs.size();
-  const auto [first_task, last_task] = stages::shard_range(shard.value_or(stages::ShardSpec{}), all_tasks);
+  const auto [first_task, last_task] =
+      stages::shard_range(shard.value_or(stages::ShardSpec{}), all_tasks);
   std::vector<std::pair<std::size_t, std::size_t>> tasks;  // (graph, scene)
   for (std::size_t t = first_task; t < last_task; ++t)
     tasks.emplace_back(t % graphs.size(), t / graphs.size());
@@ -975,16 +984,19 @@ int run_eval(CommandContext& ctx) {
   for (int i = 0; i < std::min<int>(jobs, int(tasks.size())); ++i) pool.emplace_back(worker);
   for (auto& th : pool) th.join();
   progress.finish();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   char timing[160];
-  std::snprintf(timing, sizeof timing, "\n%zu scene runs in %.1f s (%d at a time, %d thread(s) each)\n",
-                tasks.size(), wall, jobs, threads);
+  std::snprintf(timing, sizeof timing,
+                "\n%zu scene runs in %.1f s (%d at a time, %d thread(s) each)\n", tasks.size(),
+                wall, jobs, threads);
 
   if (shard) {
     stages::ShardFile file;
     file.shard = *shard;
     file.study = study;
-    for (const auto& g : graphs) file.graphs.push_back({g.eval.graph, g.eval.dirt_thresholds, g.eval.params});
+    for (const auto& g : graphs)
+      file.graphs.push_back({g.eval.graph, g.eval.dirt_thresholds, g.eval.params});
     for (const auto& job : scene_jobs) file.scenes.push_back(job.name);
     int not_counted = 0;
     for (const auto& [gi, si] : tasks) {
@@ -999,8 +1011,8 @@ int run_eval(CommandContext& ctx) {
     }
     std::cout << "shard " << shard->str() << ": " << tasks.size() << " of " << all_tasks
               << " tasks (" << graphs.size() << " graph variant(s) x " << scene_jobs.size()
-              << " scene(s))" << timing << "results in " << (out_dir / stages::kShardFileName).string()
-              << "\n";
+              << " scene(s))" << timing << "results in "
+              << (out_dir / stages::kShardFileName).string() << "\n";
     if (not_counted > 0)
       std::cerr << "dirtflow eval: " << not_counted
                 << " scene run(s) not counted; `dirtflow eval merge` will report them\n";

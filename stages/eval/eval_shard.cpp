@@ -121,7 +121,10 @@ class Reader {
 
 // The four counts of a curve, each as a list over T_c = 1 ... 100 %.
 constexpr std::pair<const char*, std::int64_t CellCounts::*> kCountFields[] = {
-    {"tp", &CellCounts::tp}, {"fp", &CellCounts::fp}, {"tn", &CellCounts::tn}, {"fn", &CellCounts::fn}};
+    {"tp", &CellCounts::tp},
+    {"fp", &CellCounts::fp},
+    {"tn", &CellCounts::tn},
+    {"fn", &CellCounts::fn}};
 
 json curve_json(const CellCurve& c) {
   json out = json::object();
@@ -139,8 +142,8 @@ CellCurve curve_from(const json& j, const std::string& where) {
   for (const auto& [field, member] : kCountFields) {
     const json& a = r.array(field);
     if (a.size() != std::size_t(kMaxCellThreshold))
-      r.fail(field, std::to_string(a.size()) + " entries, expected " +
-                        std::to_string(kMaxCellThreshold));
+      r.fail(field,
+             std::to_string(a.size()) + " entries, expected " + std::to_string(kMaxCellThreshold));
     for (int t = 0; t < kMaxCellThreshold; ++t)
       c.counts[t].*member =
           r.integer_of<std::int64_t>(a[t], std::string(field) + "[" + std::to_string(t) + "]");
@@ -149,8 +152,8 @@ CellCurve curve_from(const json& j, const std::string& where) {
 }
 
 ItemStatus status_from(const std::string& s, const Reader& r) {
-  for (ItemStatus st : {ItemStatus::found, ItemStatus::missed, ItemStatus::not_observed,
-                        ItemStatus::outside_grid})
+  for (ItemStatus st :
+       {ItemStatus::found, ItemStatus::missed, ItemStatus::not_observed, ItemStatus::outside_grid})
     if (to_string(st) == s) return st;
   r.fail("status", "unknown item status '" + s + "'");
 }
@@ -172,7 +175,8 @@ void differences(const json& a, const json& b, const std::string& path,
       if (out.size() >= max) return;
     }
     for (const auto& [k, v] : b.items())
-      if (!a.contains(k) && out.size() < max) out.push_back(path + "." + k + ": only in the second");
+      if (!a.contains(k) && out.size() < max)
+        out.push_back(path + "." + k + ": only in the second");
     return;
   }
   if (a.is_array() && b.is_array()) {
@@ -255,10 +259,10 @@ json scene_eval_json(const SceneEval& s) {
                             {"observed_m2", real_json(k.observed_m2)}}},
                           {"items", std::move(items)}});
   }
-  return {{"name", text_json(s.name)},       {"floor", text_json(s.floor)},
-          {"dirt", text_json(s.dirt)},       {"counted", s.counted},
-          {"problem", text_json(s.problem)}, {"notes", std::move(notes)},
-          {"frames_in", s.frames_in},        {"frames_used", s.frames_used},
+  return {{"name", text_json(s.name)},          {"floor", text_json(s.floor)},
+          {"dirt", text_json(s.dirt)},          {"counted", s.counted},
+          {"problem", text_json(s.problem)},    {"notes", std::move(notes)},
+          {"frames_in", s.frames_in},           {"frames_used", s.frames_used},
           {"thresholds", std::move(thresholds)}};
 }
 
@@ -344,7 +348,8 @@ std::string shard_json(const ShardFile& f) {
   for (const auto& g : f.graphs) graphs.push_back(graph_json(g));
   for (const auto& s : f.scenes) scenes.push_back(text_json(s));
   for (const auto& t : f.tasks)
-    tasks.push_back({{"graph", t.graph}, {"scene", t.scene}, {"result", scene_eval_json(t.result)}});
+    tasks.push_back(
+        {{"graph", t.graph}, {"scene", t.scene}, {"result", scene_eval_json(t.result)}});
   json root{{"format", kFormat},
             {"version", kFormatVersion},
             {"shard", {{"index", f.shard.index}, {"count", f.shard.count}}},
@@ -367,7 +372,8 @@ ShardFile read_shard_json(const std::string& text, const std::string& source) {
     throw std::invalid_argument(source + ": not a dirtflow eval shard file (no \"format\": \"" +
                                 kFormat + "\")");
   if (root.value("version", json()) != kFormatVersion)
-    throw std::invalid_argument(source + ": shard file version " + root.value("version", json()).dump() +
+    throw std::invalid_argument(source + ": shard file version " +
+                                root.value("version", json()).dump() +
                                 ", this dirtflow reads version " + std::to_string(kFormatVersion));
   try {
     const Reader r(root, "shard file");
@@ -446,8 +452,8 @@ std::vector<GraphEval> merge_shards(const std::vector<ShardFile>& shards) {
   for (std::size_t i = 0; i < shards.size(); ++i) {
     auto [it, inserted] = by_index.emplace(shards[i].shard.index, i);
     if (!inserted)
-      problems.push_back("shard " + shards[i].shard.str() + " given twice: " +
-                         shards[it->second].source + " and " + shards[i].source);
+      problems.push_back("shard " + shards[i].shard.str() +
+                         " given twice: " + shards[it->second].source + " and " + shards[i].source);
   }
   if (!problems.empty()) throw MergeError(problems);
 
@@ -460,16 +466,15 @@ std::vector<GraphEval> merge_shards(const std::vector<ShardFile>& shards) {
     for (const ShardTask& t : f.tasks) {
       if (t.graph >= G || t.scene >= S) {
         problems.push_back(label(f) + ": task (graph " + std::to_string(t.graph) + ", scene " +
-                           std::to_string(t.scene) + ") is not in the study (" +
-                           std::to_string(G) + " graphs, " + std::to_string(S) + " scenes)");
+                           std::to_string(t.scene) + ") is not in the study (" + std::to_string(G) +
+                           " graphs, " + std::to_string(S) + " scenes)");
         continue;
       }
       const std::size_t task = t.scene * G + t.graph;
       if (task < lo || task >= hi)
-        problems.push_back(label(f) + " holds " + task_name(f, t.graph, t.scene) +
-                           ", which belongs to shard " +
-                           std::to_string(shard_of_task(task, T, count)) + "/" +
-                           std::to_string(count));
+        problems.push_back(
+            label(f) + " holds " + task_name(f, t.graph, t.scene) + ", which belongs to shard " +
+            std::to_string(shard_of_task(task, T, count)) + "/" + std::to_string(count));
       if (t.result.name != first.scenes[t.scene])
         problems.push_back(label(f) + ": the result for " + task_name(f, t.graph, t.scene) +
                            " is named '" + t.result.name + "'");

@@ -73,11 +73,11 @@ struct ShardTask {
 
 struct ShardFile {
   ShardSpec shard;
-  nlohmann::json study;              ///< the study's identity (graph files, parameters, ...)
-  std::vector<ShardGraph> graphs;    ///< every graph variant of the study, in study order
-  std::vector<std::string> scenes;   ///< every scene name of the study, in study order
-  std::vector<ShardTask> tasks;      ///< this shard's
-  std::string source;                ///< where it was read from, for messages (not written)
+  nlohmann::json study;             ///< the study's identity (graph files, parameters, ...)
+  std::vector<ShardGraph> graphs;   ///< every graph variant of the study, in study order
+  std::vector<std::string> scenes;  ///< every scene name of the study, in study order
+  std::vector<ShardTask> tasks;     ///< this shard's
+  std::string source;               ///< where it was read from, for messages (not written)
 };
 
 inline constexpr const char* kShardFileName = "eval_shard.json";

@@ -46,14 +46,19 @@ std::string shards(const fs::path& dir, std::initializer_list<int> ks) {
 // One test, because CTest runs every test in a process of its own and the study is what takes
 // the time (about 15 s for one run and as much for the shards on two cores).
 TEST(EvalShardCommand, ThreeShardsMergedEqualOneRunAndBadMergesAreRefused) {
-  const fs::path dir = fs::temp_directory_path() / ("dirtflow_eval_shard_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("dirtflow_eval_shard_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path one = dir / "one";
-  ASSERT_EQ(run(kStudy + " --out '" + one.string() + "'", dir / "one.log"), 0) << read(dir / "one.log");
+  ASSERT_EQ(run(kStudy + " --out '" + one.string() + "'", dir / "one.log"), 0)
+      << read(dir / "one.log");
   for (int k = 1; k <= 3; ++k) {
     const fs::path log = dir / ("shard" + std::to_string(k) + ".log");
-    ASSERT_EQ(run(kStudy + " --shard " + std::to_string(k) + "/3 --out '" + shard(dir, k).string() + "'", log), 0)
+    ASSERT_EQ(
+        run(kStudy + " --shard " + std::to_string(k) + "/3 --out '" + shard(dir, k).string() + "'",
+            log),
+        0)
         << read(log);
     EXPECT_TRUE(fs::exists(shard(dir, k) / "eval_shard.json"));
     // A shard writes only its partial results (and its scenes' map files).
@@ -63,9 +68,10 @@ TEST(EvalShardCommand, ThreeShardsMergedEqualOneRunAndBadMergesAreRefused) {
   {
     SCOPED_TRACE("the merge equals the one run");
     const fs::path merged = dir / "merged";
-    ASSERT_EQ(run("eval merge" + shards(dir, {3, 1, 2}) + " --no-plots --out '" + merged.string() + "'",
-                  dir / "merge.log"),
-              0)
+    ASSERT_EQ(
+        run("eval merge" + shards(dir, {3, 1, 2}) + " --no-plots --out '" + merged.string() + "'",
+            dir / "merge.log"),
+        0)
         << read(dir / "merge.log");
     const std::string summary = read(one / "summary.md");
     // 2 graphs x 2 values of the sweep: four variants, named after the value.
@@ -73,21 +79,24 @@ TEST(EvalShardCommand, ThreeShardsMergedEqualOneRunAndBadMergesAreRefused) {
                              "ipa2013[lines.thickness_px=7]", "ipa2013[lines.thickness_px=13]"})
       EXPECT_THAT(summary, HasSubstr(std::string("## ") + name + "\n\nFixed T_d = 0.15")) << name;
     EXPECT_THAT(summary, HasSubstr("4 of 4 scenes counted"));
-    for (const char* f : {"summary.md", "curves.csv", "objects.csv", "scenes.csv", "items.csv", "eval.json"}) {
+    for (const char* f :
+         {"summary.md", "curves.csv", "objects.csv", "scenes.csv", "items.csv", "eval.json"}) {
       ASSERT_TRUE(fs::exists(merged / f)) << f;
-      EXPECT_TRUE(read(one / f) == read(merged / f)) << f << " differs between one run and the merge";
+      EXPECT_TRUE(read(one / f) == read(merged / f))
+          << f << " differs between one run and the merge";
     }
     // The scenes' 2012 files come along from the shards' folders.
-    const fs::path map =
-        fs::path("ipa2013[lines.thickness_px=13]") / "kitchen-clean" / "kitchen-clean-dt0.15-pv.map";
+    const fs::path map = fs::path("ipa2013[lines.thickness_px=13]") / "kitchen-clean" /
+                         "kitchen-clean-dt0.15-pv.map";
     ASSERT_TRUE(fs::exists(one / map));
     EXPECT_EQ(read(one / map), read(merged / map));
   }
 
   {
     SCOPED_TRACE("a missing shard");
-    const int rc = run("eval merge" + shards(dir, {1, 2}) + " --out '" + (dir / "m1").string() + "'",
-                       dir / "m1.log");
+    const int rc =
+        run("eval merge" + shards(dir, {1, 2}) + " --out '" + (dir / "m1").string() + "'",
+            dir / "m1.log");
     const std::string log = read(dir / "m1.log");
     EXPECT_EQ(rc, 2) << log;
     // 16 tasks: shard 3/3 holds the last 6 (scene-major): kitchen-paper2 of the ipa2013
@@ -134,7 +143,8 @@ TEST(EvalShardCommand, ThreeShardsMergedEqualOneRunAndBadMergesAreRefused) {
 
 // Refused before anything runs (exit 2, the argument named).
 TEST(EvalShardCommand, BadSweepAndShardValuesAreUsageErrors) {
-  const fs::path dir = fs::temp_directory_path() / ("dirtflow_eval_sweep_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("dirtflow_eval_sweep_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::pair<const char*, const char*> cases[] = {
       {"--sweep lines.thickness_px=7,0",

@@ -162,7 +162,8 @@ struct Study {
 };
 
 Study study(int shard_count) {
-  const std::vector<std::string> names{"carpet-food", "office-food", "office-leaves", "office-clean"};
+  const std::vector<std::string> names{"carpet-food", "office-food", "office-leaves",
+                                       "office-clean"};
   Study st;
   for (int g = 0; g < 2; ++g) {
     GraphEval e;
@@ -218,15 +219,17 @@ TEST(EvalShard, MergeNamesTheMissingShardAndItsScenes) {
   Study st = study(3);
   st.shards.pop_back();
   const std::string e = merge_problems(st.shards);
-  EXPECT_THAT(e, HasSubstr("shard 3/3 is missing (no file given for it): its 3 task(s) "
-                           "office-leaves of ipa2013, office-clean of default[lines.thickness_px=7], "
-                           "office-clean of ipa2013"));
+  EXPECT_THAT(e,
+              HasSubstr("shard 3/3 is missing (no file given for it): its 3 task(s) "
+                        "office-leaves of ipa2013, office-clean of default[lines.thickness_px=7], "
+                        "office-clean of ipa2013"));
 }
 
 TEST(EvalShard, MergeNamesAShardFileThatLacksATask) {
   Study st = study(3);
   st.shards[1].tasks.pop_back();
-  EXPECT_THAT(merge_problems(st.shards), HasSubstr("shard-2/eval_shard.json (shard 2/3) lacks 1 of its task(s): "));
+  EXPECT_THAT(merge_problems(st.shards),
+              HasSubstr("shard-2/eval_shard.json (shard 2/3) lacks 1 of its task(s): "));
 }
 
 TEST(EvalShard, MergeRefusesMixedStudies) {
@@ -235,9 +238,10 @@ TEST(EvalShard, MergeRefusesMixedStudies) {
   other.shards[2].study["set"] = {"a.b=2"};
   st.shards[2] = other.shards[2];
   st.shards[2].source = "elsewhere/eval_shard.json";
-  EXPECT_THAT(merge_problems(st.shards),
-              HasSubstr("elsewhere/eval_shard.json (shard 3/3) belongs to another study than "
-                        "shard-1/eval_shard.json (shard 1/3): study.set[0]: \"a.b=1\" vs \"a.b=2\""));
+  EXPECT_THAT(
+      merge_problems(st.shards),
+      HasSubstr("elsewhere/eval_shard.json (shard 3/3) belongs to another study than "
+                "shard-1/eval_shard.json (shard 1/3): study.set[0]: \"a.b=1\" vs \"a.b=2\""));
   other = study(3);
   other.shards[1].graphs[1].dirt_thresholds = {0.1, 0.2};
   st = study(3);
@@ -247,12 +251,14 @@ TEST(EvalShard, MergeRefusesMixedStudies) {
   other.shards[1].scenes[3] = "office-fuzz";
   st = study(3);
   st.shards[1] = other.shards[1];
-  EXPECT_THAT(merge_problems(st.shards), HasSubstr("scenes[3]: \"office-clean\" vs \"office-fuzz\""));
+  EXPECT_THAT(merge_problems(st.shards),
+              HasSubstr("scenes[3]: \"office-clean\" vs \"office-fuzz\""));
   // Another split of the same study.
   Study two = study(2);
   st = study(3);
   st.shards[2] = two.shards[1];
-  EXPECT_THAT(merge_problems(st.shards), HasSubstr("split the study into different numbers of shards"));
+  EXPECT_THAT(merge_problems(st.shards),
+              HasSubstr("split the study into different numbers of shards"));
 }
 
 TEST(EvalShard, MergeRefusesAShardTwiceAndATaskTwice) {

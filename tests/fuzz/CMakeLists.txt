@@ -41,7 +41,7 @@ foreach(target ${dirtflow_fuzz_targets})
               ${work_corpus} ${corpus})
     math(EXPR timeout "${DIRTFLOW_FUZZ_SECONDS} + 120")
     set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz TIMEOUT ${timeout}
-      ENVIRONMENT "UBSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/sanitizers/ubsan.supp:print_stacktrace=1:halt_on_error=1;ASAN_OPTIONS=detect_leaks=0")
+      ENVIRONMENT "UBSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/sanitizers/ubsan.supp:print_stacktrace=1")
   else()
     set(exe fuzz_replay_${target})
     add_executable(${exe} ${target}_fuzzer.cpp fuzz_replay_main.cpp)

@@ -44,6 +44,7 @@ const std::vector<Field>& fields() {
     {"texture_resolution_m", &SynthParams::texture_resolution_m, "m/texel", "floor texture texel size"},
     {"floor_image_path", &SynthParams::floor_image_path, "", "optional image texture (tiled); empty = procedural"},
     {"floor_image_tile_m", &SynthParams::floor_image_tile_m, "m", "physical width of floor_image_path's image"},
+    {"floor_image_flips", &SynthParams::floor_image_flips, "", "mirror each repeat of the image at random, so the floor does not repeat exactly"},
     {"min_items", &SynthParams::min_items, "", "items per dirty scene, at least"},
     {"max_items", &SynthParams::max_items, "", "items per dirty scene, at most"},
     {"min_item_spacing_m", &SynthParams::min_item_spacing_m, "m", "gap between item footprints, at least"},

@@ -234,7 +234,8 @@ cv::Mat make_floor_albedo(FloorType floor, cv::Size size, double res, std::mt199
   return a;
 }
 
-cv::Mat load_image_albedo(const std::string& path, double tile_m, cv::Size size, double res) {
+cv::Mat load_image_albedo(const std::string& path, double tile_m, cv::Size size, double res,
+                          std::optional<std::uint64_t> flip_seed) {
   const cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
   if (img.empty())
     throw std::invalid_argument("synth: cannot read floor image '" + path +
@@ -245,6 +246,18 @@ cv::Mat load_image_albedo(const std::string& path, double tile_m, cv::Size size,
   cv::resize(img, tile, cv::Size(tw, th), 0, 0, tw < img.cols ? cv::INTER_AREA : cv::INTER_LINEAR);
   cv::Mat big;
   cv::repeat(tile, size.height / th + 1, size.width / tw + 1, big);
+  if (flip_seed) {
+    // Its own generator: the rest of the scene (items, path, noise) stays what it was.
+    std::mt19937_64 flips(*flip_seed ^ 0x9e3779b97f4a7c15ULL);
+    cv::Mat mirrored;
+    for (int y = 0; y < big.rows; y += th)
+      for (int x = 0; x < big.cols; x += tw) {
+        const int choice = int(flips() % 4);  // 0 as is, 1 about x, 2 about y, 3 both
+        if (choice == 0) continue;
+        cv::flip(tile, mirrored, choice == 1 ? 0 : choice == 2 ? 1 : -1);
+        mirrored.copyTo(big(cv::Rect(x, y, tw, th)));
+      }
+  }
   cv::Mat out;
   big(cv::Rect(0, 0, size.width, size.height)).convertTo(out, CV_32FC3, 1.0 / 255.0);
   return out;

@@ -5,6 +5,8 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -23,9 +25,11 @@ FloorMaterial floor_material(FloorType floor);
 /// origin + res * (c + 0.5, r + 0.5) (col = world x, row = world y).
 cv::Mat make_floor_albedo(FloorType floor, cv::Size size, double res, std::mt19937_64& rng);
 
-/// Albedo from an image file tiled with the image's width = tile_m metres. Throws
-/// std::invalid_argument if the file cannot be read.
-cv::Mat load_image_albedo(const std::string& path, double tile_m, cv::Size size, double res);
+/// Albedo from an image file tiled with the image's width = tile_m metres; with `flip_seed`,
+/// each repeat mirrored at random (x, y, both or not). Throws std::invalid_argument if the file
+/// cannot be read.
+cv::Mat load_image_albedo(const std::string& path, double tile_m, cv::Size size, double res,
+                          std::optional<std::uint64_t> flip_seed = std::nullopt);
 
 /// One drawing primitive of a dirt item, in the item's frame (metres).
 struct Primitive {

@@ -88,6 +88,9 @@ struct SynthParams {
   double texture_resolution_m = 0.002;  ///< floor texture texel size (m/texel)
   std::string floor_image_path;      ///< optional image texture (tiled); empty = procedural
   double floor_image_tile_m = 0.5;   ///< physical width of floor_image_path's image (m)
+  /// Mirror each repeat of the image at random (in x, y, both or not), seeded by the scene seed:
+  /// the floor then no longer repeats exactly at the image's width, as a real floor does not.
+  bool floor_image_flips = false;
 
   // --- dirt ----------------------------------------------------------------------------
   int min_items = 6;                 ///< items per dirty scene, at least (-)

@@ -500,7 +500,9 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
   const cv::Size tex_size(aligned(s.xmax - s.xmin), aligned(s.ymax - s.ymin));
   cv::Mat albedo = p.floor_image_path.empty()
                        ? synth_detail::make_floor_albedo(p.floor, tex_size, s.res, rng)
-                       : synth_detail::load_image_albedo(p.floor_image_path, p.floor_image_tile_m, tex_size, s.res);
+                       : synth_detail::load_image_albedo(
+                             p.floor_image_path, p.floor_image_tile_m, tex_size, s.res,
+                             p.floor_image_flips ? std::optional<std::uint64_t>(p.seed) : std::nullopt);
   s.ids = cv::Mat::zeros(tex_size, CV_8U);
   {
     const cv::Scalar m = cv::mean(albedo);

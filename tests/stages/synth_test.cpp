@@ -401,6 +401,42 @@ TEST(SyntheticScene, ImageFloorTextureAndBadImagePath) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(SyntheticScene, ImageFlipsMirrorRepeatsAndKeepTheRestOfTheScene) {
+  // An image whose left half is dark and right half bright: a repeat mirrored about y has its
+  // bright half on the left, so the column pattern of the floor tells which repeats flipped.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "dirtflow_synth_flips_test";
+  std::filesystem::create_directories(dir);
+  const std::string file = (dir / "halves.png").string();
+  cv::Mat img(64, 64, CV_8UC3, cv::Scalar(40, 40, 40));
+  img(cv::Rect(32, 0, 32, 64)).setTo(cv::Scalar(200, 200, 200));
+  ASSERT_TRUE(cv::imwrite(file, img));
+  SynthParams p = coarse_params();
+  p.floor_image_path = file;
+  p.floor_image_tile_m = 0.4;
+  const SyntheticScene plain(p);
+  p.floor_image_flips = true;
+  const SyntheticScene flipped(p), again(p);
+  const double res = plain.floor_texture_resolution();
+  const int tile = static_cast<int>(std::lround(0.4 / res));
+  // The image's width runs along world x, the texture's rows. Sample the left quarter of every
+  // repeat along x: dark unless that repeat is mirrored about the image's vertical axis.
+  int plain_bright = 0, flipped_bright = 0, repeats = 0;
+  for (int r = tile / 4; r < plain.floor_texture().rows; r += tile, ++repeats) {
+    plain_bright += plain.floor_texture().at<cv::Vec3b>(r, tile / 2)[1] > 120;
+    flipped_bright += flipped.floor_texture().at<cv::Vec3b>(r, tile / 2)[1] > 120;
+  }
+  ASSERT_GE(repeats, 8);
+  EXPECT_EQ(plain_bright, 0);
+  EXPECT_GT(flipped_bright, 0);        // some repeats mirrored ...
+  EXPECT_LT(flipped_bright, repeats);  // ... not all
+  // Seeded by the scene: the same scene twice is the same floor; the items do not move.
+  EXPECT_EQ(cv::norm(flipped.floor_texture(), again.floor_texture(), cv::NORM_INF), 0.0);
+  ASSERT_EQ(plain.labels().size(), flipped.labels().size());
+  for (size_t i = 0; i < plain.labels().size(); ++i)
+    EXPECT_EQ(plain.labels()[i].centre, flipped.labels()[i].centre);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ContactSheet, TilesFloorsWithCaptions) {
   SynthParams p = coarse_params();
   p.texture_resolution_m = 0.006;

@@ -1,0 +1,1 @@
+dirtflow_stage(periodicity SOURCES periodic_texture.cpp)

@@ -6,11 +6,11 @@
 #   dirtflow run graphs/default.yaml                      # on the built-in synthetic scene
 #   dirtflow run graphs/default.yaml --input <folder|bag|index>
 #
-#   source -> segmentation -> warp -+-> saliency -> normalise -+-> threshold -> map
-#                                   +-> lines -----------------+
+#   source -> segmentation -> warp -+-> saliency -> normalise -> periodic -+-> threshold -> map
+#                                   +-> lines -----------------------------+
 #                                   +-> mosaic (picture of the floor)
 name: default
-description: dirtflow's default dirt detector (subsampled RANSAC, closed-form warp, hole-free floor mask, anti-aliased phase-only saliency, local sigma normalisation, line removal of edge-aligned segments, filled footprints, undecided fringe cells)
+description: dirtflow's default dirt detector (subsampled RANSAC, closed-form warp, hole-free floor mask, anti-aliased phase-only saliency, local sigma normalisation, periodic texture suppression, line removal of edge-aligned segments, filled footprints, undecided fringe cells)
 threads: 0          # all cores
 max_in_flight: 4    # frames in the pipeline at once: enough to keep 2 cores busy
 
@@ -53,7 +53,23 @@ nodes:
   # sigma: T_d 0.15 = 3.75 sigma.
   - name: normalise
     plugin: artificial_dirt_normalise
-    params: {mode: local, local_window_px: 81, local_guard_px: 35, local_sigma_scale: 0.04}
+    params: {mode: local, local_window_px: 81, local_guard_px: 35, local_sigma_scale: 0.04, output: saliency_evidence}
+
+  # Texture that repeats is not dirt: the floor's periods (tile lattice, print or
+  # parquet repeat) from the autocorrelation of the bird's-eye view, and every spot
+  # whose twins one period away are as strong as it is dropped (stages/periodicity).
+  # Grout crossings and repeating grain made most of the false alarms on tiled and
+  # printed floors. Measured on the photographic tuning floors
+  # (benchmarks/results/photo_floors, T_d 0.15): IPA R 0.878 / P 0.880, 76.5 % of the
+  # items, 0.57 false alarms per m2, against R 0.889 / P 0.608, 80.5 %, 2.18 without;
+  # at equal false alarms 2-3 points more of the items (T_d 0.20: 73.9 % at 0.20 per m2,
+  # without: 72.3 % at 0.30). Ratios 0.4-0.5 / 0.8-1.0 measured the same. Procedural
+  # floors: R 0.881 / P 0.576 / 79.8 % / 2.30 per m2 against 0.882 / 0.565 / 80.1 % / 2.44.
+  # A floor that does not repeat gets no period and passes unchanged.
+  - name: periodic
+    plugin: periodic_texture_suppression
+    after: [normalise]
+    params: {input: saliency_evidence, output: dirt_saliency, keep_ratio: 0.5, drop_ratio: 1.0}
 
   # Line removal beside the saliency branch. Lower Canny thresholds than the
   # reference (40/90 vs 90/170) find the faint tile grooves and plank seams of the
@@ -77,7 +93,7 @@ nodes:
   # local normalisation already rejects isolated noise; 1 vs 4 px: same or better).
   - name: threshold
     plugin: dirt_threshold
-    after: [normalise, lines]
+    after: [periodic, lines]
     params: {dirt_threshold: 0.15, min_area_px: 1.0, include_holes: false, remove_lines: true}
 
   # 5 cm cells; a detection counts in every cell its rectangle covers that was

@@ -1,3 +1,4 @@
+# Candidate: the default graph of before with periodic texture suppression after the local normalisation.
 # default: dirtflow's best graph. It starts from ipa2013 (the reference
 # behaviour) with the fixes shared/spec/algorithm.md points at; the values are
 # chosen by measurement (`dirtflow eval`, see README "Accuracy") and each change

@@ -60,8 +60,9 @@ std::vector<FloorPeriod> estimate_floor_periods(const cv::Mat& birdseye_bgr, con
 
   // Working size: the floor's period is a few tiles, far coarser than a pixel, and the DFTs
   // cost what their size does.
-  cv::resize(birdseye_bgr, ws.small_colour, cv::Size(), params.scale, params.scale, cv::INTER_AREA);
-  cv::cvtColor(ws.small_colour, ws.small, cv::COLOR_BGR2GRAY);
+  // Grey first: converting is cheap, area resizing three channels is not.
+  cv::cvtColor(birdseye_bgr, ws.grey, cv::COLOR_BGR2GRAY);
+  cv::resize(ws.grey, ws.small, cv::Size(), params.scale, params.scale, cv::INTER_AREA);
   cv::resize(valid_mask, ws.mask_small, ws.small.size(), 0, 0, cv::INTER_AREA);
   // Only pixels wholly on the floor: the border of the view is an edge of its own.
   cv::threshold(ws.mask_small, ws.mask_small, 254, 1.0, cv::THRESH_BINARY);

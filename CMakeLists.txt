@@ -40,7 +40,9 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # ---------------------------------------------------------------------------
 find_package(Threads REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d ml)
+# The OpenCV modules dirtflow's headers and libraries use; dirtflowConfig.cmake asks for the same.
+set(DIRTFLOW_OPENCV_COMPONENTS core imgproc imgcodecs calib3d ml)
+find_package(OpenCV REQUIRED COMPONENTS ${DIRTFLOW_OPENCV_COMPONENTS})
 find_package(TBB REQUIRED COMPONENTS tbb tbbmalloc tbbmalloc_proxy)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
@@ -53,12 +55,21 @@ find_package(PCL REQUIRED COMPONENTS common sample_consensus segmentation filter
 
 include(cmake/dirtflow.cmake)
 
+# Installed layout (`cmake --install build --prefix P`): P/bin/dirtflow, the core library in
+# P/<libdir>, headers in P/include/dirtflow, the plugins where the loader looks beside bin/
+# (core/src/plugin_loader.cpp gets this path), the CMake package in P/<libdir>/cmake/dirtflow.
+include(GNUInstallDirs)
+set(DIRTFLOW_INSTALL_PLUGIN_DIR lib/dirtflow/plugins)
+set(DIRTFLOW_INSTALL_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/dirtflow)
+
 # ---------------------------------------------------------------------------
 # Layers: core (engine) <- stages (algorithms) <- plugins (adapters)
 # ---------------------------------------------------------------------------
 add_subdirectory(core)
 add_subdirectory(stages)
 add_subdirectory(plugins)
+
+include(cmake/install.cmake)
 
 if(DIRTFLOW_BUILD_TESTS)
   enable_testing()

@@ -26,21 +26,9 @@ function(dirtflow_stage name)
   target_link_libraries(${target} PUBLIC dirtflow_types dirtflow_thirdparty ${ARG_DEPS})
 endfunction()
 
-# dirtflow_plugin(<name> SOURCES <files...> [DEPS <targets...>])
-# A plugin is a MODULE library loaded with dlopen; it links the core shared
-# library (which owns every type crossing the boundary) and its stages.
-function(dirtflow_plugin name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
-  set(target dirtflow_plugin_${name})
-  add_library(${target} MODULE ${ARG_SOURCES})
-  set_target_properties(${target} PROPERTIES
-    OUTPUT_NAME dirtflow_${name}
-    LIBRARY_OUTPUT_DIRECTORY ${DIRTFLOW_PLUGIN_OUTPUT_DIR}
-    CXX_VISIBILITY_PRESET hidden
-    VISIBILITY_INLINES_HIDDEN ON)
-  target_link_libraries(${target} PRIVATE dirtflow::core ${ARG_DEPS})
-  set_property(GLOBAL APPEND PROPERTY DIRTFLOW_PLUGINS ${target})
-endfunction()
+# dirtflow_plugin(<name> SOURCES <files...> [DEPS <targets...>]): one file for the tree and for
+# plugins built against an installed dirtflow.
+include(${CMAKE_CURRENT_LIST_DIR}/dirtflowPlugin.cmake)
 
 # Longest stage name that prefixes `stem` ("saliency_reference" -> "saliency").
 function(dirtflow_stage_for_stem stem out)

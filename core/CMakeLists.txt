@@ -1,7 +1,10 @@
 # Plain data types carried in frames and used by stages (header-only).
 add_library(dirtflow_types INTERFACE)
-target_include_directories(dirtflow_types INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(dirtflow_types INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(dirtflow_types INTERFACE dirtflow_thirdparty)
+set_target_properties(dirtflow_types PROPERTIES EXPORT_NAME types)
 
 # Atomic file output (temporary file, flush, fsync, rename): used by the command line
 # (--stats) and by the io stage's writers, so it sits below both (the stages do not link the
@@ -26,7 +29,13 @@ set(core_sources
   src/runner.cpp)
 add_library(dirtflow_core SHARED ${core_sources})
 add_library(dirtflow::core ALIAS dirtflow_core)
-set_target_properties(dirtflow_core PROPERTIES OUTPUT_NAME dirtflow_core)
+set_target_properties(dirtflow_core PROPERTIES OUTPUT_NAME dirtflow_core EXPORT_NAME core)
+# The engine's headers are C++20; a plugin built against the installed package gets that too.
+# (Not on dirtflow_types: the ROS bag reader includes those as C++17, as ROS's headers need.)
+target_compile_features(dirtflow_core PUBLIC cxx_std_20)
+# The loader searches <prefix>/<this> beside bin/ for installed plugins.
+set_source_files_properties(src/plugin_loader.cpp PROPERTIES
+  COMPILE_DEFINITIONS DIRTFLOW_INSTALL_PLUGIN_DIR="${DIRTFLOW_INSTALL_PLUGIN_DIR}")
 target_link_libraries(dirtflow_core
   PUBLIC dirtflow_types spdlog::spdlog
   PRIVATE TBB::tbb yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} Threads::Threads)

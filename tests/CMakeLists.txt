@@ -27,6 +27,7 @@ foreach(src ${stage_tests})
 endforeach()
 
 add_subdirectory(plugins)  # test plugin libraries, used by the engine tests
+add_subdirectory(install)  # `cmake --install` and a plugin built against the installed package
 add_subdirectory(core)
 
 # Plugin-level integration tests (real plugins, real graphs).

@@ -144,7 +144,7 @@ std::vector<fs::path> PluginLoader::default_search_path() {
     std::error_code ec;
     const fs::path build_plugins = exe.parent_path() / "plugins";
     if (fs::is_directory(build_plugins, ec)) dirs.push_back(build_plugins);
-    const fs::path installed = exe.parent_path() / "lib" / "dirtflow" / "plugins";
+    const fs::path installed = exe.parent_path() / DIRTFLOW_INSTALL_PLUGIN_DIR;
     if (fs::is_directory(installed, ec)) dirs.push_back(installed);
   }
   if (const char* env = std::getenv("DIRTFLOW_PLUGIN_PATH")) {

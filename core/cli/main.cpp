@@ -312,6 +312,7 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
     try {
       replace_source_for_input(graph, loader.registry(), entry.path, parse_overrides(cmd.sets));
       apply_entry_params(graph, entry);
+      validate_graph(graph, loader.registry());  // the entry's parameters, as a graph's would be
     } catch (const ConfigError& e) {
       print_config_error(e);
       ++failed;
@@ -392,6 +393,17 @@ int cmd_describe(const std::string& name, PluginLoader& loader) {
   std::cout << "slots written:\n";
   for (const auto& w : c.writes) std::cout << "  " << w.name << " (" << w.type << ")\n";
   if (c.writes.empty()) std::cout << "  (none)\n";
+  // Run-scoped values, only where a plugin has them: most have none.
+  const std::pair<const char*, const std::vector<SlotUse>*> run_values[] = {
+      {"run values needed from the start", &c.scene_reads},
+      {"run values published at creation", &c.scene_provides},
+      {"run values needed at the end", &c.finish_reads},
+      {"run values published at the end", &c.finish_provides}};
+  for (const auto& [title, uses] : run_values) {
+    if (uses->empty()) continue;
+    std::cout << title << ":\n";
+    for (const auto& u : *uses) std::cout << "  " << u.name << " (" << u.type << ")\n";
+  }
   if (s->contract) std::cout << "  (slots depend on the parameters; shown for the defaults)\n";
   if (!s->example.empty()) std::cout << "\nexample:\n" << s->example << (s->example.back() == '\n' ? "" : "\n");
   return kOk;

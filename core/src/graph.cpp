@@ -10,8 +10,12 @@
 //   5. parameters against each plugin's schema, then the --set overrides
 //      (and the files each node writes into the output folder: no name twice)
 //   6. wiring: names, `after`, duplicates, cycles, a topological order
-//   7. slots (only when passes 4-6 left a complete graph): every read written upstream,
-//      types agree, no two unordered nodes touch the same slot
+//   7. slots and run-scoped values (only when passes 4-6 left a complete graph): every read
+//      written upstream, types agree, no two unordered nodes touch the same slot; every
+//      run-scoped value a node needs published upstream in time, by one node only
+//
+// A graph changed after loading (--input, an input list entry, dirtflow eval) goes through the
+// same per-node checks (validate_node) and passes 5 and 7 again (validate_graph).
 //
 // YAML is read through const nodes only and by iterating maps ourselves, so a missing
 // key never throws a position-less yaml-cpp exception and nothing gets inserted.
@@ -299,6 +303,100 @@ bool is_snake_case(const std::string& s) {
   });
 }
 
+/// How errors name a node: "source", "node 'warp'", "sink 'map_out'".
+std::string label_of(const NodeConfig& n) {
+  if (n.name == kSourceNodeName) return "source";
+  return (n.is_sink ? "sink '" : "node '") + n.name + "'";
+}
+
+// ---------------------------------------------------------------------------
+// Pass 5, per node: what validate_node() checks once a node's values are read. Shared by the
+// reader and by graphs changed after loading.
+// ---------------------------------------------------------------------------
+
+struct NodeCheck {
+  std::vector<Diagnostic> errors;
+  bool params_ok = true;
+  std::optional<SlotContract> slots;  ///< none when the plugin could not declare them
+};
+
+/// Required parameters, the plugin's own cross-parameter rules (canny_low <= canny_high, ...)
+/// and the slot contract for `params`. `params_ok` false: a value was refused already, so the
+/// rules are not asked and a contract that cannot be declared is no news.
+NodeCheck check_node(const PluginSpec& spec, const Params& params, const std::string& label,
+                     const SourceLocation& where, bool params_ok) {
+  NodeCheck c;
+  c.params_ok = params_ok;
+  for (const auto& p : spec.params) {
+    if (p.default_value || params.has(p.name)) continue;
+    c.errors.push_back({where, label + ": missing required parameter '" + p.name + "' (" +
+                                   p.type_description() + ")"});
+    c.params_ok = false;
+  }
+  if (c.params_ok && spec.check) {
+    std::string why;
+    try {
+      why = spec.check(params);
+    } catch (const std::exception& e) {
+      why = e.what();
+    }
+    if (!why.empty()) {
+      c.errors.push_back({where, label + ": " + why});
+      c.params_ok = false;
+    }
+  }
+  try {
+    c.slots = spec.contract_for(params);
+  } catch (const std::exception& e) {
+    if (c.params_ok)
+      c.errors.push_back(
+          {where, label + ": plugin '" + spec.name + "' could not declare its slots: " + e.what()});
+  }
+  return c;
+}
+
+// ---------------------------------------------------------------------------
+// Pass 5, continued: the files each node writes into the output folder.
+// ---------------------------------------------------------------------------
+
+/// A node that may write into the output folder, as the reader and validate_graph see it.
+struct OutputWriter {
+  std::string label;
+  SourceLocation where;
+  const PluginSpec* spec;
+  const Params* params;
+};
+
+// Two nodes writing one name into the output folder would overwrite each other (the last to
+// finish wins) or mix their files, so every file and folder a node declares is its own.
+void check_output_files(const std::vector<OutputWriter>& writers, std::vector<Diagnostic>& out) {
+  std::map<std::string, const OutputWriter*> owner;  // by name, a folder's without its '/'
+  for (const OutputWriter& n : writers) {
+    if (!n.spec->output_files) continue;
+    std::vector<std::string> names;
+    try {
+      names = n.spec->output_files(*n.params);
+    } catch (const std::exception& e) {
+      out.push_back({n.where, n.label + ": plugin '" + n.spec->name +
+                                  "' could not name its output files: " + e.what()});
+      continue;
+    }
+    std::set<std::string> own;
+    for (const std::string& name : names) {
+      std::string key = name;
+      while (!key.empty() && key.back() == '/') key.pop_back();
+      if (key.empty() || !own.insert(key).second) continue;
+      const auto [first, inserted] = owner.emplace(key, &n);
+      if (inserted) continue;
+      const OutputWriter& other = *first->second;
+      out.push_back({n.where, n.label + " and " + other.label + " (line " +
+                                  std::to_string(other.where.line) + ") both write '" + name +
+                                  "' into the output folder; give one of them another " +
+                                  (name.back() == '/' ? "folder" : "file") + " name"});
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------
 // Pass 2: duplicate keys and nesting depth, on the parser's event stream.
 // ---------------------------------------------------------------------------
@@ -366,11 +464,31 @@ class DuplicateKeyFinder : public YAML::EventHandler {
 };
 
 // ---------------------------------------------------------------------------
-// Pass 7: slots. Shared by the loader and replace_source_for_input.
+// Pass 7: slots and run-scoped values. Shared by the reader and validate_graph.
 // ---------------------------------------------------------------------------
 
+/// The plugins that publish the run-scoped value `name` with their default parameters, for an
+/// error about a graph that lacks one.
+std::vector<std::string> publishers_of(const Registry& registry, const std::string& name) {
+  std::vector<std::string> plugins;
+  for (const PluginSpec* spec : registry.all()) {
+    SlotContract c;
+    try {
+      c = spec->contract_for(Params::defaults(spec->params));
+    } catch (const std::exception&) {
+      continue;  // needs parameters to say; not a hint worth a guess
+    }
+    auto names = [&](const std::vector<SlotUse>& uses) {
+      return std::any_of(uses.begin(), uses.end(),
+                         [&](const SlotUse& u) { return u.name == name; });
+    };
+    if (names(c.scene_provides) || names(c.finish_provides)) plugins.push_back(spec->name);
+  }
+  return plugins;
+}
+
 void check_slots(const NodeConfig& source, const std::vector<NodeConfig>& nodes,
-                 std::vector<Diagnostic>& out) {
+                 const Registry& registry, std::vector<Diagnostic>& out) {
   std::map<std::string, const NodeConfig*> by_name;
   by_name[source.name] = &source;
   for (const auto& n : nodes) by_name[n.name] = &n;
@@ -471,6 +589,69 @@ void check_slots(const NodeConfig& source, const std::vector<NodeConfig>& nodes,
       }
     }
   }
+
+  // Run-scoped values (RunContext::scene). Nodes are created in topological order, the source
+  // first, and finish in the same order: a value published by a factory is there for every
+  // node downstream from its creation on, one published by finish() only for their finish().
+  // There is one scene per run, so a second publisher would overwrite the first, wherever it
+  // runs.
+  struct Publisher {
+    const NodeConfig* node;
+    std::string type;
+    bool at_finish;
+  };
+  std::map<std::string, std::vector<Publisher>> publishers;
+  for (const auto* n : all) {
+    for (const auto& v : n->slots.scene_provides) publishers[v.name].push_back({n, v.type, false});
+    for (const auto& v : n->slots.finish_provides) publishers[v.name].push_back({n, v.type, true});
+  }
+  for (const auto& [name, list] : publishers) {
+    for (std::size_t i = 1; i < list.size(); ++i)
+      out.push_back({list[i].node->where, label_of(*list[i].node) + " and " +
+                                              label_of(*list[0].node) +
+                                              " both publish the run value '" + name +
+                                              "'; one would overwrite the other, so keep one"});
+  }
+  auto check_need = [&](const NodeConfig& n, const SlotUse& need, bool at_finish) {
+    std::vector<const Publisher*> in_time;
+    std::string why;
+    for (const Publisher& p : publishers[need.name]) {
+      if (p.node == &n) continue;
+      if (!upstream_of(p.node->name, n.name)) {
+        why +=
+            "; '" + p.node->name + "' publishes it but " +
+            (upstream_of(n.name, p.node->name) ? "runs after '" + n.name + "'"
+                                               : std::string("is not upstream; add it to 'after'"));
+      } else if (p.at_finish && !at_finish) {
+        why += "; '" + p.node->name + "' publishes it only when the run ends";
+      } else {
+        in_time.push_back(&p);
+      }
+    }
+    const std::string when = at_finish ? "at the end of the run" : "from the start of the run";
+    if (in_time.empty()) {
+      if (why.empty()) {
+        const auto plugins = publishers_of(registry, need.name);
+        if (!plugins.empty()) why = "; add a node that does (plugin " + join(plugins, " or ") + ")";
+      }
+      out.push_back({n.where, label_of(n) + " needs the run value '" + need.name + "' (" +
+                                  need.type + ") " + when + ", but no upstream node publishes it" +
+                                  why});
+      return;
+    }
+    for (const Publisher* p : in_time)
+      if (p->type != need.type)
+        out.push_back({n.where, label_of(n) + " reads the run value '" + need.name + "' as " +
+                                    need.type + " but '" + p->node->name + "' publishes it as " +
+                                    p->type});
+  };
+  for (const auto* n : all) {
+    std::set<std::string> seen;
+    for (const auto& v : n->slots.scene_reads)
+      if (seen.insert(v.name).second) check_need(*n, v, false);
+    for (const auto& v : n->slots.finish_reads)
+      if (seen.insert(v.name).second) check_need(*n, v, true);
+  }
 }
 
 // ---------------------------------------------------------------------------
@@ -536,7 +717,7 @@ class GraphReader {
     wire();                                           // pass 6
     GraphConfig graph = build();
     if (wiring_complete_ && contracts_complete_) {    // pass 7
-      check_slots(graph.source, graph.nodes, diagnostics_);
+      check_slots(graph.source, graph.nodes, registry_, diagnostics_);
     }
     if (!diagnostics_.empty()) throw ConfigError(diagnostics_);
     return graph;
@@ -832,6 +1013,10 @@ class GraphReader {
     return nullptr;
   }
   std::string unknown_param(const RawNode& n, const std::string& name) {
+    for (const auto& [retired, now] : n.spec->retired_params)
+      if (retired == name)
+        return n.label() + ": parameter '" + name + "' of plugin '" + n.plugin +
+               "' was removed: " + now;
     std::vector<std::string> known;
     for (const auto& p : n.spec->params) known.push_back(p.name);
     std::string msg = n.label() + ": unknown parameter '" + name + "'";
@@ -893,15 +1078,6 @@ class GraphReader {
     }
   }
 
-  void check_required(RawNode& n) {
-    for (const auto& p : n.spec->params) {
-      if (p.default_value || n.values.has(p.name)) continue;
-      error(n.where, n.label() + ": missing required parameter '" + p.name + "' (" +
-                         p.type_description() + ")");
-      n.params_ok = false;
-    }
-  }
-
   void read_params() {
     std::vector<RawNode*> resolved;
     if (source_ && source_->spec) resolved.push_back(&*source_);
@@ -909,65 +1085,26 @@ class GraphReader {
       if (n.spec) resolved.push_back(&n);
     for (RawNode* n : resolved) read_params_of(*n);
     for (const auto& o : overrides_) apply_override(o);
-    for (RawNode* n : resolved) check_required(*n);
-    // The plugin's own cross-parameter rules (canny_low <= canny_high, ...).
+    // Required values, the plugin's own rules, the slot contract: what validate_node() checks.
     for (RawNode* n : resolved) {
-      if (!n->params_ok || !n->spec->check) continue;
-      std::string why;
-      try {
-        why = n->spec->check(n->values);
-      } catch (const std::exception& e) {
-        why = e.what();
-      }
-      if (!why.empty()) {
-        error(n->where, n->label() + ": " + why);
-        n->params_ok = false;
-      }
-    }
-    // The slot contract may depend on the parameters; a bad value falls back to the default.
-    for (RawNode* n : resolved) {
-      try {
-        n->slots = n->spec->contract_for(n->values);
-      } catch (const std::exception& e) {
+      NodeCheck c = check_node(*n->spec, n->values, n->label(), n->where, n->params_ok);
+      diagnostics_.insert(diagnostics_.end(), c.errors.begin(), c.errors.end());
+      n->params_ok = c.params_ok;
+      if (c.slots)
+        n->slots = std::move(*c.slots);
+      else
         contracts_complete_ = false;
-        if (n->params_ok)
-          error(n->where, n->label() + ": plugin '" + n->plugin +
-                              "' could not declare its slots: " + e.what());
-      }
     }
   }
 
-  // Two nodes writing one name into the output folder would overwrite each other (the last to
-  // finish wins) or mix their files, so every file and folder a node declares is its own.
   void check_output_files() {
-    std::vector<const RawNode*> writers;
-    if (source_) writers.push_back(&*source_);
-    for (const auto& n : nodes_) writers.push_back(&n);
-    std::map<std::string, const RawNode*> owner;  // by name, a folder's without its '/'
-    for (const RawNode* n : writers) {
-      if (!n->spec || !n->params_ok || !n->spec->output_files) continue;
-      std::vector<std::string> names;
-      try {
-        names = n->spec->output_files(n->values);
-      } catch (const std::exception& e) {
-        error(n->where, n->label() + ": plugin '" + n->plugin +
-                            "' could not name its output files: " + e.what());
-        continue;
-      }
-      std::set<std::string> own;
-      for (const std::string& name : names) {
-        std::string key = name;
-        while (!key.empty() && key.back() == '/') key.pop_back();
-        if (key.empty() || !own.insert(key).second) continue;
-        const auto [first, inserted] = owner.emplace(key, n);
-        if (inserted) continue;
-        const RawNode& other = *first->second;
-        error(n->where, n->label() + " and " + other.label() + " (line " +
-                            std::to_string(other.where.line) + ") both write '" + name +
-                            "' into the output folder; give one of them another " +
-                            (name.back() == '/' ? "folder" : "file") + " name");
-      }
-    }
+    std::vector<OutputWriter> writers;
+    std::vector<const RawNode*> all;
+    if (source_) all.push_back(&*source_);
+    for (const auto& n : nodes_) all.push_back(&n);
+    for (const RawNode* n : all)
+      if (n->spec && n->params_ok) writers.push_back({n->label(), n->where, n->spec, &n->values});
+    dirtflow::check_output_files(writers, diagnostics_);
   }
 
   // ---- pass 6 ----
@@ -1208,6 +1345,33 @@ ParamValue parse_param_value(const ParamSpec& spec, const std::string& yaml_text
   return std::move(*c.value);
 }
 
+std::vector<Diagnostic> validate_node(NodeConfig& node) {
+  const std::string label = label_of(node);
+  if (!node.spec) return {{node.where, label + ": plugin '" + node.plugin + "' is not loaded"}};
+  NodeCheck c = check_node(*node.spec, node.params, label, node.where, true);
+  if (c.slots) node.slots = std::move(*c.slots);
+  return std::move(c.errors);
+}
+
+void validate_graph(GraphConfig& graph, const Registry& registry) {
+  std::vector<Diagnostic> errors;
+  auto check = [&](NodeConfig& n) {
+    auto d = validate_node(n);
+    errors.insert(errors.end(), d.begin(), d.end());
+  };
+  check(graph.source);
+  for (auto& n : graph.nodes) check(n);
+  // As in a graph file: the wiring is judged only on nodes that passed on their own.
+  if (errors.empty()) {
+    std::vector<OutputWriter> writers{
+        {label_of(graph.source), graph.source.where, graph.source.spec, &graph.source.params}};
+    for (const auto& n : graph.nodes) writers.push_back({label_of(n), n.where, n.spec, &n.params});
+    check_output_files(writers, errors);
+    check_slots(graph.source, graph.nodes, registry, errors);
+  }
+  if (!errors.empty()) throw ConfigError(std::move(errors));
+}
+
 void replace_source_for_input(GraphConfig& graph, const Registry& registry, const fs::path& input,
                               const std::vector<ParamOverride>& overrides) {
   const SourceLocation where{"--input '" + input.string() + "'", 0, 0};
@@ -1274,27 +1438,24 @@ void replace_source_for_input(GraphConfig& graph, const Registry& registry, cons
   source.params.set(chosen->input_param, input.string());
   if (std::string why = input_spec->check(source.params.at(chosen->input_param)); !why.empty())
     errors.push_back({where, "source '" + chosen->name + "': parameter '" + chosen->input_param + "': " + why});
-  for (const auto& p : chosen->params)
-    if (!p.default_value && !source.params.has(p.name))
-      errors.push_back({where, "source '" + chosen->name + "': missing required parameter '" + p.name +
-                                   "' (" + p.type_description() + ")"});
+  // Then the graph with this source goes through the checks a graph file gets: the source
+  // plugin's own rules (a bag without a cloud topic), the slots it writes, the run-scoped
+  // values it publishes.
+  GraphConfig with_input = graph;
+  with_input.source = std::move(source);
   if (errors.empty()) {
     try {
-      source.slots = chosen->contract_for(source.params);
-    } catch (const std::exception& e) {
-      errors.push_back({where, "source '" + chosen->name + "' could not declare its slots: " + e.what()});
-    }
-  }
-  if (errors.empty()) {
-    std::vector<Diagnostic> slot_errors;
-    check_slots(source, graph.nodes, slot_errors);
-    for (auto& d : slot_errors) {
-      d.message += " (with source '" + chosen->name + "' chosen for --input)";
-      errors.push_back(std::move(d));
+      validate_graph(with_input, registry);
+    } catch (const ConfigError& e) {
+      for (Diagnostic d : e.diagnostics()) {
+        if (d.where.file != where.file)  // about another node: say which source made it so
+          d.message += " (with source '" + chosen->name + "' chosen for --input)";
+        errors.push_back(std::move(d));
+      }
     }
   }
   if (!errors.empty()) throw ConfigError(std::move(errors));
-  graph.source = std::move(source);
+  graph = std::move(with_input);
 }
 
 }  // namespace dirtflow

@@ -1014,3 +1014,206 @@ TEST_F(GraphTest, ReplaceSourceForInputKeepsSourceOverrides) {
 
 }  // namespace
 }  // namespace dirtflow
+
+namespace dirtflow {
+namespace {
+
+// ---------------------------------------------------------------------------
+// Run-scoped values (SlotContract::scene_* / finish_*), checked like slots
+// ---------------------------------------------------------------------------
+
+// A node whose run-scoped values come from its parameters ("name" or "name:type");
+// registered by the tests that need it.
+PluginSpec run_probe_spec() {
+  PluginSpec s;
+  s.name = "run_probe";
+  s.create_node = no_node;
+  s.params = {ParamSpec::strings("scene_reads", {}), ParamSpec::strings("scene_provides", {}),
+              ParamSpec::strings("finish_reads", {}), ParamSpec::strings("finish_provides", {})};
+  s.contract = [](const Params& p) {
+    SlotContract c;
+    for (const auto& v : p.get_strings("scene_reads")) c.scene_reads.push_back(slot_from(v));
+    for (const auto& v : p.get_strings("scene_provides")) c.scene_provides.push_back(slot_from(v));
+    for (const auto& v : p.get_strings("finish_reads")) c.finish_reads.push_back(slot_from(v));
+    for (const auto& v : p.get_strings("finish_provides"))
+      c.finish_provides.push_back(slot_from(v));
+    return c;
+  };
+  return s;
+}
+
+// Publishes a "final_map" when it finishes, as dirt_map publishes its map.
+PluginSpec final_map_spec() {
+  PluginSpec s;
+  s.name = "final_map";
+  s.create_node = no_node;
+  s.slots.finish_provides = {{"final_map", "cv::Mat"}};
+  return s;
+}
+
+class RunValuesTest : public GraphTest {
+ protected:
+  RunValuesTest() {
+    registry_.add(run_probe_spec());
+    registry_.add(final_map_spec());
+  }
+};
+
+TEST_F(RunValuesTest, AValueNeededAtTheEndThatNothingPublishesIsAnError) {
+  const auto d = errors(yaml(R"(
+source: {plugin: synthetic_scene}
+nodes:
+  - {name: segment, plugin: ground_ransac}
+sinks:
+  - {name: map_out, plugin: run_probe, params: {finish_reads: [final_map]}}
+)"));
+  ASSERT_EQ(d.size(), 1u) << dump(d);
+  EXPECT_EQ(d[0].str(),
+            "test.yaml:5:5: error: sink 'map_out' needs the run value 'final_map' (cv::Mat) at the "
+            "end of the run, but no upstream node publishes it; add a node that does (plugin "
+            "final_map)");
+}
+
+TEST_F(RunValuesTest, PublishedUpstreamInTimeValidates) {
+  const GraphConfig g = load(yaml(R"(
+source: {plugin: synthetic_scene}
+nodes:
+  - {name: segment, plugin: ground_ransac}
+  - {name: map, plugin: final_map}
+  - {name: td, plugin: run_probe, params: {scene_provides: [t_d]}}
+sinks:
+  - {name: map_out, plugin: run_probe, params: {finish_reads: [final_map, t_d], scene_reads: [t_d]}}
+)"));
+  EXPECT_EQ(node(g, "map_out").slots.finish_reads.size(), 2u);
+  EXPECT_EQ(node(g, "map").slots.finish_provides.size(), 1u);
+}
+
+TEST_F(RunValuesTest, APublisherThatIsNotUpstreamIsNamed) {
+  const auto d = errors(yaml(R"(
+source: {plugin: synthetic_scene}
+nodes:
+  - {name: segment, plugin: ground_ransac}
+  - {name: map, plugin: final_map, after: [source]}
+sinks:
+  - {name: map_out, plugin: run_probe, after: [segment], params: {finish_reads: [final_map]}}
+)"));
+  ASSERT_EQ(d.size(), 1u) << dump(d);
+  expect_error(d,
+               "sink 'map_out' needs the run value 'final_map' (cv::Mat) at the end of the run, "
+               "but no upstream node publishes it; 'map' publishes it but is not upstream; add "
+               "it to 'after'",
+               6, 5);
+}
+
+TEST_F(RunValuesTest, AValuePublishedAtTheEndIsTooLateForTheStart) {
+  const auto d = errors(yaml(R"(
+source: {plugin: synthetic_scene}
+nodes:
+  - {name: map, plugin: final_map}
+  - {name: user, plugin: run_probe, params: {scene_reads: [final_map]}}
+)"));
+  ASSERT_EQ(d.size(), 1u) << dump(d);
+  expect_error(d,
+               "node 'user' needs the run value 'final_map' (cv::Mat) from the start of the "
+               "run, but no upstream node publishes it; 'map' publishes it only when the run "
+               "ends",
+               4, 5);
+}
+
+TEST_F(RunValuesTest, TwoPublishersAndATypeMismatchAreErrors) {
+  const auto d = errors(yaml(R"(
+source: {plugin: synthetic_scene}
+nodes:
+  - {name: a, plugin: run_probe, params: {scene_provides: ["t_d:double"]}}
+  - {name: b, plugin: run_probe, params: {scene_provides: ["t_d:double"]}}
+  - {name: c, plugin: run_probe, params: {scene_reads: ["t_d:float"]}}
+)"));
+  expect_error(d,
+               "node 'b' and node 'a' both publish the run value 't_d'; one would overwrite "
+               "the other, so keep one",
+               4, 5);
+  expect_error(d, "node 'c' reads the run value 't_d' as float but 'a' publishes it as double", 5,
+               5);
+}
+
+// ---------------------------------------------------------------------------
+// Retired parameters say where their fact lives now
+// ---------------------------------------------------------------------------
+
+TEST_F(GraphTest, ARetiredParameterSaysWhereItsValueLivesNow) {
+  PluginSpec s;
+  s.name = "labelled_writer";
+  s.kind = PluginKind::kSink;
+  s.create_node = no_node;
+  s.retired_params = {{"label", "the label comes from the threshold node"}};
+  registry_.add(std::move(s));
+  const auto d = errors(yaml(R"(
+source: {plugin: synthetic_scene}
+sinks:
+  - {name: out, plugin: labelled_writer, params: {label: "0.15"}}
+)"));
+  ASSERT_EQ(d.size(), 1u) << dump(d);
+  EXPECT_EQ(d[0].str(),
+            "test.yaml:3:51: error: sink 'out': parameter 'label' of plugin "
+            "'labelled_writer' was removed: the label comes from the threshold node");
+  const auto o = errors(
+      yaml("source: {plugin: synthetic_scene}\nsinks: [{name: out, plugin: labelled_writer}]\n"),
+      {parse_override("out.label=0.2")});
+  ASSERT_EQ(o.size(), 1u) << dump(o);
+  EXPECT_THAT(o[0].str(), HasSubstr("--set 'out.label=0.2': error: sink 'out': parameter 'label' "
+                                    "of plugin 'labelled_writer' was removed"));
+}
+
+// ---------------------------------------------------------------------------
+// Graphs changed after loading are validated again, source check included
+// ---------------------------------------------------------------------------
+
+TEST_F(GraphTest, ReplaceSourceForInputRunsTheSourcesOwnCheck) {
+  PluginSpec s = source_spec("topic_bag", ".tbag", "path", {{"image", "cv::Mat"}});
+  s.params = {ParamSpec::string("path", ""), ParamSpec::string("topic", "/points")};
+  s.check = [](const Params& p) {
+    return p.get_string("topic").empty() ? std::string("topic must not be empty") : std::string();
+  };
+  registry_.add(std::move(s));
+  GraphConfig g = load(yaml(kChain));
+  try {
+    replace_source_for_input(g, registry_, "/data/x.tbag", {parse_override("source.topic=\"\"")});
+    ADD_FAILURE() << "an empty topic passed";
+  } catch (const ConfigError& e) {
+    ASSERT_EQ(e.diagnostics().size(), 1u) << e.what();
+    EXPECT_EQ(e.diagnostics()[0].str(),
+              "--input '/data/x.tbag': error: source: topic must not be empty");
+  }
+  EXPECT_EQ(g.source.plugin, "synthetic_scene");  // unchanged
+  replace_source_for_input(g, registry_, "/data/x.tbag", {parse_override("source.topic=/cloud")});
+  EXPECT_EQ(g.source.plugin, "topic_bag");
+  EXPECT_EQ(g.source.params.get_string("topic"), "/cloud");
+}
+
+TEST_F(GraphTest, ValidateGraphChecksARewrittenGraphLikeAFile) {
+  GraphConfig g = load(yaml(kChain));
+  EXPECT_NO_THROW(validate_graph(g, registry_));
+  // A rewrite that leaves a read unwritten, and one that drops a required value.
+  for (auto& n : g.nodes)
+    if (n.name == "lines") n.params.set("reads", std::vector<std::string>{"no_such_slot"});
+  try {
+    validate_graph(g, registry_);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    ASSERT_EQ(e.diagnostics().size(), 1u) << e.what();
+    EXPECT_EQ(e.diagnostics()[0].str(),
+              "test.yaml:4:5: error: node 'lines' reads slot "
+              "'no_such_slot' (cv::Mat) but no upstream node writes it");
+  }
+  NodeConfig threshold;
+  threshold.name = "t";
+  threshold.plugin = "threshold";
+  threshold.spec = registry_.find("threshold");
+  threshold.params = Params::defaults(threshold.spec->params);
+  const auto d = validate_node(threshold);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].message, "node 't': missing required parameter 'kernel' (int)");
+}
+
+}  // namespace
+}  // namespace dirtflow

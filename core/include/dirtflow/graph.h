@@ -21,10 +21,11 @@
 // required values; unknown plugins (listing those available); `after` naming a
 // node that does not exist; cycles; a slot read that no upstream node writes;
 // two nodes that may run at the same time touching the same slot (write/write or
-// write/read); slot type mismatches; two nodes that write the same file or folder
-// into the output folder (PluginSpec::output_files). Diagnostics come pass by pass;
-// the slot pass runs only when the wiring is complete (every name, plugin and `after` resolved,
-// no cycle). A sink's default `after` is every node (not sink) that no other node
+// write/read); slot type mismatches; a run-scoped value (SlotContract::scene_reads,
+// finish_reads) that no upstream node publishes in time, or that two nodes publish; two nodes
+// that write the same file or folder into the output folder (PluginSpec::output_files). Diagnostics
+// come pass by pass; the slot pass runs only when the wiring is complete (every name, plugin and
+// `after` resolved, no cycle). A sink's default `after` is every node (not sink) that no other node
 // lists in `after`; the source when there are no nodes.
 #pragma once
 
@@ -126,10 +127,23 @@ GraphConfig load_graph_file(const std::filesystem::path& file, PluginLoader& loa
 GraphConfig load_graph_string(const std::string& yaml, const std::string& display_name,
                               PluginLoader& loader, const std::vector<ParamOverride>& overrides = {});
 
+/// Checks one node against its plugin as a graph file's nodes are checked once their values
+/// are read: required parameters present, the plugin's own `check`, then its slot contract for
+/// these parameters, stored in `node.slots`. Returns the errors, located at `node.where`.
+std::vector<Diagnostic> validate_node(NodeConfig& node);
+
+/// Validates a graph changed after it was loaded (the source swapped for `--input`, an input
+/// list entry's source parameters, `dirtflow eval`'s variants) with the checks a graph file
+/// gets: validate_node() for the source and every node, then, when they pass, slots and
+/// run-scoped values along the wiring, and the output files. Throws ConfigError listing every
+/// problem. `registry` names, in an error, the plugins that publish a missing run-scoped value.
+void validate_graph(GraphConfig& graph, const Registry& registry);
+
 /// Replaces the source of a validated graph (the command line's `--input`):
 /// finds the first source plugin that accepts `input` and sets its input param.
-/// Throws ConfigError if none does, or if the graph's slot reads are no longer
-/// satisfied by the new source (errors are located at `--input '<path>'`). A source
+/// Throws ConfigError if none does, or if validate_graph() refuses the graph with the new
+/// source: the source plugin's own `check` included (its errors are located at
+/// `--input '<path>'`). A source
 /// of the same plugin keeps the graph's parameters; another starts from its defaults.
 /// Then the `source.*` entries of `overrides` (the command line's --set) are applied
 /// to it: a parameter the chosen plugin does not have is an error at `--set '<text>'`,

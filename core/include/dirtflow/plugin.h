@@ -34,7 +34,9 @@ namespace dirtflow {
 // from the engine's or its minor is newer (GStreamer's rule).
 // ---------------------------------------------------------------------------
 // 2: PluginSpec gained `output_files` (its layout changed).
-inline constexpr std::uint32_t kPluginAbiMajor = 2;
+// 3: SlotContract gained the run-scoped values (scene_reads, scene_provides, finish_reads,
+//    finish_provides) and PluginSpec `retired_params`.
+inline constexpr std::uint32_t kPluginAbiMajor = 3;
 inline constexpr std::uint32_t kPluginAbiMinor = 0;
 
 /// A slot a plugin reads or writes, with the type it expects there.
@@ -53,10 +55,23 @@ struct SlotUse {
   }
 };
 
-/// The slots one node reads and writes (may depend on its parameters).
+/// What one node reads and writes (may depend on its parameters): per frame, its frame slots;
+/// per run, the values it reads from or publishes into RunContext::scene, and when. Validation
+/// checks both kinds before any frame flows: every slot read is written upstream, and every
+/// run-scoped value a node needs is published by the source or an upstream node in time (nodes
+/// are created, and finish, in topological order). A value looked up only if present (the
+/// scene's labels for a picture) is not declared.
 struct SlotContract {
-  std::vector<SlotUse> reads;
-  std::vector<SlotUse> writes;
+  std::vector<SlotUse> reads;   ///< frame slots read in process()
+  std::vector<SlotUse> writes;  ///< frame slots written in process()
+  /// Run-scoped values needed from creation on (in the factory or in process()).
+  std::vector<SlotUse> scene_reads;
+  /// Run-scoped values published by the factory, before any frame (a source's scene, T_d).
+  std::vector<SlotUse> scene_provides;
+  /// Run-scoped values needed by finish() (the map a map writer writes).
+  std::vector<SlotUse> finish_reads;
+  /// Run-scoped values published by finish() (the dirt map, the floor mosaic).
+  std::vector<SlotUse> finish_provides;
 };
 
 /// Run-wide context shared by every node of one run.
@@ -127,6 +142,9 @@ struct PluginSpec {
   /// rejects two nodes of one graph that name the same file or folder. Only computes names:
   /// it must not touch the disk.
   std::function<std::vector<std::string>(const Params&)> output_files;
+  /// Parameters this plugin once had, each with where its fact lives now: a graph that still
+  /// sets one is refused with that sentence instead of a bare "unknown parameter".
+  std::vector<std::pair<std::string, std::string>> retired_params;
   /// Factory for kStage and kSink.
   std::function<std::unique_ptr<Node>(const NodeContext&)> create_node;
   /// Factory for kSource.

@@ -117,11 +117,11 @@ nodes:
 
 sinks:
   # At the end: the map for RViz / map_server (dirt_map.pgm + dirt_map.yaml), the
-  # 2012 tool's text grids (<scene>-dt0.15-pv.map detections, -no.map observations,
+  # 2012 tool's text grids (<scene>-dt<T_d>-pv.map, T_d the threshold node's, detections, -no.map observations,
   # -gt.map ground truth when labels are known) and map.png (the map over the mosaic).
   - name: map_out
     plugin: map_writer
-    params: {basename: dirt_map, dirt_threshold_label: "0.15", label_raster: filled, picture: true}
+    params: {basename: dirt_map, label_raster: filled, picture: true}
 
   # Each frame's world detections as JSON Lines. Like every sink it runs after all
   # nodes, so a frame is written exactly when no node skipped it (the map included).

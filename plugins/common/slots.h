@@ -64,6 +64,18 @@ inline constexpr Slot<std::vector<stages::DirtBlob>> kDirtBlobs{"dirt_blobs"};
 inline constexpr Slot<stages::WorldDetections> kDetections{"detections"};
 
 // ---- per run (RunContext::scene) ----
+// Who publishes and who needs each is declared in the plugins' SlotContracts
+// (scene_provides/scene_reads at creation, finish_provides/finish_reads at finish()), so that
+// validation refuses a graph that would miss one at run time.
+//
+//   value           type                           published by (when)     needed by
+//   scene           Scene                          every source (creation) dirt_map,
+//                                                                          multi_threshold_map
+//   dirt_threshold  double                         dirt_threshold          map_writer (.map names),
+//                                                  (creation)              frame_debug_writer
+//   dirt_map        shared_ptr<const DirtMap>      dirt_map (finish)       map_writer
+//   floor_mosaic    shared_ptr<const FloorMosaic>  floor_mosaic (finish)   map_writer's picture,
+//                                                                          if there (not declared)
 
 /// What a source knows about the scene it plays: name, floor and dirt group and
 /// grid (scene.yaml, the generator), and the ground truth.
@@ -73,6 +85,10 @@ struct Scene {
   bool has_labels = false;    ///< labels were given (then an empty list means clean)
 };
 inline constexpr Slot<Scene> kScene{"scene"};
+/// T_d, the dirt threshold of the graph's dirt_threshold node: declared there once, published
+/// when that node is created, so the writers name and scale their outputs with the value the
+/// detections were made with.
+inline constexpr Slot<double> kDirtThreshold{"dirt_threshold"};
 /// Published by dirt_map at finish(), read by the map writers.
 inline constexpr Slot<std::shared_ptr<const stages::DirtMap>> kDirtMap{"dirt_map"};
 /// Published by floor_mosaic at finish(), read by the map picture writer.

@@ -12,12 +12,13 @@
 // called a spot.
 //
 // Slots read: birdseye, dirt_saliency, dirt_blobs; line_mask when a node writes it (drawn blue).
-// Labels come from the scene (synthetic scenes, sequence folders with labels).
+// Labels come from the scene (synthetic scenes, sequence folders with labels). The heat maps
+// span 0 ... 2 T_d with the dirt_threshold node's T_d (the run value slots::kDirtThreshold), so
+// they show what that node compared against.
 //
 // Parameters
 //   folder          debug      sub-folder of the run's output folder
 //   every           10         every n-th frame (frame index % every == 0)
-//   dirt_threshold  0.15       T_d for the heat map's scale (red = 2 T_d and above)
 //   evidence        []         further CV_32F evidence slots to draw, in the same units
 //
 // Graph node example (add it to any graph that has a threshold node):
@@ -32,6 +33,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -69,7 +71,8 @@ void draw_labels(cv::Mat& image, const stages::BirdseyeMapping& mapping,
 // A CV_32F map as a heat map 0 ... 2 T_d, black off the floor, the T_d contour in white.
 cv::Mat heat_map(const cv::Mat& map, const cv::Mat& valid_mask, double threshold) {
   cv::Mat heat8;
-  map.convertTo(heat8, CV_8U, 255.0 / (2.0 * threshold));
+  // T_d = 0 (every saliency is dirt) still gets a finite scale.
+  map.convertTo(heat8, CV_8U, 255.0 / (2.0 * std::max(threshold, 1e-6)));
   cv::Mat heat;
   cv::applyColorMap(heat8, heat, cv::COLORMAP_JET);
   heat.setTo(cv::Scalar::all(0), valid_mask == 0);
@@ -91,7 +94,7 @@ class FrameDebugWriter : public Node {
       : run_(ctx.run), log_(ctx.log),
         folder_(ctx.run.output_dir / ctx.params.get_string("folder")),
         every_(ctx.params.get_int("every")),
-        threshold_(ctx.params.get_double("dirt_threshold")),
+        threshold_(ctx.run.scene.get(slots::kDirtThreshold)),
         evidence_(ctx.params.get_strings("evidence")) {
     std::error_code ec;
     fs::create_directories(folder_, ec);
@@ -151,7 +154,6 @@ void register_plugins(Registry& registry) {
   spec.params = {
       ParamSpec::string("folder", "debug").doc("sub-folder of the output folder"),
       ParamSpec::integer("every", 10).range(1, 1000000).doc("every n-th frame"),
-      ParamSpec::real("dirt_threshold", 0.15).range(1e-6, 1).doc("T_d: the heat map spans 0 ... 2 T_d"),
       ParamSpec::strings("evidence", {})
           .doc("further evidence slots (CV_32F, D_s units) drawn beside D_s, e.g. [saliency_evidence, colour_evidence]"),
   };
@@ -161,8 +163,13 @@ void register_plugins(Registry& registry) {
                SlotUse::of(slots::kDirtBlobs)};
     for (const std::string& name : p.get_strings("evidence"))
       c.reads.push_back(SlotUse::named<cv::Mat>(name));
+    c.scene_reads = {SlotUse::of(slots::kDirtThreshold)};
     return c;
   };
+  spec.retired_params = {
+      {"dirt_threshold",
+       "the heat map takes T_d from the graph's dirt_threshold node (its parameter "
+       "dirt_threshold), so set it there only"}};
   spec.slots = spec.contract(Params::defaults(spec.params));
   spec.example =
       "- name: debug\n"

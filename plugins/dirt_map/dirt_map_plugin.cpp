@@ -1,7 +1,8 @@
 // Plugin `dirt_map`: accumulates each frame's detections and the floor it saw
 // into a world grid of detection and observation counters (stateful: frames
 // arrive in capture order). Publishes the map to the run's scene at the end for
-// the writers. Adapter over stages/dirt_map.
+// the writers (declared in its contract, so a writer without a map is refused before the run).
+// Adapter over stages/dirt_map.
 #include <dirtflow/plugin.h>
 
 #include <spdlog/spdlog.h>
@@ -96,6 +97,8 @@ void register_plugins(Registry& registry) {
     SlotContract c;
     c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDetections)};
     if (p.get_string("observations") == "floor_inliers") c.reads.push_back(SlotUse::of(slots::kFloor));
+    c.scene_reads = {SlotUse::of(slots::kScene)};        // its grid, when grid_size is [0, 0]
+    c.finish_provides = {SlotUse::of(slots::kDirtMap)};  // for the map writers
     return c;
   };
   spec.example =

@@ -154,6 +154,8 @@ void register_multi_threshold_map(Registry& registry) {
     c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDirtSaliency)};
     if (p.get_bool("remove_lines")) c.reads.push_back(SlotUse::of(slots::kLineMask));
     if (p.get_string("observations") == "floor_inliers") c.reads.push_back(SlotUse::of(slots::kFloor));
+    c.scene_reads = {SlotUse::of(slots::kScene)};  // its grid, when grid_size is [0, 0]
+    c.finish_provides = {SlotUse::of(kMultiThresholdMaps)};
     return c;
   };
   spec.example =

@@ -5,7 +5,9 @@
 //                      <scene>-dt<T_d>-no.map) and map.png (the map picture over the floor
 //                      mosaic), all into the run's output folder, each file atomically.
 //                      Needs a dirt_map node upstream (it publishes slots::kDirtMap at its
-//                      finish(), which the runner calls before this sink's).
+//                      finish(), which the runner calls before this sink's) and, for the .map
+//                      names, the dirt_threshold node's T_d (slots::kDirtThreshold); both are
+//                      declared in its contract, so validation refuses a graph without them.
 //   detections_writer  JSON Lines, one line per frame that reached it; frames skipped or
 //                      failed upstream are not written (a sink's default `after` is every
 //                      node without successor, so with the default a frame is written
@@ -15,14 +17,13 @@
 //   sinks:
 //     - name: map_out
 //       plugin: map_writer
-//       params: {basename: dirt_map, dirt_threshold_label: "0.15", picture: true}
+//       params: {basename: dirt_map, picture: true}
 //     - name: detections_out
 //       plugin: detections_writer
 //       params: {file: detections.jsonl}
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
@@ -53,14 +54,6 @@ std::string check_file_name(const std::string& param, const std::string& name) {
   return {};
 }
 
-std::optional<double> parse_number(const std::string& text) {
-  double v = 0;
-  const char* end = text.data() + text.size();
-  auto [ptr, ec] = std::from_chars(text.data(), end, v);
-  if (ec != std::errc() || ptr != end || !std::isfinite(v)) return std::nullopt;
-  return v;
-}
-
 stages::MapServerParams map_server_params(const Params& p) {
   stages::MapServerParams m;
   m.occupied_thresh = p.get_double("occupied_thresh");
@@ -79,11 +72,11 @@ class MapWriterNode : public Node {
   void process(Frame&) override {}
 
   void finish() override {
+    // Validation has checked that an upstream dirt_map publishes the map; a dirt_map that
+    // finished without one is a bug, reported as a failure rather than a crash.
     const auto* map_ptr = run_.scene.find(slots::kDirtMap);
     if (!map_ptr || !*map_ptr)
-      throw std::runtime_error(
-          "node '" + name_ +
-          "': map_writer needs a dirt_map node upstream (no dirt map was published)");
+      throw std::runtime_error("node '" + name_ + "': no dirt map was published");
     const stages::DirtMap& map = **map_ptr;
     if (map.grid().empty())
       throw std::runtime_error("node '" + name_ + "': the dirt map is empty (" +
@@ -107,7 +100,7 @@ class MapWriterNode : public Node {
       written.push_back(base.filename().string() + ".pgm/.yaml");
     }
     if (p_.get_bool("text_maps")) {
-      const double t_d = *parse_number(p_.get_string("dirt_threshold_label"));
+      const double t_d = run_.scene.get(slots::kDirtThreshold);
       const stages::MapTextNames names = stages::map_text_names(scene_name, t_d);
       stages::write_map_text(out / names.detections, map.detections());
       stages::write_map_text(out / names.observations, decided);
@@ -172,8 +165,9 @@ class MapWriterNode : public Node {
 };
 
 // The files map_writer writes for these parameters, as MapWriterNode::finish() names them. The
-// scene part of the .map names is the source's scene name when `scene` is empty, known only at
-// run time: "<scene>" stands for it (two such writers in one graph collide all the same).
+// scene part of the .map names is the source's scene name when `scene` is empty, and T_d is
+// the threshold node's, both known only at run time: "<scene>" and "<T_d>" stand for them (two
+// such writers in one graph collide all the same).
 std::vector<std::string> map_writer_output_files(const Params& p) {
   std::vector<std::string> files;
   if (p.get_bool("map_server")) {
@@ -182,8 +176,7 @@ std::vector<std::string> map_writer_output_files(const Params& p) {
   }
   if (p.get_bool("text_maps")) {
     const std::string scene = p.get_string("scene").empty() ? "<scene>" : p.get_string("scene");
-    const double t_d = parse_number(p.get_string("dirt_threshold_label")).value_or(0);
-    const stages::MapTextNames names = stages::map_text_names(scene, t_d);
+    const stages::MapTextNames names = stages::map_text_names(scene, "<T_d>");
     files.insert(files.end(), {names.detections, names.observations, names.ground_truth});
   }
   if (p.get_bool("picture")) files.push_back(p.get_string("picture_file"));
@@ -214,9 +207,6 @@ void register_map_writer(Registry& registry) {
       ParamSpec::boolean("text_maps", true)
           .doc("write the 2012 .map grids: <scene>-dt<T_d>-pv.map, -no.map, and -gt.map when "
                "labels are known"),
-      ParamSpec::string("dirt_threshold_label", "0.15")
-          .doc("T_d in the .map names (a number, written the 2012 way: 0.15); set it to the "
-               "threshold node's value"),
       ParamSpec::string("scene", "")
           .doc("scene name in the .map names; empty = the source's scene name"),
       ParamSpec::enumeration("label_raster", "filled", {"filled", "ipa_cross"})
@@ -239,9 +229,6 @@ void register_map_writer(Registry& registry) {
     if (ext != ".png" && ext != ".jpg" && ext != ".jpeg")
       return "picture_file must end in .png, .jpg or .jpeg, got '" + p.get_string("picture_file") +
              "'";
-    if (!parse_number(p.get_string("dirt_threshold_label")))
-      return "dirt_threshold_label must be a number such as 0.15, got '" +
-             p.get_string("dirt_threshold_label") + "'";
     if (!p.get_string("scene").empty())
       if (auto why = check_file_name("scene", p.get_string("scene")); !why.empty()) return why;
     return map_server_params(p).validate();
@@ -250,7 +237,17 @@ void register_map_writer(Registry& registry) {
       "sinks:\n"
       "  - name: map_out\n"
       "    plugin: map_writer\n"
-      "    params: {basename: dirt_map, dirt_threshold_label: \"0.15\", picture: true}\n";
+      "    params: {basename: dirt_map, picture: true}\n";
+  spec.contract = [](const Params& p) {
+    SlotContract c;
+    c.finish_reads = {SlotUse::of(slots::kDirtMap)};
+    if (p.get_bool("text_maps")) c.finish_reads.push_back(SlotUse::of(slots::kDirtThreshold));
+    return c;
+  };
+  spec.retired_params = {
+      {"dirt_threshold_label",
+       "the .map names take T_d from the graph's dirt_threshold node (its parameter "
+       "dirt_threshold), so set it there only"}};
   spec.output_files = map_writer_output_files;
   spec.create_node = [](const NodeContext& ctx) { return std::make_unique<MapWriterNode>(ctx); };
   registry.add(std::move(spec));

@@ -183,6 +183,7 @@ void register_sequence_folder(Registry& registry) {
       "source:\n"
       "  plugin: sequence_folder\n"
       "  params: {path: data/office-paper1, max_time_difference: 0.02}\n";
+  spec.slots.scene_provides = {SlotUse::of(slots::kScene)};
   spec.create_source = [](const NodeContext& ctx) -> std::unique_ptr<Source> {
     const fs::path path = required_path(ctx, "sequence_folder");
     stages::ReaderOptions options;
@@ -239,6 +240,7 @@ void register_ros_bag(Registry& registry) {
       "  plugin: ros_bag\n"
       "  params: {path: data/carpet-food.bag, cloud_topic: /cam3d/rgb/points, tf_topics: [/tf], "
       "map_frame: map}\n";
+  spec.slots.scene_provides = {SlotUse::of(slots::kScene)};
   spec.create_source = [](const NodeContext& ctx) -> std::unique_ptr<Source> {
     const fs::path path = required_path(ctx, "ros_bag");
     const Params& p = ctx.params;

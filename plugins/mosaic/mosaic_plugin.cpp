@@ -55,6 +55,7 @@ void register_plugins(Registry& registry) {
       ParamSpec::integer("every", 1).range(1, 1000).doc("add every n-th frame (cheaper on long runs)"),
   };
   spec.slots.reads = {SlotUse::of(slots::kBirdseye)};
+  spec.slots.finish_provides = {SlotUse::of(slots::kFloorMosaic)};
   spec.example =
       "- name: mosaic\n"
       "  plugin: floor_mosaic\n"

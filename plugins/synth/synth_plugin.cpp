@@ -66,6 +66,7 @@ void register_plugins(Registry& registry) {
       "source:\n"
       "  plugin: synthetic_scene\n"
       "  params: {floor: kitchen, dirt: paper2, seed: 7, frame_count: 150}\n";
+  spec.slots.scene_provides = {SlotUse::of(slots::kScene)};
   spec.create_source = [](const NodeContext& ctx) { return std::make_unique<SyntheticSource>(ctx); };
   registry.add(std::move(spec));
 

@@ -1,6 +1,7 @@
 // Plugin `dirt_threshold`: thresholds the normalised dirt saliency (optionally
 // without the Hough line band) into blobs, and maps them to world detections.
-// Adapter over stages/threshold.
+// Publishes its T_d into the run (slots::kDirtThreshold) for the writers that name or scale
+// their outputs with it. Adapter over stages/threshold.
 #include <dirtflow/plugin.h>
 
 #include "common/plugin_support.h"
@@ -27,6 +28,8 @@ class DirtThresholdNode : public Node {
         params_(to_stage_params(ctx.params)),
         remove_lines_(ctx.params.get_bool("remove_lines")) {
     require_valid(params_.validate(), name_);
+    // T_d is declared here only; the writers downstream take it from the run.
+    ctx.run.scene.set(slots::kDirtThreshold, params_.dirt_threshold);
   }
 
   void process(Frame& frame) override {
@@ -70,6 +73,7 @@ void register_plugins(Registry& registry) {
     c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDirtSaliency)};
     if (p.get_bool("remove_lines")) c.reads.push_back(SlotUse::of(slots::kLineMask));
     c.writes = {SlotUse::of(slots::kDirtBlobs), SlotUse::of(slots::kDetections)};
+    c.scene_provides = {SlotUse::of(slots::kDirtThreshold)};
     return c;
   };
   spec.example =

@@ -125,7 +125,12 @@ cv::Mat read_map_text(const fs::path& path) {
 MapTextNames map_text_names(const std::string& scene, double dirt_threshold) {
   std::ostringstream t;
   t << dirt_threshold;  // default stream format, as the 2012 tool: 0.15
-  return {scene + "-gt.map", scene + "-dt" + t.str() + "-pv.map", scene + "-dt" + t.str() + "-no.map"};
+  return map_text_names(scene, t.str());
+}
+
+MapTextNames map_text_names(const std::string& scene, const std::string& dirt_threshold) {
+  return {scene + "-gt.map", scene + "-dt" + dirt_threshold + "-pv.map",
+          scene + "-dt" + dirt_threshold + "-no.map"};
 }
 
 }  // namespace dirtflow::stages

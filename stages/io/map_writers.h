@@ -58,5 +58,7 @@ struct MapTextNames {
 };
 /// File names for a scene and dirt threshold T_d (written like the 2012 tool: "0.15").
 MapTextNames map_text_names(const std::string& scene, double dirt_threshold);
+/// The same with T_d already written out, or a placeholder for it ("<T_d>").
+MapTextNames map_text_names(const std::string& scene, const std::string& dirt_threshold);
 
 }  // namespace dirtflow::stages

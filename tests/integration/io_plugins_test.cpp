@@ -483,16 +483,81 @@ TEST_F(IoPluginsTest, CliSourceOverridesFollowTheInput) {
   EXPECT_THAT(bad.output, HasSubstr("has no parameter 'floor'"));
 }
 
+// The map writers read the final map and T_d from the run, published by the dirt_map node
+// at its finish() and the dirt_threshold node at its creation: a graph without them is refused
+// before any frame, naming the sink and what it lacks.
+TEST_F(IoPluginsTest, MapWriterWithoutADirtMapFailsValidation) {
+  const fs::path graph = g_data->root / "no_map.yaml";
+  std::ofstream(graph) << "name: no_map\n"
+                          "source: {plugin: sequence_folder, params: {path: x}}\n"
+                          "sinks:\n"
+                          "  - {name: out, plugin: map_writer}\n";
+  const Cli r = dirtflow_cli("validate " + graph.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(graph.string() +
+                                  ":4:5: error: sink 'out' needs the run value "
+                                  "'dirt_map' (" +
+                                  SlotUse::of(slots::kDirtMap).type +
+                                  ") at the end of the run, but no upstream node publishes it; "
+                                  "add a node that does (plugin dirt_map)\n"));
+  EXPECT_THAT(r.output,
+              HasSubstr(graph.string() + ":4:5: error: sink 'out' needs the run value "
+                                         "'dirt_threshold' (double) at the end of the run, but no "
+                                         "upstream node publishes it; add a node that does (plugin "
+                                         "dirt_threshold)\n"));
+  EXPECT_THAT(r.output, HasSubstr("2 errors"));
+  // Without the .map grids it needs no T_d.
+  std::ofstream(graph) << "name: no_map\n"
+                          "source: {plugin: sequence_folder, params: {path: x}}\n"
+                          "sinks:\n"
+                          "  - {name: out, plugin: map_writer, params: {text_maps: false}}\n";
+  const Cli no_text = dirtflow_cli("validate " + graph.string());
+  EXPECT_EQ(no_text.exit_code, 2) << no_text.output;
+  EXPECT_THAT(no_text.output, HasSubstr("'dirt_map'"));
+  EXPECT_THAT(no_text.output, Not(HasSubstr("'dirt_threshold'")));
+}
 
-TEST_F(IoPluginsTest, MapWriterWithoutADirtMapIsARunError) {
+// T_d is set once, on the threshold node; the .map names follow it (formats spec: the 2012
+// tool's <scene>-dt<T_d>-pv.map, T_d written as the tool wrote it: 0.2).
+TEST_F(IoPluginsTest, TheThresholdNodesTdNamesTheMapFiles) {
   data();
-  const std::string yaml = "name: no_map\nsource: {plugin: sequence_folder, params: {path: '" +
-                           g_data->folder.string() +
-                           "'}}\nsinks:\n  - {name: out, plugin: map_writer}\n";
-  const GraphConfig graph = load_graph_string(yaml, "no_map.yaml", *loader_);
-  const Run r = run(graph, g_data->root / "out_no_map");
-  ASSERT_EQ(r.stats.errors.size(), 1u);
-  EXPECT_THAT(r.stats.errors[0], HasSubstr("map_writer needs a dirt_map node upstream"));
+  const std::string graph = (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string();
+  const fs::path out = g_data->root / "out_td";
+  const Cli r =
+      dirtflow_cli("run " + graph + " --input " + g_data->folder.string() +
+                   " --set threshold.dirt_threshold=0.2 --out " + out.string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::is_regular_file(out / "office-paper2-dt0.2-pv.map"));
+  EXPECT_TRUE(fs::is_regular_file(out / "office-paper2-dt0.2-no.map"));
+  EXPECT_TRUE(fs::is_regular_file(out / "office-paper2-gt.map"));
+  for (const auto& entry : fs::directory_iterator(out))
+    EXPECT_THAT(entry.path().filename().string(), Not(HasSubstr("dt0.15"))) << entry.path();
+
+  // The writer's own copy of T_d is gone, and saying so names where T_d lives.
+  const Cli old = dirtflow_cli("validate " + graph + " --set map_out.dirt_threshold_label=0.2");
+  EXPECT_EQ(old.exit_code, 2) << old.output;
+  EXPECT_THAT(old.output, HasSubstr("--set 'map_out.dirt_threshold_label=0.2': error: sink "
+                                    "'map_out': parameter 'dirt_threshold_label' of plugin "
+                                    "'map_writer' was removed: the .map names take T_d from the "
+                                    "graph's dirt_threshold node (its parameter dirt_threshold), "
+                                    "so set it there only"));
+}
+
+// A source chosen for --input is checked like the graph's own: its plugin's rules included, so
+// a bag without a cloud topic is a configuration error (exit 2) before anything runs.
+TEST_F(IoPluginsTest, TheInputsSourceIsCheckedByItsPluginBeforeTheRun) {
+  const std::string graph = (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string();
+  const fs::path bag = g_data->root / "x.bag";
+  const std::string expected =
+      "--input '" + bag.string() + "': error: source: cloud_topic must not be empty\n";
+  const std::string out = " --out " + (g_data->root / "out_no_topic").string();
+  for (const std::string command : {"validate", "run"}) {
+    const Cli r = dirtflow_cli(command + " " + graph + " --input " + bag.string() +
+                               " --set 'source.cloud_topic=\"\"'" + (command == "run" ? out : ""));
+    EXPECT_EQ(r.exit_code, 2) << command << r.output;
+    EXPECT_THAT(r.output, HasSubstr(expected)) << command;
+  }
+  EXPECT_FALSE(fs::exists(g_data->root / "out_no_topic"));
 }
 
 TEST_F(IoPluginsTest, SourceWithoutPathCannotStart) {
@@ -539,7 +604,7 @@ sinks:
   EXPECT_THAT(r.output, HasSubstr(at + "sink 'map_b' and sink 'map_a' (line 4) both write "
                                        "'dirt_map.pgm' into the output folder"));
   EXPECT_THAT(r.output, HasSubstr(at + "sink 'map_b' and sink 'map_a' (line 4) both write "
-                                       "'<scene>-dt0.15-pv.map' into the output folder"));
+                                       "'<scene>-dt<T_d>-pv.map' into the output folder"));
   EXPECT_THAT(r.output, HasSubstr(graph.string() + ":6:5: error: sink 'detections' and sink "
                                   "'map_b' (line 5) both write 'other.png' into the output folder; "
                                   "give one of them another file name"));
@@ -661,7 +726,7 @@ TEST_F(IoPluginsTest, BadParametersFailGraphValidationWithPositions) {
               HasSubstr("basename must be a file name"));
   EXPECT_THAT(
       error_of(src + "  - {name: o, plugin: map_writer, params: {dirt_threshold_label: high}}\n"),
-      HasSubstr("dirt_threshold_label must be a number"));
+      HasSubstr("parameter 'dirt_threshold_label' of plugin 'map_writer' was removed"));
   EXPECT_THAT(
       error_of(src + "  - {name: o, plugin: map_writer, params: {picture_file: map.gif}}\n"),
       HasSubstr("picture_file must end in .png"));

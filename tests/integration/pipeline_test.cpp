@@ -18,6 +18,7 @@
 #include "common/slots.h"
 #include "dirt_map/dirt_map.h"
 #include "synth/synthetic_scene.h"
+#include "warp/birdseye_warp.h"
 
 namespace dirtflow {
 namespace {
@@ -236,6 +237,50 @@ TEST_F(PipelineTest, FrameDebugWriterDrawsEveryNthFrame) {
   }
   EXPECT_GE(green, 1) << "no label outline drawn in any picture";
   EXPECT_FALSE(fs::exists(out_ / "debug" / "frame_000001.png"));
+}
+
+// The heat map's scale is the threshold node's T_d (0 ... 2 T_d), not a copy of it: with
+// `--set threshold.dirt_threshold=0.2` the D_s panel is exactly D_s * 255 / 0.4 through the jet
+// colour map (the T_d contour aside, drawn white).
+TEST_F(PipelineTest, FrameDebugWriterScalesWithTheThresholdNodesTd) {
+  const std::string yaml =
+      "source: {plugin: synthetic_scene, params: {floor: office, dirt: paper2, frame_count: 1}}\n"
+      "nodes:\n"
+      "  - {name: segmentation, plugin: ground_segmentation}\n"
+      "  - {name: warp, plugin: birdseye_warp}\n"
+      "  - {name: saliency, plugin: spectral_residual_saliency}\n"
+      "  - {name: normalise, plugin: artificial_dirt_normalise}\n"
+      "  - {name: threshold, plugin: dirt_threshold, params: {remove_lines: false}}\n"
+      "  - {name: debug, plugin: frame_debug_writer, params: {every: 1}}\n";
+  const GraphConfig g =
+      load_graph_string(yaml, "td.yaml", loader_, {parse_override("threshold.dirt_threshold=0.2")});
+  cv::Mat saliency, valid;
+  RunOptions options;
+  options.threads = 1;
+  options.output_dir = out_;
+  options.on_frame = [&](const Frame& frame) {
+    if (frame.status() != FrameStatus::kOk) return;
+    saliency = frame.get(slots::kDirtSaliency).clone();
+    valid = frame.get(slots::kBirdseye).valid_mask.clone();
+  };
+  GraphRunner runner(g, options);
+  ASSERT_EQ(runner.run().frames_done, 1u);
+  ASSERT_FALSE(saliency.empty());
+  const cv::Mat picture = cv::imread((out_ / "debug" / "frame_000000.png").string());
+  ASSERT_EQ(picture.size(), cv::Size(2 * saliency.cols, saliency.rows));
+  const cv::Mat panel = picture(cv::Rect(saliency.cols, 0, saliency.cols, saliency.rows));
+  cv::Mat white;  // the T_d contour; the jet colour map itself is never pure white
+  cv::inRange(panel, cv::Scalar::all(255), cv::Scalar::all(255), white);
+  const cv::Mat not_contour = white == 0;
+  auto heat_for = [&](double t_d) {
+    cv::Mat heat8, heat;
+    saliency.convertTo(heat8, CV_8U, 255.0 / (2.0 * t_d));
+    cv::applyColorMap(heat8, heat, cv::COLORMAP_JET);
+    heat.setTo(cv::Scalar::all(0), valid == 0);
+    return heat;
+  };
+  EXPECT_EQ(cv::norm(panel, heat_for(0.2), cv::NORM_INF, not_contour), 0.0);
+  EXPECT_GT(cv::norm(panel, heat_for(0.15), cv::NORM_INF, not_contour), 0.0);  // the old default
 }
 
 // With a fused graph, each evidence map is drawn beside D_s: the saliency evidence panel equals

@@ -273,10 +273,8 @@ EvalGraph make_eval_graph(GraphConfig graph, const Registry& registry,
     node.params.set(p, threshold.params.at(p));
   for (const char* p : {"grid_origin", "grid_size", "dirty_ratio"})
     node.params.set(p, map.params.at(p));
-  for (const ParamSpec& p : dirt_map_common_params()) node.params.set(p.name, map.params.at(p.name));
-  if (multi->check)
-    if (auto e = multi->check(node.params); !e.empty()) throw std::invalid_argument(e);
-  node.slots = multi->contract_for(node.params);
+  for (const ParamSpec& p : dirt_map_common_params())
+    node.params.set(p.name, map.params.at(p.name));
 
   // Keep every node that is neither the threshold, the map, a sink, nor downstream of them.
   std::vector<std::string> dropped{threshold.name, map.name};
@@ -303,6 +301,9 @@ EvalGraph make_eval_graph(GraphConfig graph, const Registry& registry,
   }
   if (!inserted) throw std::logic_error("threshold node vanished");
   graph.nodes = std::move(nodes);
+  // The rewritten graph is checked as a graph file would be: the new node's parameters and
+  // slots, and what the kept nodes still need.
+  validate_graph(graph, registry);
 
   EvalGraph out;
   out.eval.graph = graph.name;
@@ -349,9 +350,6 @@ GraphConfig graph_for(const EvalGraph& g, const SceneJob& job, const Registry& r
     set_source_param(graph, "dirt", job.dirt);
     set_source_param(graph, "seed", std::to_string(job.seed));
     if (job.frames > 0) set_source_param(graph, "frame_count", std::to_string(job.frames));
-    if (graph.source.spec->check)
-      if (auto e = graph.source.spec->check(graph.source.params); !e.empty())
-        throw std::invalid_argument(e);
   } else {
     replace_source_for_input(graph, registry, job.path, g.overrides);
     if (job.entry) {
@@ -364,6 +362,7 @@ GraphConfig graph_for(const EvalGraph& g, const SceneJob& job, const Registry& r
     }
   }
   (void)set_node_param;
+  validate_graph(graph, registry);  // the scene's source and grid, checked as a graph file's
   return graph;
 }
 

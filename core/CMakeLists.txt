@@ -25,6 +25,9 @@ set(core_sources
   src/log.cpp
   src/stats.cpp
   src/graph.cpp
+  src/graph_values.cpp
+  src/graph_keys.cpp
+  src/graph_checks.cpp
   src/output_lock.cpp
   src/runner.cpp)
 add_library(dirtflow_core SHARED ${core_sources})

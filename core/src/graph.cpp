@@ -19,15 +19,16 @@
 //
 // YAML is read through const nodes only and by iterating maps ourselves, so a missing
 // key never throws a position-less yaml-cpp exception and nothing gets inserted.
+//
+// This file holds the reader and the public functions; the YAML value grammar is in
+// graph_values.cpp, passes 2 in graph_keys.cpp, the node checks of pass 5 and pass 7 in
+// graph_checks.cpp (graph_internal.h declares what they share).
 #include <dirtflow/graph.h>
 #include <dirtflow/plugin_loader.h>
 
-#include <yaml-cpp/eventhandler.h>
-#include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <charconv>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -35,9 +36,21 @@
 #include <sstream>
 #include <system_error>
 
+#include "graph_internal.h"
+
 namespace dirtflow {
 
 namespace fs = std::filesystem;
+using namespace graph_internal;
+
+std::string graph_internal::join(const std::vector<std::string>& items, const char* separator) {
+  std::string s;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i) s += separator;
+    s += items[i];
+  }
+  return s;
+}
 
 // ---------------------------------------------------------------------------
 // Small public helpers
@@ -66,15 +79,6 @@ std::string join_diagnostics(const std::vector<Diagnostic>& diagnostics) {
     s += d.str();
   }
   return s.empty() ? std::string("invalid graph configuration") : s;
-}
-
-std::string join(const std::vector<std::string>& items, const char* separator = ", ") {
-  std::string s;
-  for (std::size_t i = 0; i < items.size(); ++i) {
-    if (i) s += separator;
-    s += items[i];
-  }
-  return s;
 }
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
@@ -152,506 +156,11 @@ ParamOverride parse_override(const std::string& text) {
 
 namespace {
 
-// ---------------------------------------------------------------------------
-// YAML scalars by the YAML 1.2 core schema. Quoted scalars are strings, always:
-// `threads: "4"` is a string, not a number.
-// ---------------------------------------------------------------------------
-
-bool is_plain_scalar(const YAML::Node& n) { return n.IsScalar() && n.Tag() != "!"; }
-
-std::string describe(const YAML::Node& n) {
-  if (!n.IsDefined() || n.IsNull()) return "nothing";
-  if (n.IsScalar()) return "'" + n.Scalar() + "'";
-  if (n.IsSequence()) return "a list";
-  return "a map";
-}
-
-/// A scalar read as a number: its value, or none and whether it was a number too large (or,
-/// for a double, too close to 0) for the type: "1e400" is a number, not a typo.
-template <class T>
-struct NumberRead {
-  std::optional<T> value;
-  bool out_of_range = false;
-};
-
-NumberRead<std::int64_t> read_int(const YAML::Node& n) {
-  if (!is_plain_scalar(n)) return {};
-  std::string s = n.Scalar();
-  if (!s.empty() && s[0] == '+') s.erase(0, 1);
-  if (s.empty()) return {};
-  std::int64_t v = 0;
-  const char* end = s.data() + s.size();
-  auto [ptr, ec] = std::from_chars(s.data(), end, v);
-  if (ec == std::errc::result_out_of_range && ptr == end) return {std::nullopt, true};
-  if (ec != std::errc() || ptr != end) return {};
-  return {v};
-}
-
-NumberRead<double> read_number(const YAML::Node& n) {
-  if (auto i = read_int(n).value) return {double(*i)};
-  if (!is_plain_scalar(n)) return {};
-  std::string s = n.Scalar();
-  bool negative = false;
-  if (!s.empty() && (s[0] == '+' || s[0] == '-')) {
-    negative = s[0] == '-';
-    s.erase(0, 1);
-  }
-  if (s == ".inf" || s == ".Inf" || s == ".INF")
-    return {negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity()};
-  if (s == ".nan" || s == ".NaN" || s == ".NAN") return {std::numeric_limits<double>::quiet_NaN()};
-  // Only digits, '.', exponent: from_chars alone would also take "inf" and "nan".
-  if (s.empty() || s.find_first_not_of("0123456789.eE+-") != std::string::npos ||
-      s.find_first_of("0123456789") == std::string::npos)
-    return {};
-  double v = 0;
-  const char* end = s.data() + s.size();
-  auto [ptr, ec] = std::from_chars(s.data(), end, v);
-  if (ec == std::errc::result_out_of_range && ptr == end) return {std::nullopt, true};
-  if (ec != std::errc() || ptr != end) return {};
-  return {negative ? -v : v};
-}
-
-std::optional<std::int64_t> parse_int(const YAML::Node& n) { return read_int(n).value; }
-std::optional<double> parse_number(const YAML::Node& n) { return read_number(n).value; }
-
-/// Why `n` is not an integer / a number, for a parameter's error.
-std::string not_an_integer(const YAML::Node& n) {
-  if (read_int(n).out_of_range) return describe(n) + " is out of range for an integer (64 bits)";
-  return "expected an integer, got " + describe(n);
-}
-std::string not_a_number(const YAML::Node& n) {
-  if (read_number(n).out_of_range) return describe(n) + " is out of range for a number";
-  return "expected a number, got " + describe(n);
-}
-
-std::optional<bool> parse_bool(const YAML::Node& n) {
-  if (!is_plain_scalar(n)) return std::nullopt;
-  const std::string& s = n.Scalar();
-  if (s == "true" || s == "True" || s == "TRUE") return true;
-  if (s == "false" || s == "False" || s == "FALSE") return false;
-  return std::nullopt;
-}
-
-struct Converted {
-  std::optional<ParamValue> value;
-  std::string error;
-};
-
-/// A YAML value as the declared type of `spec`, range/choices checked.
-Converted convert_param(const YAML::Node& v, const ParamSpec& spec) {
-  auto fail = [](std::string why) { return Converted{std::nullopt, std::move(why)}; };
-  ParamValue value;
-  switch (spec.type) {
-    case ParamType::kBool:
-      if (auto b = parse_bool(v)) value = *b;
-      else return fail("expected true or false, got " + describe(v));
-      break;
-    case ParamType::kInt:
-      if (auto i = parse_int(v)) value = *i;
-      else return fail(not_an_integer(v));
-      break;
-    case ParamType::kDouble:
-      if (auto d = parse_number(v)) value = *d;
-      else return fail(not_a_number(v));
-      break;
-    case ParamType::kString:
-      if (v.IsScalar()) value = v.Scalar();
-      else return fail("expected a string, got " + describe(v));
-      break;
-    case ParamType::kEnum:
-      if (v.IsScalar()) value = v.Scalar();
-      else return fail("expected one of " + spec.type_description() + ", got " + describe(v));
-      break;
-    case ParamType::kDoubleList:
-    case ParamType::kIntList:
-    case ParamType::kStringList: {
-      const char* what = spec.type == ParamType::kDoubleList ? "numbers"
-                         : spec.type == ParamType::kIntList  ? "integers"
-                                                             : "strings";
-      if (!v.IsSequence()) return fail(std::string("expected a list of ") + what + ", got " + describe(v));
-      std::vector<double> doubles;
-      std::vector<std::int64_t> ints;
-      std::vector<std::string> strings;
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        const YAML::Node e = v[i];
-        const std::string at = "element " + std::to_string(i + 1) + ": ";
-        if (spec.type == ParamType::kDoubleList) {
-          if (auto d = parse_number(e)) doubles.push_back(*d);
-          else return fail(at + not_a_number(e));
-        } else if (spec.type == ParamType::kIntList) {
-          if (auto n = parse_int(e)) ints.push_back(*n);
-          else return fail(at + not_an_integer(e));
-        } else {
-          if (e.IsScalar()) strings.push_back(e.Scalar());
-          else return fail(at + "expected a string, got " + describe(e));
-        }
-      }
-      if (spec.type == ParamType::kDoubleList) value = std::move(doubles);
-      else if (spec.type == ParamType::kIntList) value = std::move(ints);
-      else value = std::move(strings);
-      break;
-    }
-  }
-  if (std::string why = spec.check(value); !why.empty()) return fail(why);
-  return Converted{std::move(value), {}};
-}
-
 bool is_snake_case(const std::string& s) {
   if (s.empty() || s[0] < 'a' || s[0] > 'z') return false;
   return std::all_of(s.begin(), s.end(), [](char c) {
     return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
   });
-}
-
-/// How errors name a node: "source", "node 'warp'", "sink 'map_out'".
-std::string label_of(const NodeConfig& n) {
-  if (n.name == kSourceNodeName) return "source";
-  return (n.is_sink ? "sink '" : "node '") + n.name + "'";
-}
-
-// ---------------------------------------------------------------------------
-// Pass 5, per node: what validate_node() checks once a node's values are read. Shared by the
-// reader and by graphs changed after loading.
-// ---------------------------------------------------------------------------
-
-struct NodeCheck {
-  std::vector<Diagnostic> errors;
-  bool params_ok = true;
-  std::optional<SlotContract> slots;  ///< none when the plugin could not declare them
-};
-
-/// Required parameters, the plugin's own cross-parameter rules (canny_low <= canny_high, ...)
-/// and the slot contract for `params`. `params_ok` false: a value was refused already, so the
-/// rules are not asked and a contract that cannot be declared is no news.
-NodeCheck check_node(const PluginSpec& spec, const Params& params, const std::string& label,
-                     const SourceLocation& where, bool params_ok) {
-  NodeCheck c;
-  c.params_ok = params_ok;
-  for (const auto& p : spec.params) {
-    if (p.default_value || params.has(p.name)) continue;
-    c.errors.push_back({where, label + ": missing required parameter '" + p.name + "' (" +
-                                   p.type_description() + ")"});
-    c.params_ok = false;
-  }
-  if (c.params_ok && spec.check) {
-    std::string why;
-    try {
-      why = spec.check(params);
-    } catch (const std::exception& e) {
-      why = e.what();
-    }
-    if (!why.empty()) {
-      c.errors.push_back({where, label + ": " + why});
-      c.params_ok = false;
-    }
-  }
-  try {
-    c.slots = spec.contract_for(params);
-  } catch (const std::exception& e) {
-    if (c.params_ok)
-      c.errors.push_back(
-          {where, label + ": plugin '" + spec.name + "' could not declare its slots: " + e.what()});
-  }
-  return c;
-}
-
-// ---------------------------------------------------------------------------
-// Pass 5, continued: the files each node writes into the output folder.
-// ---------------------------------------------------------------------------
-
-/// A node that may write into the output folder, as the reader and validate_graph see it.
-struct OutputWriter {
-  std::string label;
-  SourceLocation where;
-  const PluginSpec* spec;
-  const Params* params;
-};
-
-// Two nodes writing one name into the output folder would overwrite each other (the last to
-// finish wins) or mix their files, so every file and folder a node declares is its own.
-void check_output_files(const std::vector<OutputWriter>& writers, std::vector<Diagnostic>& out) {
-  std::map<std::string, const OutputWriter*> owner;  // by name, a folder's without its '/'
-  for (const OutputWriter& n : writers) {
-    if (!n.spec->output_files) continue;
-    std::vector<std::string> names;
-    try {
-      names = n.spec->output_files(*n.params);
-    } catch (const std::exception& e) {
-      out.push_back({n.where, n.label + ": plugin '" + n.spec->name +
-                                  "' could not name its output files: " + e.what()});
-      continue;
-    }
-    std::set<std::string> own;
-    for (const std::string& name : names) {
-      std::string key = name;
-      while (!key.empty() && key.back() == '/') key.pop_back();
-      if (key.empty() || !own.insert(key).second) continue;
-      const auto [first, inserted] = owner.emplace(key, &n);
-      if (inserted) continue;
-      const OutputWriter& other = *first->second;
-      out.push_back({n.where, n.label + " and " + other.label + " (line " +
-                                  std::to_string(other.where.line) + ") both write '" + name +
-                                  "' into the output folder; give one of them another " +
-                                  (name.back() == '/' ? "folder" : "file") + " name"});
-    }
-  }
-}
-
-// ---------------------------------------------------------------------------
-// Pass 2: duplicate keys and nesting depth, on the parser's event stream.
-// ---------------------------------------------------------------------------
-
-/// Thrown by the event handler at the first list or map nested deeper than kMaxGraphNesting,
-/// which ends the parse there (before yaml-cpp recurses any further).
-struct NestingTooDeep {
-  YAML::Mark mark;
-};
-
-class DuplicateKeyFinder : public YAML::EventHandler {
- public:
-  using Report = std::function<void(const YAML::Mark&, std::string)>;
-  explicit DuplicateKeyFinder(Report report) : report_(std::move(report)) {}
-
-  void OnDocumentStart(const YAML::Mark&) override { stack_.clear(); }
-  void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { item(mark, nullptr); }
-  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { item(mark, nullptr); }
-  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
-                const std::string& value) override {
-    item(mark, &value);
-  }
-  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
-                       YAML::EmitterStyle::value) override {
-    item(mark, nullptr);
-    enter(mark, false);
-  }
-  void OnSequenceEnd() override { stack_.pop_back(); }
-  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
-                  YAML::EmitterStyle::value) override {
-    item(mark, nullptr);
-    enter(mark, true);
-  }
-  void OnMapEnd() override { stack_.pop_back(); }
-
- private:
-  struct Level {
-    bool is_map = false;
-    bool expect_key = true;
-    std::map<std::string, YAML::Mark> keys;
-  };
-
-  void enter(const YAML::Mark& mark, bool is_map) {
-    if (static_cast<int>(stack_.size()) >= kMaxGraphNesting) throw NestingTooDeep{mark};
-    stack_.push_back(Level{is_map, true, {}});
-  }
-
-  // Every item of a map alternates key, value; a container item is toggled when it
-  // starts, its own events go to its own level.
-  void item(const YAML::Mark& mark, const std::string* scalar) {
-    if (stack_.empty() || !stack_.back().is_map) return;
-    Level& level = stack_.back();
-    if (level.expect_key && scalar) {
-      auto [it, inserted] = level.keys.emplace(*scalar, mark);
-      if (!inserted)
-        report_(mark, "duplicate key '" + *scalar + "' (first defined at line " +
-                          std::to_string(it->second.line + 1) + ")");
-    }
-    level.expect_key = !level.expect_key;
-  }
-
-  Report report_;
-  std::vector<Level> stack_;
-};
-
-// ---------------------------------------------------------------------------
-// Pass 7: slots and run-scoped values. Shared by the reader and validate_graph.
-// ---------------------------------------------------------------------------
-
-/// The plugins that publish the run-scoped value `name` with their default parameters, for an
-/// error about a graph that lacks one.
-std::vector<std::string> publishers_of(const Registry& registry, const std::string& name) {
-  std::vector<std::string> plugins;
-  for (const PluginSpec* spec : registry.all()) {
-    SlotContract c;
-    try {
-      c = spec->contract_for(Params::defaults(spec->params));
-    } catch (const std::exception&) {
-      continue;  // needs parameters to say; not a hint worth a guess
-    }
-    auto names = [&](const std::vector<SlotUse>& uses) {
-      return std::any_of(uses.begin(), uses.end(),
-                         [&](const SlotUse& u) { return u.name == name; });
-    };
-    if (names(c.scene_provides) || names(c.finish_provides)) plugins.push_back(spec->name);
-  }
-  return plugins;
-}
-
-void check_slots(const NodeConfig& source, const std::vector<NodeConfig>& nodes,
-                 const Registry& registry, std::vector<Diagnostic>& out) {
-  std::map<std::string, const NodeConfig*> by_name;
-  by_name[source.name] = &source;
-  for (const auto& n : nodes) by_name[n.name] = &n;
-
-  // Every ancestor finishes before a node runs (joins wait for all upstream).
-  std::map<std::string, std::set<std::string>> memo;
-  std::function<const std::set<std::string>&(const std::string&)> ancestors =
-      [&](const std::string& name) -> const std::set<std::string>& {
-    if (auto it = memo.find(name); it != memo.end()) return it->second;
-    std::set<std::string> result;
-    memo[name];  // guards against cycles (the wiring pass rejects them before)
-    if (auto it = by_name.find(name); it != by_name.end()) {
-      for (const auto& up : it->second->after) {
-        result.insert(up);
-        const auto& more = ancestors(up);
-        result.insert(more.begin(), more.end());
-      }
-    }
-    return memo[name] = std::move(result);
-  };
-  auto upstream_of = [&](const std::string& a, const std::string& b) {  // a before b
-    return ancestors(b).count(a) != 0;
-  };
-
-  std::vector<const NodeConfig*> all{&source};
-  for (const auto& n : nodes) all.push_back(&n);
-  struct Writer {
-    const NodeConfig* node;
-    std::string type;
-  };
-  std::map<std::string, std::vector<Writer>> writers;
-  for (const auto* n : all) {
-    std::set<std::string> seen;
-    for (const auto& w : n->slots.writes)
-      if (seen.insert(w.name).second) writers[w.name].push_back({n, w.type});
-  }
-
-  // Reads that no upstream node writes; the parallel check does not repeat them.
-  std::set<std::pair<std::string, std::string>> unresolved;
-  for (const auto& n : nodes) {
-    std::set<std::string> seen;
-    for (const auto& r : n.slots.reads) {
-      if (!seen.insert(r.name).second) continue;
-      std::vector<const Writer*> upstream, elsewhere;
-      for (const auto& w : writers[r.name]) {
-        if (w.node == &n) continue;
-        (upstream_of(w.node->name, n.name) ? upstream : elsewhere).push_back(&w);
-      }
-      if (upstream.empty()) {
-        unresolved.insert({n.name, r.name});
-        std::string msg = "node '" + n.name + "' reads slot '" + r.name + "' (" + r.type +
-                          ") but no upstream node writes it";
-        for (const auto* w : elsewhere) {
-          if (upstream_of(n.name, w->node->name))
-            msg += "; '" + w->node->name + "' writes it but runs after '" + n.name + "'";
-          else
-            msg += "; '" + w->node->name + "' writes it but is not upstream; add it to 'after'";
-        }
-        out.push_back({n.where, msg});
-        continue;
-      }
-      for (const auto* w : upstream) {
-        if (w->type != r.type)
-          out.push_back({n.where, "node '" + n.name + "' reads slot '" + r.name + "' as " + r.type +
-                                      " but '" + w->node->name + "' writes it as " + w->type});
-      }
-    }
-  }
-
-  // Nodes that neither precede nor follow each other may run at the same time.
-  for (std::size_t i = 1; i < all.size(); ++i) {
-    for (std::size_t j = i + 1; j < all.size(); ++j) {
-      const NodeConfig& a = *all[i];
-      const NodeConfig& b = *all[j];
-      if (upstream_of(a.name, b.name) || upstream_of(b.name, a.name)) continue;
-      std::set<std::string> a_writes, b_writes, a_reads, b_reads;
-      for (const auto& s : a.slots.writes) a_writes.insert(s.name);
-      for (const auto& s : b.slots.writes) b_writes.insert(s.name);
-      for (const auto& s : a.slots.reads)
-        if (!unresolved.count({a.name, s.name})) a_reads.insert(s.name);
-      for (const auto& s : b.slots.reads)
-        if (!unresolved.count({b.name, s.name})) b_reads.insert(s.name);
-      for (const auto& s : a_writes) {
-        if (b_writes.count(s))
-          out.push_back({b.where, "nodes '" + a.name + "' and '" + b.name + "' both write slot '" + s +
-                                      "' and may run at the same time (neither is upstream of the "
-                                      "other)"});
-        if (b_reads.count(s))
-          out.push_back({b.where, "node '" + a.name + "' writes slot '" + s + "' while node '" +
-                                      b.name + "' may read it at the same time (neither is upstream "
-                                      "of the other)"});
-      }
-      for (const auto& s : b_writes) {
-        if (a_reads.count(s))
-          out.push_back({b.where, "node '" + b.name + "' writes slot '" + s + "' while node '" +
-                                      a.name + "' may read it at the same time (neither is upstream "
-                                      "of the other)"});
-      }
-    }
-  }
-
-  // Run-scoped values (RunContext::scene). Nodes are created in topological order, the source
-  // first, and finish in the same order: a value published by a factory is there for every
-  // node downstream from its creation on, one published by finish() only for their finish().
-  // There is one scene per run, so a second publisher would overwrite the first, wherever it
-  // runs.
-  struct Publisher {
-    const NodeConfig* node;
-    std::string type;
-    bool at_finish;
-  };
-  std::map<std::string, std::vector<Publisher>> publishers;
-  for (const auto* n : all) {
-    for (const auto& v : n->slots.scene_provides) publishers[v.name].push_back({n, v.type, false});
-    for (const auto& v : n->slots.finish_provides) publishers[v.name].push_back({n, v.type, true});
-  }
-  for (const auto& [name, list] : publishers) {
-    for (std::size_t i = 1; i < list.size(); ++i)
-      out.push_back({list[i].node->where, label_of(*list[i].node) + " and " +
-                                              label_of(*list[0].node) +
-                                              " both publish the run value '" + name +
-                                              "'; one would overwrite the other, so keep one"});
-  }
-  auto check_need = [&](const NodeConfig& n, const SlotUse& need, bool at_finish) {
-    std::vector<const Publisher*> in_time;
-    std::string why;
-    for (const Publisher& p : publishers[need.name]) {
-      if (p.node == &n) continue;
-      if (!upstream_of(p.node->name, n.name)) {
-        why +=
-            "; '" + p.node->name + "' publishes it but " +
-            (upstream_of(n.name, p.node->name) ? "runs after '" + n.name + "'"
-                                               : std::string("is not upstream; add it to 'after'"));
-      } else if (p.at_finish && !at_finish) {
-        why += "; '" + p.node->name + "' publishes it only when the run ends";
-      } else {
-        in_time.push_back(&p);
-      }
-    }
-    const std::string when = at_finish ? "at the end of the run" : "from the start of the run";
-    if (in_time.empty()) {
-      if (why.empty()) {
-        const auto plugins = publishers_of(registry, need.name);
-        if (!plugins.empty()) why = "; add a node that does (plugin " + join(plugins, " or ") + ")";
-      }
-      out.push_back({n.where, label_of(n) + " needs the run value '" + need.name + "' (" +
-                                  need.type + ") " + when + ", but no upstream node publishes it" +
-                                  why});
-      return;
-    }
-    for (const Publisher* p : in_time)
-      if (p->type != need.type)
-        out.push_back({n.where, label_of(n) + " reads the run value '" + need.name + "' as " +
-                                    need.type + " but '" + p->node->name + "' publishes it as " +
-                                    p->type});
-  };
-  for (const auto* n : all) {
-    std::set<std::string> seen;
-    for (const auto& v : n->slots.scene_reads)
-      if (seen.insert(v.name).second) check_need(*n, v, false);
-    for (const auto& v : n->slots.finish_reads)
-      if (seen.insert(v.name).second) check_need(*n, v, true);
-  }
 }
 
 // ---------------------------------------------------------------------------
@@ -737,11 +246,8 @@ class GraphReader {
   // ---- passes 1 and 2 ----
   YAML::Node parse(const std::string& text) {
     try {
-      std::istringstream stream(text);
-      YAML::Parser parser(stream);
-      DuplicateKeyFinder finder(
-          [&](const YAML::Mark& m, std::string msg) { error(at(m), std::move(msg)); });
-      parser.HandleNextDocument(finder);
+      find_duplicate_keys(text,
+                          [&](const YAML::Mark& m, std::string msg) { error(at(m), std::move(msg)); });
       return YAML::Load(text);
     } catch (const NestingTooDeep& e) {
       diagnostics_.clear();
@@ -1104,7 +610,7 @@ class GraphReader {
     for (const auto& n : nodes_) all.push_back(&n);
     for (const RawNode* n : all)
       if (n->spec && n->params_ok) writers.push_back({n->label(), n->where, n->spec, &n->values});
-    dirtflow::check_output_files(writers, diagnostics_);
+    graph_internal::check_output_files(writers, diagnostics_);
   }
 
   // ---- pass 6 ----

@@ -117,7 +117,7 @@ nodes:
 
 sinks:
   # At the end: the map for RViz / map_server (dirt_map.pgm + dirt_map.yaml), the
-  # 2012 tool's text grids (<scene>-dt<T_d>-pv.map, T_d the threshold node's, detections, -no.map observations,
+  # 2012 tool's text grids (<scene>-dt<T_d>-pv.map detections, -no.map observations,
   # -gt.map ground truth when labels are known) and map.png (the map over the mosaic).
   - name: map_out
     plugin: map_writer

@@ -98,7 +98,7 @@ nodes:
 
 sinks:
   # At the end: the map for RViz / map_server (dirt_map.pgm + dirt_map.yaml), the
-  # 2012 tool's text grids (<scene>-dt<T_d>-pv.map, T_d the threshold node's,, -no.map, and -gt.map when
+  # 2012 tool's text grids (<scene>-dt<T_d>-pv.map, -no.map, and -gt.map when
   # labels are known) and map.png (the map over the floor mosaic, with the labels).
   - name: map_out
     plugin: map_writer

@@ -124,11 +124,11 @@ nodes:
 
 sinks:
   # At the end: the map for RViz / map_server (dirt_map.pgm + dirt_map.yaml), the
-  # 2012 tool's text grids (<scene>-dt0.15-pv.map, -no.map, and -gt.map when
+  # 2012 tool's text grids (<scene>-dt<T_d>-pv.map, -no.map, and -gt.map when
   # labels are known) and map.png (the map over the floor mosaic, with the labels).
   - name: map_out
     plugin: map_writer
-    params: {basename: dirt_map, dirt_threshold_label: "0.15", label_raster: filled, picture: true}
+    params: {basename: dirt_map, label_raster: filled, picture: true}
 
   # Each frame's world detections as JSON Lines (frames a node skipped are not written).
   - name: detections_out

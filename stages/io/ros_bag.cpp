@@ -6,6 +6,7 @@
 #include "io/bag_file.h"
 #include "io/config_files.h"
 #include "io/input_error.h"
+#include "io/point_cloud2.h"
 
 #include <geometry_msgs/TransformStamped.h>
 #include <rosbag/bag.h>
@@ -201,6 +202,58 @@ void parse_tf(BagBytes bytes, tf2_msgs::TFMessage& m) {
 
 }  // namespace
 
+CloudConversion organized_cloud_from_msg(const sensor_msgs::PointCloud2& c, OrganizedCloud& cloud) {
+  if (c.height <= 1)
+    return {CloudProblem::kUnorganised, "cloud is not organised (width " + std::to_string(c.width) +
+                                             ", height " + std::to_string(c.height) + ")"};
+  if (c.width == 0)
+    return {CloudProblem::kUnorganised, "cloud has no columns (width 0, height " + std::to_string(c.height) + ")"};
+  if (c.is_bigendian) return {CloudProblem::kLayout, "big-endian clouds are not supported"};
+  const sensor_msgs::PointField* f[4] = {find_field(c, "x"), find_field(c, "y"),
+                                         find_field(c, "z"), find_field(c, "rgb")};
+  if (!f[3]) f[3] = find_field(c, "rgba");
+  const char* names[4] = {"x", "y", "z", "rgb"};
+  for (int i = 0; i < 4; ++i) {
+    if (!f[i]) return {CloudProblem::kLayout, std::string("cloud lacks the '") + names[i] + "' field"};
+    const bool ok = i < 3 ? f[i]->datatype == sensor_msgs::PointField::FLOAT32
+                          : (f[i]->datatype == sensor_msgs::PointField::FLOAT32 ||
+                             f[i]->datatype == sensor_msgs::PointField::UINT32);
+    if (!ok)
+      return {CloudProblem::kLayout, std::string("field '") + names[i] + "' must be 32-bit (float32" +
+                                         (i == 3 ? " or uint32)" : ")")};
+    if (f[i]->offset + 4 > c.point_step)
+      return {CloudProblem::kLayout, std::string("field '") + names[i] + "' lies outside point_step"};
+  }
+  if (static_cast<uint64_t>(c.row_step) < static_cast<uint64_t>(c.width) * c.point_step ||
+      c.data.size() < static_cast<uint64_t>(c.row_step) * c.height)
+    return {CloudProblem::kLayout, "cloud data is shorter than width x height points"};
+  const int rows = static_cast<int>(c.height), cols = static_cast<int>(c.width);
+  detail::ensure_exclusive(cloud.points, rows, cols, CV_32FC3);
+  detail::ensure_exclusive(cloud.colour, rows, cols, CV_8UC3);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const uint32_t ox = f[0]->offset, oy = f[1]->offset, oz = f[2]->offset, oc = f[3]->offset;
+  for (int v = 0; v < rows; ++v) {
+    const uint8_t* row = c.data.data() + static_cast<std::size_t>(v) * c.row_step;
+    cv::Vec3f* p = cloud.points.ptr<cv::Vec3f>(v);
+    cv::Vec3b* col = cloud.colour.ptr<cv::Vec3b>(v);
+    for (int u = 0; u < cols; ++u) {
+      const uint8_t* pt = row + static_cast<std::size_t>(u) * c.point_step;
+      float x, y, z;
+      uint32_t rgb;
+      std::memcpy(&x, pt + ox, 4);
+      std::memcpy(&y, pt + oy, 4);
+      std::memcpy(&z, pt + oz, 4);
+      std::memcpy(&rgb, pt + oc, 4);
+      if (std::isfinite(x) && std::isfinite(y) && std::isfinite(z))
+        p[u] = cv::Vec3f(x, y, z);
+      else
+        p[u] = cv::Vec3f(nan, nan, nan);
+      col[u] = cv::Vec3b(rgb & 0xff, (rgb >> 8) & 0xff, (rgb >> 16) & 0xff);
+    }
+  }
+  return {};
+}
+
 std::optional<BagCompression> parse_bag_compression(std::string_view s) {
   if (s == "none") return BagCompression::none;
   if (s == "bz2") return BagCompression::bz2;
@@ -332,50 +385,8 @@ struct BagReader::Impl {
   }
 
   void convert(const sensor_msgs::PointCloud2& c, const std::string& where, RgbdSample& out) {
-    if (c.height <= 1)
-      fail(where + ": cloud is not organised (width " + std::to_string(c.width) + ", height " +
-           std::to_string(c.height) + ")");
-    if (c.width == 0) fail(where + ": cloud has no columns (width 0, height " + std::to_string(c.height) + ")");
-    if (c.is_bigendian) fail(where + ": big-endian clouds are not supported");
-    const sensor_msgs::PointField* f[4] = {find_field(c, "x"), find_field(c, "y"),
-                                           find_field(c, "z"), find_field(c, "rgb")};
-    if (!f[3]) f[3] = find_field(c, "rgba");
-    const char* names[4] = {"x", "y", "z", "rgb"};
-    for (int i = 0; i < 4; ++i) {
-      if (!f[i]) fail(where + ": cloud lacks the '" + names[i] + "' field");
-      const bool ok = i < 3 ? f[i]->datatype == sensor_msgs::PointField::FLOAT32
-                            : (f[i]->datatype == sensor_msgs::PointField::FLOAT32 ||
-                               f[i]->datatype == sensor_msgs::PointField::UINT32);
-      if (!ok) fail(where + ": field '" + names[i] + "' must be 32-bit (float32" + (i == 3 ? " or uint32)" : ")"));
-      if (f[i]->offset + 4 > c.point_step) fail(where + ": field '" + names[i] + "' lies outside point_step");
-    }
-    if (static_cast<uint64_t>(c.row_step) < static_cast<uint64_t>(c.width) * c.point_step ||
-        c.data.size() < static_cast<uint64_t>(c.row_step) * c.height)
-      fail(where + ": cloud data is shorter than width x height points");
-    const int rows = static_cast<int>(c.height), cols = static_cast<int>(c.width);
-    detail::ensure_exclusive(out.cloud.points, rows, cols, CV_32FC3);
-    detail::ensure_exclusive(out.cloud.colour, rows, cols, CV_8UC3);
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    const uint32_t ox = f[0]->offset, oy = f[1]->offset, oz = f[2]->offset, oc = f[3]->offset;
-    for (int v = 0; v < rows; ++v) {
-      const uint8_t* row = c.data.data() + static_cast<std::size_t>(v) * c.row_step;
-      cv::Vec3f* p = out.cloud.points.ptr<cv::Vec3f>(v);
-      cv::Vec3b* col = out.cloud.colour.ptr<cv::Vec3b>(v);
-      for (int u = 0; u < cols; ++u) {
-        const uint8_t* pt = row + static_cast<std::size_t>(u) * c.point_step;
-        float x, y, z;
-        uint32_t rgb;
-        std::memcpy(&x, pt + ox, 4);
-        std::memcpy(&y, pt + oy, 4);
-        std::memcpy(&z, pt + oz, 4);
-        std::memcpy(&rgb, pt + oc, 4);
-        if (std::isfinite(x) && std::isfinite(y) && std::isfinite(z))
-          p[u] = cv::Vec3f(x, y, z);
-        else
-          p[u] = cv::Vec3f(nan, nan, nan);
-        col[u] = cv::Vec3b(rgb & 0xff, (rgb >> 8) & 0xff, (rgb >> 16) & 0xff);
-      }
-    }
+    const CloudConversion conversion = organized_cloud_from_msg(c, out.cloud);
+    if (!conversion.ok()) fail(where + ": " + conversion.reason);
   }
 };
 

@@ -20,6 +20,7 @@
 
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -91,6 +92,16 @@ inline constexpr Slot<Scene> kScene{"scene"};
 inline constexpr Slot<double> kDirtThreshold{"dirt_threshold"};
 /// Published by dirt_map at finish(), read by the map writers.
 inline constexpr Slot<std::shared_ptr<const stages::DirtMap>> kDirtMap{"dirt_map"};
+/// The dirt map while the run goes on, for a live publisher (the ROS node): whoever wants it puts
+/// one in the scene before the run starts; the first dirt_map node then keeps its map in `map`
+/// and updates it under `mutex` (readers and reset lock it too). Without one, dirt_map locks
+/// nothing.
+struct LiveDirtMap {
+  std::mutex mutex;
+  std::shared_ptr<stages::DirtMap> map;  ///< set by dirt_map when it is created
+  std::string node;                      ///< the dirt_map node that keeps it
+};
+inline constexpr Slot<std::shared_ptr<LiveDirtMap>> kLiveDirtMap{"live_dirt_map"};
 /// Published by floor_mosaic at finish(), read by the map picture writer.
 inline constexpr Slot<std::shared_ptr<const stages::FloorMosaic>> kFloorMosaic{"floor_mosaic"};
 

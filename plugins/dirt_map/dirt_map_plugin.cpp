@@ -43,11 +43,21 @@ class DirtMapNode : public Node {
     require_valid(params.validate(), name_);
     map_ = std::make_shared<stages::DirtMap>(params);
     reference_rule_ = params.observations == stages::ObservationRule::floor_inliers;
+    if (auto* live = run_.scene.find(slots::kLiveDirtMap); live && *live) {
+      std::lock_guard lock((*live)->mutex);
+      if (!(*live)->map) {
+        (*live)->map = map_;
+        (*live)->node = name_;
+        live_ = *live;
+      }
+    }
   }
 
   void process(Frame& frame) override {
     const auto& view = frame.get(slots::kBirdseye);
     const auto& detections = frame.get(slots::kDetections);
+    std::unique_lock<std::mutex> live_lock;
+    if (live_) live_lock = std::unique_lock(live_->mutex);
     stages::DirtMapUpdate update;
     if (reference_rule_) {
       const auto& floor = frame.get(slots::kFloor);
@@ -70,6 +80,7 @@ class DirtMapNode : public Node {
   RunContext& run_;
   std::shared_ptr<spdlog::logger> log_;
   std::shared_ptr<stages::DirtMap> map_;
+  std::shared_ptr<slots::LiveDirtMap> live_;  // when a live publisher reads the map
   bool reference_rule_ = false;
 };
 

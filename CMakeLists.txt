@@ -54,6 +54,7 @@ set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
 find_package(PCL REQUIRED COMPONENTS common sample_consensus segmentation filters)
 
 include(cmake/dirtflow.cmake)
+include(cmake/ros1.cmake)
 
 # Installed layout (`cmake --install build --prefix P`): P/bin/dirtflow, the core library in
 # P/<libdir>, headers in P/include/dirtflow, the plugins where the loader looks beside bin/

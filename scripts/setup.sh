@@ -25,6 +25,10 @@ packages=(
   libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev libtinyxml2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   librosbag-storage-dev libsensor-msgs-dev libtf2-msgs-dev libtf2-dev libroslz4-dev libroscpp-core-dev
+  # the ROS 1 node (plugins/ros) and its test: roscore, rosbag play, message headers, gencpp
+  ros-core rosbash python3-rosbag libroscpp-dev libtf2-ros-dev libtf2-eigen-dev libnav-msgs-dev
+  libvisualization-msgs-dev libstd-srvs-dev libdiagnostic-msgs-dev libgeometry-msgs-dev
+  libmessage-filters-dev libcv-bridge-dev ros-geometry-msgs ros-std-msgs python3-genmsg python3-gencpp
   python3-matplotlib unzip
 )
 missing=()

@@ -1,0 +1,289 @@
+// Source `ros_topic`: frames from a live ROS 1 camera, each with the camera pose looked up in
+// tf at the frame's stamp. Two inputs, as RGB-D drivers publish them:
+//   input: cloud   an organised sensor_msgs/PointCloud2 (x y z rgb) on `cloud_topic`;
+//   input: images  sensor_msgs/Image depth (16UC1 mm or 32FC1 m) + colour (bgr8 or rgb8,
+//                  registered to the depth, same size) + sensor_msgs/CameraInfo, paired by
+//                  message_filters' approximate-time policy within `sync_slop`; the points are
+//                  the depth back-projected with the CameraInfo's K (stages/io), the pose that
+//                  of the depth image's frame.
+//
+// A cloud becomes a frame when detection is active, it has the layout of
+// stages/io/point_cloud2.h (organised, float32 x y z, rgb) and tf gives the pose of its frame in
+// `map_frame` at its stamp within `tf_timeout`. Anything else is counted under its reason
+// (ros_link.h), logged once, and the cloud is left out: a live stream keeps going.
+//
+// Bounded latency instead of a queue: the graph takes a frame when fewer than max_in_flight
+// are in it; one frame waits here for that. A cloud that arrives while one is already waiting
+// (max_in_flight busy) is dropped and counted as dropped_busy, never queued. The subscriber's
+// own queue is one message for the same reason.
+//
+// next() blocks until a frame is ready; it ends the stream when ROS shuts down (Ctrl-C,
+// rosnode kill) or the run is asked to stop.
+//
+// YAML example:
+//   source:
+//     plugin: ros_topic
+//     params: {cloud_topic: /cam3d/rgb/points, map_frame: map, tf_timeout: 0.1}
+#include "ros_topic_source.h"
+
+#include <cv_bridge/cv_bridge.h>
+#include <dirtflow/log.h>
+#include <message_filters/subscriber.h>
+#include <message_filters/sync_policies/approximate_time.h>
+#include <message_filters/synchronizer.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/image_encodings.h>
+#include <spdlog/spdlog.h>
+#include <tf2_eigen/tf2_eigen.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+
+#include "io/point_cloud2.h"
+#include "io/sequence_folder.h"
+
+namespace dirtflow::ros_node {
+namespace {
+
+std::string without_leading_slash(const std::string& frame) {
+  return !frame.empty() && frame.front() == '/' ? frame.substr(1) : frame;
+}
+
+// One received cloud, converted, with its pose: what next() hands to the graph.
+struct ReadyFrame {
+  double stamp = 0;
+  OrganizedCloud cloud;
+  Pose world_from_camera = Pose::Identity();
+  std::optional<CameraIntrinsics> intrinsics;
+};
+
+using ImagePairPolicy =
+    message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image,
+                                                    sensor_msgs::CameraInfo>;
+
+class RosTopicSource : public Source {
+ public:
+  RosTopicSource(const NodeContext& ctx, std::shared_ptr<RosLink> link)
+      : run_(ctx.run),
+        link_(std::move(link)),
+        cloud_topic_(ctx.params.get_string("cloud_topic")),
+        map_frame_(without_leading_slash(ctx.params.get_string("map_frame"))),
+        tf_timeout_(ctx.params.get_double("tf_timeout")) {
+    if (ctx.params.get_string("input") == "images") {
+      ros::NodeHandle& nh = link_->node();
+      const auto hints = ros::TransportHints().tcpNoDelay();
+      depth_sub_.subscribe(nh, ctx.params.get_string("depth_topic"), 2, hints);
+      colour_sub_.subscribe(nh, ctx.params.get_string("colour_topic"), 2, hints);
+      info_sub_.subscribe(nh, ctx.params.get_string("camera_info_topic"), 2, hints);
+      sync_ = std::make_unique<message_filters::Synchronizer<ImagePairPolicy>>(
+          ImagePairPolicy(5), depth_sub_, colour_sub_, info_sub_);
+      sync_->setMaxIntervalDuration(ros::Duration(ctx.params.get_double("sync_slop")));
+      sync_->registerCallback(&RosTopicSource::on_images, this);
+      link_->log().info("source: depth {} + colour {} + camera info {}, poses in '{}' from tf",
+                        depth_sub_.getTopic(), colour_sub_.getTopic(), info_sub_.getTopic(),
+                        map_frame_);
+      return;
+    }
+    subscriber_ = link_->node().subscribe(cloud_topic_, 1, &RosTopicSource::on_cloud, this,
+                                          ros::TransportHints().tcpNoDelay());
+    link_->log().info("source: subscribed to {} (sensor_msgs/PointCloud2), poses in '{}' from tf",
+                      subscriber_.getTopic(), map_frame_);
+  }
+
+  ~RosTopicSource() override {
+    subscriber_.shutdown();
+    depth_sub_.unsubscribe();
+    colour_sub_.unsubscribe();
+    info_sub_.unsubscribe();
+  }
+
+  bool next(Frame& frame) override {
+    std::unique_lock lock(mutex_);
+    // Polls for the end of the stream: ROS shutdown does not notify this condition.
+    while (!ready_) {
+      if (!ros::ok() || run_.stop_requested.load()) return false;
+      ready_changed_.wait_for(lock, std::chrono::milliseconds(100));
+    }
+    ReadyFrame ready = std::move(*ready_);
+    ready_.reset();
+    lock.unlock();
+    frame.timestamp = ready.stamp;
+    frame.cloud = std::move(ready.cloud);
+    frame.world_from_camera = ready.world_from_camera;
+    frame.intrinsics = ready.intrinsics;
+    return true;
+  }
+
+ private:
+  void on_cloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
+    link_->count(kCloudsReceived);
+    if (!link_->active.load()) return link_->count(kIgnoredInactive);
+    {
+      // Checked before the conversion and the tf wait: a busy graph costs nothing more.
+      std::lock_guard lock(mutex_);
+      if (ready_) return link_->count(kDroppedBusy);
+    }
+    const std::string where = "cloud on " + subscriber_.getTopic() + " at stamp " +
+                              std::to_string(msg->header.stamp.toSec());
+    ReadyFrame ready;
+    const stages::CloudConversion conversion = stages::organized_cloud_from_msg(*msg, ready.cloud);
+    if (!conversion.ok()) {
+      const bool unorganised = conversion.problem == stages::CloudProblem::kUnorganised;
+      return link_->problem(unorganised ? kRejectedUnorganised : kRejectedLayout,
+                            where + ": " + conversion.reason);
+    }
+    offer(msg->header, where, std::move(ready));
+  }
+
+  void on_images(const sensor_msgs::ImageConstPtr& depth, const sensor_msgs::ImageConstPtr& colour,
+                 const sensor_msgs::CameraInfoConstPtr& info) {
+    link_->count(kCloudsReceived);
+    if (!link_->active.load()) return link_->count(kIgnoredInactive);
+    {
+      std::lock_guard lock(mutex_);
+      if (ready_) return link_->count(kDroppedBusy);
+    }
+    const std::string where = "images on " + depth_sub_.getTopic() + " + " +
+                              colour_sub_.getTopic() + " at stamp " +
+                              std::to_string(depth->header.stamp.toSec());
+    auto reject = [&](const std::string& why) {
+      link_->problem(kRejectedImages, where + ": " + why);
+    };
+    if (depth->width != colour->width || depth->height != colour->height)
+      return reject("depth is " + std::to_string(depth->width) + "x" +
+                    std::to_string(depth->height) + ", colour " + std::to_string(colour->width) +
+                    "x" + std::to_string(colour->height) + ": not registered");
+    if (info->width != depth->width || info->height != depth->height || !(info->K[0] > 0) ||
+        !(info->K[4] > 0))
+      return reject("camera info does not describe the depth image (size or focal length)");
+    if (depth->height <= 1) return reject("depth image has a single row");
+    namespace enc = sensor_msgs::image_encodings;
+    ReadyFrame ready;
+    CameraIntrinsics k;
+    k.width = static_cast<int>(info->width);
+    k.height = static_cast<int>(info->height);
+    k.fx = info->K[0];
+    k.fy = info->K[4];
+    k.cx = info->K[2];
+    k.cy = info->K[5];
+    try {
+      cv::Mat depth_mm;
+      if (depth->encoding == enc::TYPE_16UC1) {
+        depth_mm = cv_bridge::toCvShare(depth)->image;
+      } else if (depth->encoding == enc::TYPE_32FC1) {
+        cv::Mat metres = cv_bridge::toCvShare(depth)->image.clone();
+        cv::patchNaNs(metres, 0.0);
+        metres.convertTo(depth_mm, CV_16U, 1000.0);  // the driver's 16UC1 unit
+      } else {
+        return reject("depth encoding '" + depth->encoding +
+                      "' is neither 16UC1 (mm) nor 32FC1 (m)");
+      }
+      if (colour->encoding != enc::BGR8 && colour->encoding != enc::RGB8)
+        return reject("colour encoding '" + colour->encoding + "' is neither bgr8 nor rgb8");
+      ready.cloud.colour = cv_bridge::toCvCopy(colour, enc::BGR8)->image;
+      stages::backproject_depth(depth_mm, k, 1000.0, ready.cloud.points);
+    } catch (const std::exception& e) {
+      return reject(e.what());
+    }
+    ready.intrinsics = k;
+    offer(depth->header, where, std::move(ready));
+  }
+
+  // Looks up the pose of `header`'s frame and hands the frame to next(), or counts why not.
+  void offer(const std_msgs::Header& header, const std::string& where, ReadyFrame ready) {
+    const std::string camera_frame = without_leading_slash(header.frame_id);
+    if (camera_frame.empty())
+      return link_->problem(kRejectedNoTf,
+                            where + ": header.frame_id is empty, no pose to look up");
+    try {
+      const geometry_msgs::TransformStamped t = link_->tf().lookupTransform(
+          map_frame_, camera_frame, header.stamp, ros::Duration(tf_timeout_));
+      ready.world_from_camera = tf2::transformToEigen(t);
+    } catch (const tf2::TransformException& e) {
+      return link_->problem(kRejectedNoTf, where + ": no pose of '" + camera_frame + "' in '" +
+                                               map_frame_ + "' within " +
+                                               std::to_string(tf_timeout_) + " s: " + e.what());
+    }
+    ready.stamp = header.stamp.toSec();
+    {
+      std::lock_guard lock(mutex_);
+      if (ready_) return link_->count(kDroppedBusy);
+      ready_ = std::move(ready);
+    }
+    link_->count(kFramesQueued);
+    ready_changed_.notify_one();
+  }
+
+  RunContext& run_;
+  std::shared_ptr<RosLink> link_;
+  std::string cloud_topic_;
+  std::string map_frame_;
+  double tf_timeout_;
+  ros::Subscriber subscriber_;
+  message_filters::Subscriber<sensor_msgs::Image> depth_sub_, colour_sub_;
+  message_filters::Subscriber<sensor_msgs::CameraInfo> info_sub_;
+  std::unique_ptr<message_filters::Synchronizer<ImagePairPolicy>> sync_;
+  std::mutex mutex_;
+  std::condition_variable ready_changed_;
+  std::optional<ReadyFrame> ready_;  // at most one frame waits for the graph
+};
+
+// A plain `dirtflow run` of a graph with this source: the process is a ROS node of its own.
+std::shared_ptr<RosLink> own_link() {
+  if (!ros::isInitialized()) {
+    int argc = 0;
+    ros::init(argc, nullptr, "dirtflow", ros::init_options::NoSigintHandler);
+  }
+  static ros::AsyncSpinner spinner(2);
+  spinner.start();
+  return std::make_shared<RosLink>(node_logger("ros_topic"));
+}
+
+}  // namespace
+
+PluginSpec ros_topic_source_spec() {
+  PluginSpec spec;
+  spec.name = "ros_topic";
+  spec.kind = PluginKind::kSource;
+  spec.description =
+      "Live frames from a ROS 1 sensor_msgs/PointCloud2 topic, posed from tf at each cloud's "
+      "stamp.";
+  spec.params = {
+      ParamSpec::enumeration("input", "cloud", {"cloud", "images"})
+          .doc("cloud: one PointCloud2 topic; images: depth + colour + camera info, synchronised"),
+      ParamSpec::string("cloud_topic", "/cam3d/rgb/points")
+          .doc("organised sensor_msgs/PointCloud2 with x, y, z, rgb"),
+      ParamSpec::string("depth_topic", "/cam3d/depth_registered/image_raw")
+          .doc("input images: sensor_msgs/Image depth, 16UC1 (mm) or 32FC1 (m)"),
+      ParamSpec::string("colour_topic", "/cam3d/rgb/image_raw")
+          .doc("input images: sensor_msgs/Image colour registered to the depth, bgr8 or rgb8"),
+      ParamSpec::string("camera_info_topic", "/cam3d/rgb/camera_info")
+          .doc("input images: sensor_msgs/CameraInfo of the depth image"),
+      ParamSpec::real("sync_slop", 0.02)
+          .range(0, 1)
+          .unit_of("s")
+          .doc("input images: largest stamp difference within one depth/colour/info triple"),
+      ParamSpec::string("map_frame", "map").doc("fixed frame the camera pose is looked up in"),
+      ParamSpec::real("tf_timeout", 0.1)
+          .range(0, 10)
+          .unit_of("s")
+          .doc("longest wait for the camera's transform at a cloud's stamp"),
+  };
+  spec.example =
+      "source:\n"
+      "  plugin: ros_topic\n"
+      "  params: {cloud_topic: /cam3d/rgb/points, map_frame: map, tf_timeout: 0.1}\n";
+  spec.create_source = [](const NodeContext& ctx) -> std::unique_ptr<Source> {
+    std::shared_ptr<RosLink> link;
+    if (const auto* shared = ctx.run.scene.find(kRosLink); shared && *shared) link = *shared;
+    if (!link) link = own_link();
+    return std::make_unique<RosTopicSource>(ctx, std::move(link));
+  };
+  return spec;
+}
+
+}  // namespace dirtflow::ros_node

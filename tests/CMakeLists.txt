@@ -30,6 +30,9 @@ add_subdirectory(plugins)  # test plugin libraries, used by the engine tests
 add_subdirectory(install)  # `cmake --install` and a plugin built against the installed package
 add_subdirectory(core)
 
+# The ROS 1 node over a real roscore (only when the ROS plugin is built).
+add_subdirectory(ros)
+
 # Plugin-level integration tests (real plugins, real graphs).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)

@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# The ROS node end to end, over a real ROS master on loopback:
+#   1. make_scene_bag writes a synthetic scene as a bag (the project's bag writer);
+#   2. `dirtflow run graphs/default.yaml --input` that bag: the reference map;
+#   3. roscore on a free port, `dirtflow ros graphs/default.yaml`;
+#      and a second node reading depth + colour + camera info (_input:=images);
+#   4. ros_node_client_test plays the bag with rosbag play and asserts over ROS (topics,
+#      services, /diagnostics) - see that file;
+#   5. a problem is logged once however often it happens; Ctrl-C ends the node cleanly and its
+#      sinks write the map.
+# Every process started here runs in its own process group and is ended by the EXIT trap,
+# whatever happens; every wait is bounded.
+#
+#   ros_node_test.sh DIRTFLOW MAKE_SCENE_BAG CLIENT SOURCE_DIR
+set -euo pipefail
+dirtflow=$1 make_bag=$2 client=$3 src=$4
+frames=${DIRTFLOW_ROS_TEST_FRAMES:-48}
+
+work=$(mktemp -d "${TMPDIR:-/tmp}/dirtflow_ros_test.XXXXXX")
+groups=()
+cleanup() {
+  local rc=$? pid i alive
+  trap - EXIT INT TERM
+  for pid in "${groups[@]}"; do kill -INT -- "-$pid" 2>/dev/null || true; done
+  for i in $(seq 50); do
+    alive=0
+    for pid in "${groups[@]}"; do kill -0 -- "-$pid" 2>/dev/null && alive=1; done
+    ((alive)) || break
+    sleep 0.1
+  done
+  for pid in "${groups[@]}"; do kill -KILL -- "-$pid" 2>/dev/null || true; done
+  if ((rc != 0)); then
+    echo "--- node log (last 60 lines)"; tail -n 60 "$work/node.log" 2>/dev/null || true
+    echo "--- roscore log (last 20 lines)"; tail -n 20 "$work/roscore.log" 2>/dev/null || true
+  fi
+  rm -rf "$work"
+  exit "$rc"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+# Starts "$@" in a new process group (setsid execs it: its pid is the group's id).
+start_group() {
+  local log=$1
+  shift
+  setsid "$@" >"$log" 2>&1 &
+  groups+=($!)
+}
+
+# Waits at most $1 seconds for the command after it to succeed.
+wait_for() {
+  local seconds=$1 i
+  shift
+  for ((i = 0; i < seconds * 10; i++)); do
+    "$@" >/dev/null 2>&1 && return 0
+    sleep 0.1
+  done
+  return 1
+}
+
+echo "== bag of $frames frames, and dirtflow run's map of it"
+"$make_bag" "$work/scene.bag" "$frames" 30
+DIRTFLOW_LOG_LEVEL=warn "$dirtflow" run "$src/graphs/default.yaml" --input "$work/scene.bag" \
+  --out "$work/reference" --threads 2 --quiet
+
+port=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+export ROS_MASTER_URI=http://127.0.0.1:$port ROS_IP=127.0.0.1 ROS_HOME=$work/ros_home
+export ROS_LOG_DIR=$work/ros_log
+unset ROS_HOSTNAME
+echo "== roscore on $ROS_MASTER_URI"
+start_group "$work/roscore.log" roscore -p "$port"
+wait_for 30 rosparam get /rosdistro || { echo "roscore did not come up in 30 s"; exit 1; }
+
+echo "== dirtflow ros graphs/default.yaml"
+start_group "$work/node.log" "$dirtflow" ros "$src/graphs/default.yaml" --threads 2 --out "$work/node_out"
+node=${groups[-1]}
+start_group "$work/images_node.log" "$dirtflow" ros "$src/graphs/default.yaml" --threads 1 \
+  --out "$work/images_out" __name:=dirtflow_images _input:=images
+
+echo "== the client's assertions"
+DIRTFLOW_TEST_BAG=$work/scene.bag DIRTFLOW_TEST_FRAMES=$frames DIRTFLOW_TEST_REFERENCE=$work/reference \
+  DIRTFLOW_TEST_NODE=/dirtflow DIRTFLOW_TEST_IMAGES_NODE=/dirtflow_images start_group "$work/client.log" timeout -k 5 120 "$client"
+client_rc=0
+wait "${groups[-1]}" || client_rc=$?
+cat "$work/client.log"
+((client_rc == 0)) || { echo "client failed with $client_rc"; exit 1; }
+
+echo "== a problem is logged once, however often it happens"
+count=$(grep -c "lacks the 'rgb' field" "$work/node.log" || true)
+[ "$count" = 1 ] || { echo "expected the missing-rgb reason logged once, found $count lines"; exit 1; }
+
+echo "== Ctrl-C: the node drains, writes the map and exits 0"
+kill -INT "$node"
+wait_for 30 bash -c "! kill -0 $node" || { echo "the node did not exit within 30 s of SIGINT"; exit 1; }
+node_rc=0
+wait "$node" || node_rc=$?
+((node_rc == 0)) || { echo "the node exited with $node_rc"; exit 1; }
+[ -s "$work/node_out/dirt_map.pgm" ] || { echo "no dirt_map.pgm written at shutdown"; exit 1; }
+grep -q "cloud stamp -> detections published" "$work/node.log" || { echo "no summary line"; exit 1; }
+grep "cloud stamp -> detections published" "$work/node.log"
+echo "== passed"

@@ -14,9 +14,9 @@ RosLink::RosLink(std::shared_ptr<spdlog::logger> log)
 
 RosLink::~RosLink() = default;
 
-void RosLink::count(const std::string& counter) {
+void RosLink::count(const std::string& counter, std::uint64_t n) {
   std::lock_guard lock(mutex_);
-  ++counters_[counter];
+  counters_[counter] += n;
 }
 
 void RosLink::problem(const std::string& counter, const std::string& reason) {

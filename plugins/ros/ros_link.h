@@ -27,8 +27,11 @@ namespace dirtflow::ros_node {
 
 /// Counter names, one per fact the diagnostics report.
 inline constexpr const char* kCloudsReceived = "clouds_received";
-inline constexpr const char* kFramesQueued = "frames_queued";            ///< became frames
-inline constexpr const char* kDroppedBusy = "dropped_busy";              ///< max_in_flight busy
+inline constexpr const char* kFramesQueued = "frames_queued";  ///< became frames
+inline constexpr const char* kDroppedBusy = "dropped_busy";    ///< max_in_flight busy
+/// Gaps in header.seq: messages the subscriber's queue of one let go because the callback was
+/// still busy with the previous one (or the network lost them).
+inline constexpr const char* kDroppedTransport = "dropped_transport";
 inline constexpr const char* kIgnoredInactive = "ignored_inactive";      ///< detection deactivated
 inline constexpr const char* kRejectedNoTf = "rejected_no_tf";           ///< no camera pose in time
 inline constexpr const char* kRejectedLayout = "rejected_cloud_layout";  ///< fields, types, sizes
@@ -47,8 +50,8 @@ class RosLink {
 
   std::atomic<bool> active{true};  ///< false: clouds are counted and ignored
 
-  /// Counts one occurrence of `counter`.
-  void count(const std::string& counter);
+  /// Counts `n` occurrences of `counter`.
+  void count(const std::string& counter, std::uint64_t n = 1);
   /// Counts `counter` and logs `reason` at warn level the first time this counter is hit,
   /// so a broken input stream says what is wrong once instead of 30 times a second.
   void problem(const std::string& counter, const std::string& reason);

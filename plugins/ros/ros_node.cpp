@@ -368,8 +368,9 @@ void RosNode::publish_diagnostics() {
   add("frames_skipped", std::to_string(frames_skipped_.load()));
   add("frames_failed", std::to_string(frames_failed_.load()));
   const auto counters = link_->counters();
-  for (const char* key : {kCloudsReceived, kFramesQueued, kDroppedBusy, kIgnoredInactive,
-                          kRejectedNoTf, kRejectedLayout, kRejectedUnorganised, kRejectedImages}) {
+  for (const char* key :
+       {kCloudsReceived, kFramesQueued, kDroppedBusy, kDroppedTransport, kIgnoredInactive,
+        kRejectedNoTf, kRejectedLayout, kRejectedUnorganised, kRejectedImages}) {
     const auto it = counters.find(key);
     add(key, std::to_string(it == counters.end() ? 0 : it->second));
   }
@@ -610,13 +611,11 @@ int RosNode::run() {
     return it == counters.end() ? std::uint64_t{0} : it->second;
   };
   log_->info(
-      "{} clouds received, {} frames mapped, {} skipped, {} failed, {} dropped (busy), {} "
-      "rejected; "
-      "cloud stamp -> detections published: p50 {:.1f} ms, p99 {:.1f} ms, max {:.1f} ms over {} "
-      "live "
-      "stamps",
+      "{} clouds received, {} frames mapped, {} skipped, {} failed, {} dropped (busy), {} lost "
+      "before the callback (header.seq gaps), {} rejected; cloud stamp -> detections published: "
+      "p50 {:.1f} ms, p99 {:.1f} ms, max {:.1f} ms over {} live stamps",
       counter(kCloudsReceived), frames_mapped_.load(), stats.frames_skipped, stats.frames_failed,
-      counter(kDroppedBusy),
+      counter(kDroppedBusy), counter(kDroppedTransport),
       counter(kRejectedNoTf) + counter(kRejectedLayout) + counter(kRejectedUnorganised),
       latency.p50 * 1e3, latency.p99 * 1e3, latency.max * 1e3, latency.count);
   for (const auto& e : stats.errors) log_->error("{}", e);

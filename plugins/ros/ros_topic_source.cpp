@@ -119,8 +119,16 @@ class RosTopicSource : public Source {
   }
 
  private:
+  // Counts the messages between the last one and this one that never reached the callback.
+  // A sequence that restarts or stands still (a replayed or re-stamped recording) counts none.
+  void count_sequence_gap(std::uint32_t seq) {
+    if (last_seq_ && seq > *last_seq_ + 1) link_->count(kDroppedTransport, seq - *last_seq_ - 1);
+    last_seq_ = seq;
+  }
+
   void on_cloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
     link_->count(kCloudsReceived);
+    count_sequence_gap(msg->header.seq);
     if (!link_->active.load()) return link_->count(kIgnoredInactive);
     {
       // Checked before the conversion and the tf wait: a busy graph costs nothing more.
@@ -142,6 +150,7 @@ class RosTopicSource : public Source {
   void on_images(const sensor_msgs::ImageConstPtr& depth, const sensor_msgs::ImageConstPtr& colour,
                  const sensor_msgs::CameraInfoConstPtr& info) {
     link_->count(kCloudsReceived);
+    count_sequence_gap(depth->header.seq);
     if (!link_->active.load()) return link_->count(kIgnoredInactive);
     {
       std::lock_guard lock(mutex_);
@@ -229,7 +238,8 @@ class RosTopicSource : public Source {
   std::unique_ptr<message_filters::Synchronizer<ImagePairPolicy>> sync_;
   std::mutex mutex_;
   std::condition_variable ready_changed_;
-  std::optional<ReadyFrame> ready_;  // at most one frame waits for the graph
+  std::optional<ReadyFrame> ready_;        // at most one frame waits for the graph
+  std::optional<std::uint32_t> last_seq_;  // callbacks of one subscription run one at a time
 };
 
 // A plain `dirtflow run` of a graph with this source: the process is a ROS node of its own.
@@ -250,8 +260,9 @@ PluginSpec ros_topic_source_spec() {
   spec.name = "ros_topic";
   spec.kind = PluginKind::kSource;
   spec.description =
-      "Live frames from a ROS 1 sensor_msgs/PointCloud2 topic, posed from tf at each cloud's "
-      "stamp.";
+      "Live frames from a ROS 1 camera (a PointCloud2 topic, or depth + colour + CameraInfo "
+      "images), "
+      "posed from tf at each frame's stamp.";
   spec.params = {
       ParamSpec::enumeration("input", "cloud", {"cloud", "images"})
           .doc("cloud: one PointCloud2 topic; images: depth + colour + camera info, synchronised"),

@@ -32,3 +32,11 @@ if(TARGET dirtflow_stage_synth)
     target_link_libraries(pipeline_benchmark PRIVATE TBB::tbbmalloc_proxy)
   endif()
 endif()
+
+# The ROS node under a live 30 Hz stream (run_ros_node_benchmark.sh starts roscore and the node).
+if(TARGET dirtflow_plugin_ros)
+  dirtflow_benchmark(ros_node_benchmark SOURCES ros/ros_node_benchmark.cpp
+    LIBS dirtflow::stage_io dirtflow::stage_synth dirtflow_ros_msgs ${DIRTFLOW_ROS_LIBRARIES})
+  set_target_properties(ros_node_benchmark PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  add_dependencies(ros_node_benchmark dirtflow dirtflow_plugin_ros)
+endif()

@@ -1,0 +1,173 @@
+// The ROS node under a live 30 Hz stream: latency from a cloud's stamp to its detections
+// arriving on ~detections, and the clouds the node dropped. Needs a running master and node
+// (run_ros_node_benchmark.sh starts both, then this).
+//
+// Set-up (not timed): frames of the synthetic office scene rendered at the Kinect's 640 x 480
+// into sensor_msgs/PointCloud2 messages. Timed: `frames` clouds published at `rate_hz`, each
+// stamped with the wall time it is sent and preceded by its camera pose on /tf at that stamp,
+// as a driver does; then a wait for the node to finish them.
+//
+// Counters: p50_ms and p99_ms (cloud stamp -> MarkerArray received), received (marker arrays),
+// dropped (the node's dropped_busy on /diagnostics), lost (its dropped_transport: header.seq
+// gaps, clouds its subscriber's queue let go), sent.
+#include <benchmark/benchmark.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_msgs/TFMessage.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "io/bag.h"
+#include "synth/synthetic_scene.h"
+
+namespace {
+
+using namespace dirtflow;
+
+sensor_msgs::PointCloud2 to_message(const stages::RawPointCloud& raw) {
+  sensor_msgs::PointCloud2 msg;
+  msg.header.frame_id = raw.frame_id;
+  msg.width = raw.width;
+  msg.height = raw.height;
+  for (const auto& f : raw.fields) {
+    sensor_msgs::PointField field;
+    field.name = f.name;
+    field.offset = f.offset;
+    field.datatype = f.datatype;
+    field.count = f.count;
+    msg.fields.push_back(field);
+  }
+  msg.point_step = raw.point_step;
+  msg.row_step = raw.row_step;
+  msg.is_dense = raw.is_dense;
+  msg.data = raw.data;
+  return msg;
+}
+
+struct Received {
+  std::mutex mutex;
+  std::vector<double> latencies;  // s
+  double dropped = 0;             // the node's dropped_busy
+  double lost = 0;                // the node's dropped_transport
+};
+
+void BM_RosNode_LiveStream(benchmark::State& state) {
+  const int frames = static_cast<int>(state.range(0));
+  const double rate_hz = static_cast<double>(state.range(1));
+  const std::string node =
+      std::getenv("DIRTFLOW_NODE") ? std::getenv("DIRTFLOW_NODE") : "/dirtflow";
+  if (!ros::isInitialized()) {
+    int argc = 0;
+    ros::init(argc, nullptr, "dirtflow_node_benchmark", ros::init_options::AnonymousName);
+  }
+  if (!ros::master::check())
+    return state.SkipWithError("no ROS master (run_ros_node_benchmark.sh)");
+
+  constexpr int kRendered = 30;  // rendered once, sent in a loop (one second of the drive)
+  stages::SynthParams p;
+  p.floor = stages::FloorType::kOffice;
+  p.dirt = stages::DirtGroup::kPaper2;
+  p.frame_count = kRendered;
+  p.frame_rate_hz = rate_hz;
+  const stages::SyntheticScene scene(p);
+  std::vector<sensor_msgs::PointCloud2> clouds;
+  std::vector<Pose> poses;
+  stages::SyntheticFrame f;
+  stages::SynthWorkspace ws;
+  for (int i = 0; i < kRendered; ++i) {
+    scene.render(i, f, ws);
+    clouds.push_back(to_message(stages::make_point_cloud(f.cloud, "cam3d_link")));
+    poses.push_back(f.world_from_camera);
+  }
+
+  ros::NodeHandle nh;
+  Received received;
+  ros::Subscriber markers = nh.subscribe<visualization_msgs::MarkerArray>(
+      node + "/detections", 100,
+      boost::function<void(const visualization_msgs::MarkerArray::ConstPtr&)>(
+          [&](const visualization_msgs::MarkerArray::ConstPtr& msg) {
+            const double latency = (ros::Time::now() - msg->markers.front().header.stamp).toSec();
+            std::lock_guard lock(received.mutex);
+            received.latencies.push_back(latency);
+          }));
+  ros::Subscriber diagnostics = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 10,
+      boost::function<void(const diagnostic_msgs::DiagnosticArray::ConstPtr&)>(
+          [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
+            for (const auto& s : msg->status)
+              for (const auto& kv : s.values)
+                if (s.name.rfind(node + ":", 0) == 0 && kv.key == "dropped_busy") {
+                  std::lock_guard lock(received.mutex);
+                  received.dropped = std::stod(kv.value);
+                } else if (s.name.rfind(node + ":", 0) == 0 && kv.key == "dropped_transport") {
+                  std::lock_guard lock(received.mutex);
+                  received.lost = std::stod(kv.value);
+                }
+          }));
+  ros::Publisher cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("/cam3d/rgb/points", 2);
+  ros::Publisher tf_pub = nh.advertise<tf2_msgs::TFMessage>("/tf", 10);
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  for (int i = 0;
+       i < 100 && (cloud_pub.getNumSubscribers() == 0 || markers.getNumPublishers() == 0); ++i)
+    ros::WallDuration(0.1).sleep();
+  if (cloud_pub.getNumSubscribers() == 0)
+    return state.SkipWithError(("no node subscribed: " + node).c_str());
+  double dropped_before = 0, lost_before = 0;
+  ros::WallDuration(1.5).sleep();  // a diagnostics message with the count before this run
+  {
+    std::lock_guard lock(received.mutex);
+    dropped_before = received.dropped;
+    lost_before = received.lost;
+    received.latencies.clear();
+  }
+
+  for (auto _ : state) {
+    ros::Rate rate(rate_hz);
+    for (int i = 0; i < frames; ++i) {
+      const ros::Time stamp = ros::Time::now();
+      tf2_msgs::TFMessage tf;
+      geometry_msgs::TransformStamped t = tf2::eigenToTransform(poses[i % kRendered]);
+      t.header.stamp = stamp;
+      t.header.frame_id = "map";
+      t.child_frame_id = "cam3d_link";
+      tf.transforms.push_back(t);
+      tf_pub.publish(tf);
+      sensor_msgs::PointCloud2& cloud = clouds[i % kRendered];
+      cloud.header.stamp = stamp;
+      cloud.header.seq = static_cast<std::uint32_t>(i);  // as a driver numbers its clouds
+      cloud_pub.publish(cloud);
+      rate.sleep();
+    }
+    ros::WallDuration(3.0).sleep();  // the last frames and a diagnostics message
+  }
+  spinner.stop();
+  std::lock_guard lock(received.mutex);
+  std::vector<double> l = received.latencies;
+  std::sort(l.begin(), l.end());
+  auto percentile = [&](double q) {
+    return l.empty() ? 0.0 : l[std::min(l.size() - 1, static_cast<std::size_t>(q * l.size()))];
+  };
+  state.counters["sent"] = frames;
+  state.counters["received"] = static_cast<double>(l.size());
+  state.counters["dropped"] = received.dropped - dropped_before;
+  state.counters["lost"] = received.lost - lost_before;
+  state.counters["p50_ms"] = 1e3 * percentile(0.50);
+  state.counters["p99_ms"] = 1e3 * percentile(0.99);
+  state.counters["max_ms"] = l.empty() ? 0.0 : 1e3 * l.back();
+}
+
+BENCHMARK(BM_RosNode_LiveStream)
+    ->ArgNames({"frames", "rate_hz"})
+    ->Args({600, 30})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
+
+}  // namespace

@@ -98,7 +98,9 @@ void wait_for_fresh_diagnostics() {
 
 // rosbag play of the test bag, bounded by `timeout`; returns its exit status.
 int play_bag(double rate) {
-  const std::string command = "timeout 60 rosbag play -q -r " + std::to_string(rate) + " '" +
+  // -d 0.5: half a second after advertising each topic, so that the node has connected before
+  // the first message (rosbag play publishes at once, and a subscriber joins a topic late).
+  const std::string command = "timeout 60 rosbag play -q -d 0.5 -r " + std::to_string(rate) + " '" +
                               env("DIRTFLOW_TEST_BAG") + "' > /dev/null 2>&1";
   return std::system(command.c_str());
 }
@@ -255,7 +257,7 @@ TEST(RosNode, DeactivateStopsMappingAndActivateResumesIt) {
   std_srvs::Trigger on;
   ASSERT_TRUE(call("activate_dirt_detection", on));
   EXPECT_TRUE(on.response.success);
-  EXPECT_EQ(play_bag(0.5), 0);
+  EXPECT_EQ(play_bag(0.25), 0);
   EXPECT_TRUE(wait_until([&] { return counter("frames_done") == done + kFrames; }, 20))
       << "frames done after activation: " << counter("frames_done") - done << " of " << kFrames;
 }
@@ -317,7 +319,7 @@ TEST(RosNode, ValidateCleaningResultReturnsTheDirtyPositionsAndNotTheCleanOnes) 
   });
   ros::WallDuration(1.0).sleep();  // the validation starts before the first frame
   EXPECT_FALSE(answered.load());
-  EXPECT_EQ(play_bag(0.5), 0);
+  EXPECT_EQ(play_bag(0.25), 0);
   caller.join();
   ASSERT_TRUE(called);
   ASSERT_TRUE(srv.response.success) << srv.response.message;
@@ -397,7 +399,7 @@ TEST(RosNode, BadInputIsCountedWithItsReasonAndTheNodeKeepsRunning) {
   nav_msgs::GetMap still;
   EXPECT_TRUE(call("get_dirt_map", still));
   const std::uint64_t done = counter("frames_done");
-  EXPECT_EQ(play_bag(0.5), 0);
+  EXPECT_EQ(play_bag(0.25), 0);
   EXPECT_TRUE(wait_until([&] { return counter("frames_done") == done + kFrames; }, 20));
 }
 
@@ -460,6 +462,38 @@ TEST(RosNode, ImagePairsBecomeFramesAndMismatchedOnesAreRejected) {
   EXPECT_TRUE(wait_until([&] { return images_counter("rejected_images") == rejected + 1; }, 5));
   std::lock_guard lock(g_seen.mutex);
   EXPECT_NE(g_images_node["last_reason_rejected_images"].find("not registered"), std::string::npos);
+}
+
+TEST(RosNode, AlignedNodeKeepsTheGivenGridAndNeverReportsExcludedCells) {
+  // ros_node_test.sh: /dirtflow_aligned has ~grid_origin [-1, -3], ~grid_size [100, 120],
+  // ~grid_resolution 0.05 and an exclusion mask occupied where x < 1.8 m. It saw every bag play.
+  const std::string aligned = env("DIRTFLOW_TEST_ALIGNED_NODE");
+  if (aligned.empty()) GTEST_SKIP() << "no aligned node";
+  nav_msgs::GetMap srv;
+  ASSERT_TRUE(ros::service::call(aligned + "/get_dirt_map", srv));
+  const nav_msgs::OccupancyGrid& map = srv.response.map;
+  ASSERT_EQ(map.info.width, 100u);
+  ASSERT_EQ(map.info.height, 120u);
+  EXPECT_NEAR(map.info.resolution, 0.05, 1e-6);
+  EXPECT_NEAR(map.info.origin.position.x, -1.0, 1e-9);
+  EXPECT_NEAR(map.info.origin.position.y, -3.0, 1e-9);
+  int known_excluded = 0, known_elsewhere = 0;
+  for (std::uint32_t row = 0; row < map.info.height; ++row)
+    for (std::uint32_t col = 0; col < map.info.width; ++col) {
+      const bool excluded = -1.0 + (col + 0.5) * 0.05 < 1.8;
+      const bool known = map.data[row * map.info.width + col] >= 0;
+      known_excluded += excluded && known;
+      known_elsewhere += !excluded && known;
+    }
+  EXPECT_EQ(known_excluded, 0) << "cells under the exclusion mask were reported";
+  EXPECT_GT(known_elsewhere, 0);
+  // ... and the unmasked map does know cells there: the mask removed something.
+  const ReferenceMap ref = reference();
+  int ref_known_excluded = 0;
+  for (int row = 0; row < ref.pgm.rows; ++row)
+    for (int col = 0; col < ref.pgm.cols; ++col)
+      ref_known_excluded += ref.at(col, row) != 'u' && ref.centre(col, row).first < 1.8;
+  EXPECT_GT(ref_known_excluded, 0);
 }
 
 }  // namespace

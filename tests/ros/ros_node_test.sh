@@ -3,7 +3,8 @@
 #   1. make_scene_bag writes a synthetic scene as a bag (the project's bag writer);
 #   2. `dirtflow run graphs/default.yaml --input` that bag: the reference map;
 #   3. roscore on a free port, `dirtflow ros graphs/default.yaml`;
-#      and a second node reading depth + colour + camera info (_input:=images);
+#      a second node reading depth + colour + camera info (_input:=images), and a third in
+#      given grid cells with an exclusion mask;
 #   4. ros_node_client_test plays the bag with rosbag play and asserts over ROS (topics,
 #      services, /diagnostics) - see that file;
 #   5. a problem is logged once however often it happens; Ctrl-C ends the node cleanly and its
@@ -74,12 +75,31 @@ wait_for 30 rosparam get /rosdistro || { echo "roscore did not come up in 30 s";
 echo "== dirtflow ros graphs/default.yaml"
 start_group "$work/node.log" "$dirtflow" ros "$src/graphs/default.yaml" --threads 2 --out "$work/node_out"
 node=${groups[-1]}
+# Another node in the cells of a given grid, with a map_server exclusion mask occupied (black)
+# where x < 1.8 m (across the observed floor): 100 x 120 cells of 5 cm from (-1, -3), the
+# mask's first 56 columns black.
+/usr/bin/python3 - "$work/mask.pgm" <<'PY'
+import sys
+width, height = 100, 120
+row = bytes([0] * 56 + [254] * (width - 56))
+with open(sys.argv[1], "wb") as f:
+    f.write(b"P5\n%d %d\n255\n" % (width, height) + row * height)
+PY
+printf 'image: mask.pgm\nresolution: 0.05\norigin: [-1.0, -3.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n' \
+  >"$work/mask.yaml"
+rosparam set /dirtflow_aligned/grid_origin "[-1.0, -3.0]"
+rosparam set /dirtflow_aligned/grid_size "[100, 120]"
+rosparam set /dirtflow_aligned/grid_resolution 0.05
+rosparam set /dirtflow_aligned/exclusion_mask "$work/mask.yaml"
+start_group "$work/aligned_node.log" "$dirtflow" ros "$src/graphs/default.yaml" --threads 1 \
+  --out "$work/aligned_out" __name:=dirtflow_aligned
 start_group "$work/images_node.log" "$dirtflow" ros "$src/graphs/default.yaml" --threads 1 \
   --out "$work/images_out" __name:=dirtflow_images _input:=images
 
 echo "== the client's assertions"
 DIRTFLOW_TEST_BAG=$work/scene.bag DIRTFLOW_TEST_FRAMES=$frames DIRTFLOW_TEST_REFERENCE=$work/reference \
-  DIRTFLOW_TEST_NODE=/dirtflow DIRTFLOW_TEST_IMAGES_NODE=/dirtflow_images start_group "$work/client.log" timeout -k 5 120 "$client"
+  DIRTFLOW_TEST_NODE=/dirtflow DIRTFLOW_TEST_IMAGES_NODE=/dirtflow_images \
+  DIRTFLOW_TEST_ALIGNED_NODE=/dirtflow_aligned start_group "$work/client.log" timeout -k 5 120 "$client"
 client_rc=0
 wait "${groups[-1]}" || client_rc=$?
 cat "$work/client.log"

@@ -33,9 +33,10 @@ set(core_sources
 add_library(dirtflow_core SHARED ${core_sources})
 add_library(dirtflow::core ALIAS dirtflow_core)
 set_target_properties(dirtflow_core PROPERTIES OUTPUT_NAME dirtflow_core EXPORT_NAME core)
-# The engine's headers are C++20; a plugin built against the installed package gets that too.
-# (Not on dirtflow_types: the ROS bag reader includes those as C++17, as ROS's headers need.)
-target_compile_features(dirtflow_core PUBLIC cxx_std_20)
+# The engine is built as C++20 (CMAKE_CXX_STANDARD), but its public headers need only C++17:
+# a plugin built against it may be C++17, as the ROS plugin must be (ROS 1's message headers use
+# std::allocator<void>::rebind, which C++20 removed).
+target_compile_features(dirtflow_core PUBLIC cxx_std_17)
 # The loader searches <prefix>/<this> beside bin/ for installed plugins.
 set_source_files_properties(src/plugin_loader.cpp PROPERTIES
   COMPILE_DEFINITIONS DIRTFLOW_INSTALL_PLUGIN_DIR="${DIRTFLOW_INSTALL_PLUGIN_DIR}")

@@ -20,11 +20,14 @@ double parabola_vertex(double a, double b, double c) {
 }
 
 // Autocorrelation of a real image (zero-padded, so lags up to the padding do not wrap) through
-// its spectrum: IDFT(|DFT(x)|^2).
-void autocorrelate(const cv::Mat& padded, cv::Mat& spectrum, cv::Mat& power, cv::Mat& out) {
-  cv::dft(padded, spectrum);
+// its spectrum: IDFT(|DFT(x)|^2). Only the first `image_rows` rows of the input are non-zero and
+// only lags with 0 <= y < `lag_rows` are read (the others follow by symmetry, A(-v) = A(v)):
+// telling the DFT both skips most of its row passes.
+void autocorrelate(const cv::Mat& padded, int image_rows, int lag_rows, cv::Mat& spectrum,
+                   cv::Mat& power, cv::Mat& out) {
+  cv::dft(padded, spectrum, 0, image_rows);
   cv::mulSpectrums(spectrum, spectrum, power, 0, /*conjB=*/true);
-  cv::dft(power, out, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+  cv::dft(power, out, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE, lag_rows);
 }
 
 }  // namespace
@@ -93,13 +96,25 @@ std::vector<FloorPeriod> estimate_floor_periods(const cv::Mat& birdseye_bgr, con
                      padded_w - ws.signal.cols, cv::BORDER_CONSTANT, 0);
   cv::copyMakeBorder(ws.mask_f, ws.padded_mask, 0, padded_h - ws.mask_f.rows, 0,
                      padded_w - ws.mask_f.cols, cv::BORDER_CONSTANT, 0);
-  autocorrelate(ws.padded_signal, ws.spectrum, ws.power, ws.autocorrelation);
-  autocorrelate(ws.padded_mask, ws.mask_spectrum, ws.power, ws.overlap);
+  const int lag_rows = max_lag + 2;  // lags 0 ... max_lag and the 3x3 neighbourhood beyond
+  autocorrelate(ws.padded_signal, ws.signal.rows, lag_rows, ws.spectrum, ws.power, ws.autocorrelation);
+  // The floor's outline changes little from frame to frame: its overlap is reused while the
+  // working mask is the same.
+  const bool same_mask = ws.previous_mask.size() == ws.mask_small.size() &&
+                         cv::countNonZero(ws.previous_mask != ws.mask_small) == 0 &&
+                         ws.overlap.size() == ws.padded_mask.size();
+  if (!same_mask) {
+    autocorrelate(ws.padded_mask, ws.mask_f.rows, lag_rows, ws.mask_spectrum, ws.power, ws.overlap);
+    ws.mask_small.copyTo(ws.previous_mask);
+  }
 
   // Correlation coefficient per lag; lags with too little overlap are not trusted.
   const double min_overlap = params.min_overlap * floor_pixels;
   auto coefficient = [&](int y, int x) -> double {
-    y = (y % padded_h + padded_h) % padded_h;
+    if (y < 0) {  // A(-v) = A(v): only rows 0 ... lag_rows - 1 were computed
+      y = -y;
+      x = -x;
+    }
     x = (x % padded_w + padded_w) % padded_w;
     const double overlap = ws.overlap.at<float>(y, x);
     if (overlap < min_overlap) return -1;

@@ -69,7 +69,7 @@ struct FloorPeriod {
 /// Per-thread scratch buffers (reused between frames).
 struct PeriodicTextureWorkspace {
   cv::Mat grey, small, blurred, mask_small, signal, mask_f, padded_signal, padded_mask, spectrum,
-      mask_spectrum, power, autocorrelation, overlap, spots, labels;
+      mask_spectrum, power, autocorrelation, overlap, previous_mask, spots, labels;
 };
 
 /// The floor's periods in a bird's-eye colour view (CV_8UC3) with its valid mask (CV_8U),

@@ -76,15 +76,15 @@ std::vector<FloorPeriod> estimate_floor_periods(const cv::Mat& birdseye_bgr, con
   // High pass by normalised convolution: the blur of the floor alone (the black outside the
   // view must not darken the border), so tile colours and lighting do not correlate.
   ws.small.convertTo(ws.signal, CV_32F);
-  ws.signal = ws.signal.mul(ws.mask_f);
+  cv::multiply(ws.signal, ws.mask_f, ws.signal);
   const double working_ppm = pixels_per_metre * params.scale;
   const double sigma = std::max(0.5, params.highpass_sigma_m * working_ppm);
   cv::GaussianBlur(ws.signal, ws.blurred, cv::Size(), sigma);
-  cv::Mat blurred_mask;
-  cv::GaussianBlur(ws.mask_f, blurred_mask, cv::Size(), sigma);
-  cv::max(blurred_mask, 1e-3, blurred_mask);
-  cv::divide(ws.blurred, blurred_mask, ws.blurred);
-  ws.signal = (ws.signal - ws.blurred).mul(ws.mask_f);
+  cv::GaussianBlur(ws.mask_f, ws.blurred_mask, cv::Size(), sigma);
+  cv::max(ws.blurred_mask, 1e-3, ws.blurred_mask);
+  cv::divide(ws.blurred, ws.blurred_mask, ws.blurred);
+  cv::subtract(ws.signal, ws.blurred, ws.signal);
+  cv::multiply(ws.signal, ws.mask_f, ws.signal);
   const double energy = ws.signal.dot(ws.signal);
   if (!(energy > 1e-6 * floor_pixels)) return {};  // a flat floor has no period
   const double variance = energy / floor_pixels;

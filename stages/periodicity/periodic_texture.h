@@ -68,7 +68,7 @@ struct FloorPeriod {
 
 /// Per-thread scratch buffers (reused between frames).
 struct PeriodicTextureWorkspace {
-  cv::Mat grey, small, blurred, mask_small, signal, mask_f, padded_signal, padded_mask, spectrum,
+  cv::Mat grey, small, blurred, blurred_mask, mask_small, signal, mask_f, padded_signal, padded_mask, spectrum,
       mask_spectrum, power, autocorrelation, overlap, previous_mask, spots, labels;
 };
 

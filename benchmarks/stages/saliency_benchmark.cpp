@@ -28,12 +28,13 @@ cv::Mat floor_mask(cv::Size size) {
   return m;
 }
 
-void run_variant(benchmark::State& state, SaliencyVariant variant) {
+void run_variant(benchmark::State& state, SaliencyVariant variant, double edge_padding = 0.0) {
   const cv::Size size(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   const cv::Mat img = floor_image(size);
   const cv::Mat mask = floor_mask(size);
   SpectralResidualParams params;
   params.variant = variant;
+  params.edge_padding = edge_padding;
   SaliencyWorkspace ws;
   try {
     compute_saliency(img, mask, params, ws);  // warm the workspace
@@ -55,6 +56,11 @@ void BM_Saliency_Reference(benchmark::State& state) {
 void BM_Saliency_Paper(benchmark::State& state) { run_variant(state, SaliencyVariant::kPaper); }
 void BM_Saliency_PhaseOnly(benchmark::State& state) {
   run_variant(state, SaliencyVariant::kPhaseOnly);
+}
+// The DFT runs on the small image mirrored by a tenth of its size on every side (1.44x the
+// pixels at 0.1).
+void BM_Saliency_PhaseOnlyEdgePadding(benchmark::State& state) {
+  run_variant(state, SaliencyVariant::kPhaseOnly, 0.1);
 }
 
 void BM_Saliency_OpenCv(benchmark::State& state) {
@@ -96,6 +102,7 @@ void BM_Saliency_ReferenceRawOnly(benchmark::State& state) {
 BENCHMARK(BM_Saliency_Reference)->SIZES->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Saliency_Paper)->SIZES->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Saliency_PhaseOnly)->SIZES->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Saliency_PhaseOnlyEdgePadding)->SIZES->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Saliency_ReferenceRawOnly)->SIZES->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Saliency_OpenCv)->SIZES->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -52,6 +52,7 @@ SpectralResidualParams to_spectral_params(const Params& p) {
   s.blur_iterations = int(p.get_int("blur_iterations"));
   s.blur_sigma = p.get_double("blur_sigma");
   s.log_epsilon = p.get_double("log_epsilon");
+  s.edge_padding = p.get_double("edge_padding");
   read_mask_params(p, s);
   return s;
 }
@@ -163,6 +164,9 @@ void register_plugins(Registry& registry) {
       ParamSpec::real("max_expected_response", 0.0).range(0, 1e15)
           .doc("M: the largest artificial-dirt response expected, in this variant's raw units; "
                "0 = the variant's measured default (reference 1500)"),
+      ParamSpec::real("edge_padding", d.edge_padding).range(0, 0.5)
+          .doc("mirror the small image by this fraction of its size before the DFT, so the jump "
+               "between opposite edges is no saliency; 0 = none (reference)"),
   };
   add_mask_params(sr.params, d);
   sr.check = check_with(to_spectral_params);

@@ -52,6 +52,8 @@ std::string SpectralResidualParams::validate() const {
         << mask_vertical_erode_iterations;
   else if (!(border_fraction >= 0.0 && border_fraction < 0.5))
     err << "border_fraction must be in [0, 0.5), got " << border_fraction;
+  else if (!(edge_padding >= 0.0 && edge_padding <= 0.5))
+    err << "edge_padding must be in [0, 0.5], got " << edge_padding;
   return err.str();
 }
 
@@ -164,11 +166,18 @@ void compute_raw_saliency(const cv::Mat& bgr, const SpectralResidualParams& para
                params.downscale == DownscaleMethod::kArea ? cv::INTER_AREA : cv::INTER_LINEAR);
   cv::split(ws.small_bgr, ws.small_channels);
 
-  ws.accumulator.create(ws.small_bgr.size(), CV_32F);
+  const int pad_x = static_cast<int>(std::lround(params.edge_padding * small.width));
+  const int pad_y = static_cast<int>(std::lround(params.edge_padding * small.height));
+  const cv::Size padded_size(small.width + 2 * pad_x, small.height + 2 * pad_y);
+  ws.accumulator.create(padded_size, CV_32F);
   ws.accumulator.setTo(0.0f);
   const bool reference = params.variant == SaliencyVariant::kReference;
   for (const cv::Mat& c : ws.small_channels) {
     c.convertTo(ws.channel, CV_32F, 1.0 / 255.0);
+    if (pad_x > 0 || pad_y > 0) {
+      cv::copyMakeBorder(ws.channel, ws.padded, pad_y, pad_y, pad_x, pad_x, cv::BORDER_REFLECT_101);
+      cv::swap(ws.channel, ws.padded);
+    }
     // Step 2-5.
     cv::dft(ws.channel, ws.spectrum, cv::DFT_COMPLEX_OUTPUT);
     apply_residual_gain(params, ws);
@@ -192,10 +201,11 @@ void compute_raw_saliency(const cv::Mat& bgr, const SpectralResidualParams& para
                      params.blur_sigma);
     cv::swap(ws.accumulator, ws.smoothed);
   }
-  if (ws.accumulator.size() == bgr.size())
-    ws.accumulator.copyTo(out);
+  const cv::Mat inside = ws.accumulator(cv::Rect(pad_x, pad_y, small.width, small.height));
+  if (inside.size() == bgr.size())
+    inside.copyTo(out);
   else
-    cv::resize(ws.accumulator, out, bgr.size(), 0, 0, cv::INTER_LINEAR);
+    cv::resize(inside, out, bgr.size(), 0, 0, cv::INTER_LINEAR);
 }
 
 void compute_restriction_mask(const cv::Size& size, const cv::Mat& valid_mask,

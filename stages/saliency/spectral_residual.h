@@ -41,6 +41,9 @@
 //                               keep it, the reference's actual behaviour (its zero padding of a
 //                               sub-matrix re-reads the band from the image itself)
 //   border_fraction      0.05   (1/20)
+//   edge_padding         0      mirror the small image by this fraction of its size on every
+//                               side before the DFT and crop after the blur (0 = none, the
+//                               reference)
 //
 // Border handling of the 3x3 mean filter on the log spectrum: cv::blur with OpenCV's default
 // BORDER_REFLECT_101 on the unshifted spectrum (what a plain cv::blur call does, and therefore
@@ -50,7 +53,8 @@
 //
 // DFT size: the plain downscaled size is used (no cv::getOptimalDFTSize padding): padding
 // changes the spectrum and so the result; the reference sizes (160x120 for 640x480, 225x225 for
-// 900x900) are already fast DFT sizes.
+// 900x900) are already fast DFT sizes. `edge_padding` changes it on purpose: 0.1 makes 160x120
+// a 192x144 DFT whose edges are mirror images, so no edge jumps to the opposite one.
 //
 // Thread safety: compute_* are reentrant; all image-sized scratch lives in the
 // SaliencyWorkspace the caller passes (keep one per thread; buffers are reused across frames).
@@ -103,6 +107,12 @@ struct SpectralResidualParams {
   bool zero_border = true;
   double border_fraction = 0.05;          ///< band width: W*f left/right, H*f top/bottom (1)
 
+  /// Mirror the small image by this fraction of its width and height on every side before the
+  /// DFT (BORDER_REFLECT_101) and crop after the blur. The DFT treats the image as periodic: the
+  /// jump from one edge to the opposite one makes saliency that reaches into the view beyond
+  /// the border band. 0 = none (the reference); [0, 0.5].
+  double edge_padding = 0.0;
+
   /// Empty string when every field is in range, else a sentence naming the bad field.
   std::string validate() const;
 };
@@ -114,6 +124,7 @@ cv::Size downscaled_size(const cv::Size& size, double ratio);
 /// Scratch buffers reused across frames (one per thread). Contents are unspecified between calls.
 struct SaliencyWorkspace {
   cv::Mat small_bgr;                 // downscaled input, CV_8UC3
+  cv::Mat padded;                    // one channel mirrored at its edges (edge_padding)
   std::vector<cv::Mat> small_channels;  // its channels, CV_8U
   cv::Mat channel;                   // one channel in [0, 1], CV_32F
   cv::Mat spectrum;                  // DFT, CV_32FC2

@@ -422,6 +422,7 @@ TEST(SpectralResidualSaliency, WorkspaceReuseGivesIdenticalResults) {
   EXPECT_EQ(cv::norm(first, again, cv::NORM_INF), 0.0);
 }
 
+
 }  // namespace
 }  // namespace dirtflow::stages
 
@@ -472,6 +473,64 @@ TEST(SpectralResidualSaliency, AreaDownscaleLetsDirtStandOutOfPixelNoise) {
   }
   std::cout << "peak / median: bilinear " << ratio[0] << ", area " << ratio[1] << "\n";
   EXPECT_GT(ratio[1], 1.5 * ratio[0]);
+}
+
+
+
+// A tiled floor whose tiles do not fit the view a whole number of times holds nothing salient:
+// phase-only saliency whitens the lattice away. But the DFT sees the image as periodic, so at
+// its left edge the lattice meets its right edge out of step (and the top its bottom): a broken
+// lattice, salient wherever a groove hits the edge, and reaching inside the zeroed border band.
+// Mirroring the small image before the DFT keeps the lattice whole at the edges.
+TEST(SpectralResidualSaliency, EdgePaddingRemovesTheJumpBetweenOppositeEdges) {
+  const int tile_px = 53;  // 640 / 53 and 480 / 53 are not whole
+  const int groove_px = 4;
+  cv::Mat img(480, 640, CV_8UC3);
+  cv::RNG rng(3);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const bool groove = x % tile_px < groove_px || y % tile_px < groove_px;
+      for (int c = 0; c < 3; ++c)
+        img.at<cv::Vec3b>(y, x)[c] = cv::saturate_cast<uchar>((groove ? 70 : 160) + rng.gaussian(4));
+    }
+
+  SpectralResidualParams params;
+  params.variant = SaliencyVariant::kPhaseOnly;
+  params.downscale = DownscaleMethod::kArea;
+  const int band_x = static_cast<int>(640 * params.border_fraction);  // 32 px, zeroed
+  const int band_y = static_cast<int>(480 * params.border_fraction);  // 24 px
+  cv::Mat beside(480, 640, CV_8U, cv::Scalar(0));  // 24 px inside the band, all around
+  beside(cv::Rect(band_x, band_y, 640 - 2 * band_x, 480 - 2 * band_y)).setTo(255);
+  beside(cv::Rect(band_x + 24, band_y + 24, 640 - 2 * band_x - 48, 480 - 2 * band_y - 48))
+      .setTo(0);
+  cv::Mat middle(480, 640, CV_8U, cv::Scalar(0));
+  middle(cv::Rect(160, 120, 320, 240)).setTo(255);
+
+  double beside_over_middle[2] = {0, 0};
+  for (double padding : {0.0, 0.1}) {
+    params.edge_padding = padding;
+    SaliencyWorkspace ws;
+    const cv::Mat sal = compute_saliency(img, cv::Mat(), params, ws);
+    double beside_peak = 0, middle_peak = 0;
+    cv::minMaxLoc(sal, nullptr, &beside_peak, nullptr, nullptr, beside);
+    cv::minMaxLoc(sal, nullptr, &middle_peak, nullptr, nullptr, middle);
+    beside_over_middle[padding > 0] = beside_peak / middle_peak;
+  }
+  std::cout << "peak inside the band / peak in the middle: unpadded " << beside_over_middle[0] << ", padded "
+            << beside_over_middle[1] << "\n";
+  // Unpadded, the strongest saliency of the empty floor lies at the edge; padded, it does not.
+  EXPECT_GT(beside_over_middle[0], 1.1);
+  EXPECT_LT(beside_over_middle[1], 0.95);
+}
+
+TEST(SpectralResidualSaliency, EdgePaddingOutsideItsRangeIsNamed) {
+  SpectralResidualParams params;
+  params.edge_padding = 0.6;
+  EXPECT_NE(params.validate().find("edge_padding"), std::string::npos);
+  params.edge_padding = -0.1;
+  EXPECT_NE(params.validate().find("edge_padding"), std::string::npos);
+  params.edge_padding = 0.5;
+  EXPECT_EQ(params.validate(), "");
 }
 
 }  // namespace

@@ -12,10 +12,12 @@
 // `map_frame` at its stamp within `tf_timeout`. Anything else is counted under its reason
 // (ros_link.h), logged once, and the cloud is left out: a live stream keeps going.
 //
-// Bounded latency instead of a queue: the graph takes a frame when fewer than max_in_flight
-// are in it; one frame waits here for that. A cloud that arrives while one is already waiting
-// (max_in_flight busy) is dropped and counted as dropped_busy, never queued. The subscriber's
-// own queue is one message for the same reason.
+// Bounded queues, so the latency stays bounded: the graph takes a frame when fewer than
+// max_in_flight are in it; up to `waiting_frames` converted and posed frames wait here for that,
+// and up to `receive_queue` messages wait in the subscriber for the callback. A cloud that finds
+// both full is dropped and counted (dropped_busy here, dropped_transport in the subscriber),
+// never queued without bound. The short queues absorb the slow frames of a run's start and a
+// busy machine's hiccups; at a steady rate above the graph's own, frames are dropped.
 //
 // next() blocks until a frame is ready; it ends the stream when ROS shuts down (Ctrl-C,
 // rosnode kill) or the run is asked to stop.
@@ -72,13 +74,16 @@ class RosTopicSource : public Source {
         link_(std::move(link)),
         cloud_topic_(ctx.params.get_string("cloud_topic")),
         map_frame_(without_leading_slash(ctx.params.get_string("map_frame"))),
-        tf_timeout_(ctx.params.get_double("tf_timeout")) {
+        tf_timeout_(ctx.params.get_double("tf_timeout")),
+        receive_queue_(static_cast<std::uint32_t>(ctx.params.get_int("receive_queue"))),
+        waiting_frames_(static_cast<std::size_t>(ctx.params.get_int("waiting_frames"))) {
     if (ctx.params.get_string("input") == "images") {
       ros::NodeHandle& nh = link_->node();
       const auto hints = ros::TransportHints().tcpNoDelay();
-      depth_sub_.subscribe(nh, ctx.params.get_string("depth_topic"), 2, hints);
-      colour_sub_.subscribe(nh, ctx.params.get_string("colour_topic"), 2, hints);
-      info_sub_.subscribe(nh, ctx.params.get_string("camera_info_topic"), 2, hints);
+      depth_sub_.subscribe(nh, ctx.params.get_string("depth_topic"), receive_queue_ + 1, hints);
+      colour_sub_.subscribe(nh, ctx.params.get_string("colour_topic"), receive_queue_ + 1, hints);
+      info_sub_.subscribe(nh, ctx.params.get_string("camera_info_topic"), receive_queue_ + 1,
+                          hints);
       sync_ = std::make_unique<message_filters::Synchronizer<ImagePairPolicy>>(
           ImagePairPolicy(5), depth_sub_, colour_sub_, info_sub_);
       sync_->setMaxIntervalDuration(ros::Duration(ctx.params.get_double("sync_slop")));
@@ -88,8 +93,8 @@ class RosTopicSource : public Source {
                         map_frame_);
       return;
     }
-    subscriber_ = link_->node().subscribe(cloud_topic_, 1, &RosTopicSource::on_cloud, this,
-                                          ros::TransportHints().tcpNoDelay());
+    subscriber_ = link_->node().subscribe(cloud_topic_, receive_queue_, &RosTopicSource::on_cloud,
+                                          this, ros::TransportHints().tcpNoDelay());
     link_->log().info("source: subscribed to {} (sensor_msgs/PointCloud2), poses in '{}' from tf",
                       subscriber_.getTopic(), map_frame_);
   }
@@ -104,12 +109,12 @@ class RosTopicSource : public Source {
   bool next(Frame& frame) override {
     std::unique_lock lock(mutex_);
     // Polls for the end of the stream: ROS shutdown does not notify this condition.
-    while (!ready_) {
+    while (ready_.empty()) {
       if (!ros::ok() || run_.stop_requested.load()) return false;
       ready_changed_.wait_for(lock, std::chrono::milliseconds(100));
     }
-    ReadyFrame ready = std::move(*ready_);
-    ready_.reset();
+    ReadyFrame ready = std::move(ready_.front());
+    ready_.pop_front();
     lock.unlock();
     frame.timestamp = ready.stamp;
     frame.cloud = std::move(ready.cloud);
@@ -130,11 +135,8 @@ class RosTopicSource : public Source {
     link_->count(kCloudsReceived);
     count_sequence_gap(msg->header.seq);
     if (!link_->active.load()) return link_->count(kIgnoredInactive);
-    {
-      // Checked before the conversion and the tf wait: a busy graph costs nothing more.
-      std::lock_guard lock(mutex_);
-      if (ready_) return link_->count(kDroppedBusy);
-    }
+    // Checked before the conversion and the tf wait: a busy graph costs nothing more.
+    if (waiting_full()) return link_->count(kDroppedBusy);
     const std::string where = "cloud on " + subscriber_.getTopic() + " at stamp " +
                               std::to_string(msg->header.stamp.toSec());
     ReadyFrame ready;
@@ -152,10 +154,7 @@ class RosTopicSource : public Source {
     link_->count(kCloudsReceived);
     count_sequence_gap(depth->header.seq);
     if (!link_->active.load()) return link_->count(kIgnoredInactive);
-    {
-      std::lock_guard lock(mutex_);
-      if (ready_) return link_->count(kDroppedBusy);
-    }
+    if (waiting_full()) return link_->count(kDroppedBusy);
     const std::string where = "images on " + depth_sub_.getTopic() + " + " +
                               colour_sub_.getTopic() + " at stamp " +
                               std::to_string(depth->header.stamp.toSec());
@@ -202,6 +201,11 @@ class RosTopicSource : public Source {
     offer(depth->header, where, std::move(ready));
   }
 
+  bool waiting_full() {
+    std::lock_guard lock(mutex_);
+    return ready_.size() >= waiting_frames_;
+  }
+
   // Looks up the pose of `header`'s frame and hands the frame to next(), or counts why not.
   void offer(const std_msgs::Header& header, const std::string& where, ReadyFrame ready) {
     const std::string camera_frame = without_leading_slash(header.frame_id);
@@ -220,8 +224,8 @@ class RosTopicSource : public Source {
     ready.stamp = header.stamp.toSec();
     {
       std::lock_guard lock(mutex_);
-      if (ready_) return link_->count(kDroppedBusy);
-      ready_ = std::move(ready);
+      if (ready_.size() >= waiting_frames_) return link_->count(kDroppedBusy);
+      ready_.push_back(std::move(ready));
     }
     link_->count(kFramesQueued);
     ready_changed_.notify_one();
@@ -232,13 +236,15 @@ class RosTopicSource : public Source {
   std::string cloud_topic_;
   std::string map_frame_;
   double tf_timeout_;
+  std::uint32_t receive_queue_;  // messages the subscriber holds for the callback
+  std::size_t waiting_frames_;   // frames that wait here for the graph
   ros::Subscriber subscriber_;
   message_filters::Subscriber<sensor_msgs::Image> depth_sub_, colour_sub_;
   message_filters::Subscriber<sensor_msgs::CameraInfo> info_sub_;
   std::unique_ptr<message_filters::Synchronizer<ImagePairPolicy>> sync_;
   std::mutex mutex_;
   std::condition_variable ready_changed_;
-  std::optional<ReadyFrame> ready_;        // at most one frame waits for the graph
+  std::deque<ReadyFrame> ready_;           // at most waiting_frames_, oldest first
   std::optional<std::uint32_t> last_seq_;  // callbacks of one subscription run one at a time
 };
 
@@ -283,6 +289,15 @@ PluginSpec ros_topic_source_spec() {
           .range(0, 10)
           .unit_of("s")
           .doc("longest wait for the camera's transform at a cloud's stamp"),
+      ParamSpec::integer("receive_queue", 4)
+          .range(1, 64)
+          .unit_of("messages")
+          .doc("messages the subscriber holds while the callback is busy; older ones are dropped"),
+      ParamSpec::integer("waiting_frames", 4)
+          .range(1, 64)
+          .unit_of("frames")
+          .doc("posed frames that wait for the graph when max_in_flight are in it; a frame "
+               "that finds them all taken is dropped (dropped_busy)"),
   };
   spec.example =
       "source:\n"

@@ -72,6 +72,14 @@ echo "== roscore on $ROS_MASTER_URI"
 start_group "$work/roscore.log" roscore -p "$port"
 wait_for 30 rosparam get /rosdistro || { echo "roscore did not come up in 30 s"; exit 1; }
 
+echo "== a private parameter out of its range is refused by name (exit 2)"
+bad_rc=0
+timeout -k 5 60 "$dirtflow" ros "$src/graphs/default.yaml" --out "$work/bad_out" \
+  __name:=dirtflow_bad _waiting_frames:=0 >"$work/bad_node.log" 2>&1 || bad_rc=$?
+((bad_rc == 2)) || { echo "~waiting_frames 0: expected exit 2, got $bad_rc"; cat "$work/bad_node.log"; exit 1; }
+grep -q "~waiting_frames" "$work/bad_node.log" ||
+  { echo "~waiting_frames 0: the message does not name it"; cat "$work/bad_node.log"; exit 1; }
+
 echo "== dirtflow ros graphs/default.yaml"
 start_group "$work/node.log" "$dirtflow" ros "$src/graphs/default.yaml" --threads 2 --out "$work/node_out"
 node=${groups[-1]}

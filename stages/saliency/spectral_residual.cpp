@@ -166,16 +166,23 @@ void compute_raw_saliency(const cv::Mat& bgr, const SpectralResidualParams& para
                params.downscale == DownscaleMethod::kArea ? cv::INTER_AREA : cv::INTER_LINEAR);
   cv::split(ws.small_bgr, ws.small_channels);
 
+  // Mirrored margins: `edge_padding` of the size on the left and top, at least that much on the
+  // right and bottom, up to the next size OpenCV's DFT is fast at (a prime size is ~30x slower).
   const int pad_x = static_cast<int>(std::lround(params.edge_padding * small.width));
   const int pad_y = static_cast<int>(std::lround(params.edge_padding * small.height));
-  const cv::Size padded_size(small.width + 2 * pad_x, small.height + 2 * pad_y);
+  const bool padded = pad_x > 0 || pad_y > 0;
+  const cv::Size padded_size =
+      padded ? cv::Size(cv::getOptimalDFTSize(small.width + 2 * pad_x),
+                        cv::getOptimalDFTSize(small.height + 2 * pad_y))
+             : small;
   ws.accumulator.create(padded_size, CV_32F);
   ws.accumulator.setTo(0.0f);
   const bool reference = params.variant == SaliencyVariant::kReference;
   for (const cv::Mat& c : ws.small_channels) {
     c.convertTo(ws.channel, CV_32F, 1.0 / 255.0);
-    if (pad_x > 0 || pad_y > 0) {
-      cv::copyMakeBorder(ws.channel, ws.padded, pad_y, pad_y, pad_x, pad_x, cv::BORDER_REFLECT_101);
+    if (padded) {
+      cv::copyMakeBorder(ws.channel, ws.padded, pad_y, padded_size.height - small.height - pad_y,
+                         pad_x, padded_size.width - small.width - pad_x, cv::BORDER_REFLECT_101);
       cv::swap(ws.channel, ws.padded);
     }
     // Step 2-5.

@@ -54,7 +54,8 @@
 // DFT size: the plain downscaled size is used (no cv::getOptimalDFTSize padding): padding
 // changes the spectrum and so the result; the reference sizes (160x120 for 640x480, 225x225 for
 // 900x900) are already fast DFT sizes. `edge_padding` changes it on purpose: 0.1 makes 160x120
-// a 192x144 DFT whose edges are mirror images, so no edge jumps to the opposite one.
+// a 192x144 DFT whose edges are mirror images, so no edge jumps to the opposite one (the right
+// and bottom margins grow to the next fast DFT size: 225x225 + 0.1 -> 288x288, not prime 271).
 //
 // Thread safety: compute_* are reentrant; all image-sized scratch lives in the
 // SaliencyWorkspace the caller passes (keep one per thread; buffers are reused across frames).

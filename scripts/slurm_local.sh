@@ -13,7 +13,8 @@
 # container: proctrack/linuxproc and task/none (no cgroups), select/cons_tres, no accounting;
 # the scheduler looks at pending jobs every second, so a job whose dependency was just met
 # starts at once. Exit status: 0 started (or stopped), 1 a daemon did not come up (its log is
-# printed), 77 slurm or munge not installed or not root (the test skips then).
+# printed), 77 slurm or munge not installed or not root (the test skips then). `stop` also
+# cancels the jobs still queued or running and ends what they left behind.
 set -euo pipefail
 
 usage() { echo "usage: $0 start|stop DIR" >&2; exit 2; }
@@ -23,18 +24,40 @@ dir=$(realpath -m "$2")
 
 free_port() { python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 
+kill_and_wait() {  # kill_and_wait PID: SIGTERM, up to 5 s, then SIGKILL
+  local pid=$1
+  kill "$pid" 2>/dev/null || return 0
+  for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || return 0; sleep 0.1; done
+  kill -9 "$pid" 2>/dev/null || true
+}
+
 stop() {
+  # The jobs first, while slurmctld can still cancel them; then the daemons by their pid files.
+  if [ -s "$dir/slurmctld.pid" ] && kill -0 "$(cat "$dir/slurmctld.pid")" 2>/dev/null; then
+    SLURM_CONF="$dir/slurm.conf" timeout 10 scancel --quiet --user="$(id -un)" 2>/dev/null || true
+  fi
   for d in slurmd slurmctld munged; do
     local pidfile="$dir/$d.pid"
     [ -s "$pidfile" ] || continue
-    local pid
-    pid=$(cat "$pidfile")
-    if kill -0 "$pid" 2>/dev/null; then
-      kill "$pid" 2>/dev/null || true
-      for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-      kill -9 "$pid" 2>/dev/null || true
-    fi
+    kill_and_wait "$(cat "$pidfile")"
     rm -f "$pidfile"
+  done
+  # What the jobs ran, if a job step outlived its killed slurmd: processes whose environment
+  # names this instance's slurm.conf and that are a job step (slurmstepd) or a job's process
+  # (SLURM_JOB_ID), never this script or its callers.
+  local ancestors=" " p=$$ env pid
+  while [ "$p" -gt 1 ] 2>/dev/null; do
+    ancestors+="$p "
+    p=$(awk '/^PPid:/ { print $2 }' "/proc/$p/status" 2>/dev/null || echo 0)
+  done
+  for env in $(grep -lzxF "SLURM_CONF=$dir/slurm.conf" /proc/[0-9]*/environ 2>/dev/null || true); do
+    pid=${env#/proc/}
+    pid=${pid%/environ}
+    [[ "$ancestors" != *" $pid "* ]] || continue
+    if grep -qz '^SLURM_JOB_ID=' "$env" 2>/dev/null ||
+       [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = slurmstepd ]; then
+      kill_and_wait "$pid"
+    fi
   done
 }
 

@@ -39,8 +39,10 @@ if(TARGET dirtflow_plugin_eval)
 endif()
 
 # scripts/eval_slurm.sh on a real single-node Slurm that the test starts and stops (about 30 s).
-# Label `slurm`; skipped (exit 77) where Debian's slurm-wlm and munge are not installed or the
-# test does not run as root.
+# Label `slurm`, in the default suite (scripts/setup.sh installs slurm-wlm and munge, CI runs
+# it); skipped (exit 77) where they are not installed or the test does not run as root, except
+# under CI=true, where that fails. Its own waits end well inside TIMEOUT; if CTest kills it
+# anyway, its watcher stops the local Slurm.
 if(TARGET dirtflow_plugin_eval)
   add_test(NAME eval_slurm_test
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/eval_slurm_test.sh $<TARGET_FILE:dirtflow> ${PROJECT_SOURCE_DIR})

@@ -40,3 +40,10 @@ if(TARGET dirtflow_plugin_ros)
   set_target_properties(ros_node_benchmark PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
   add_dependencies(ros_node_benchmark dirtflow dirtflow_plugin_ros)
 endif()
+
+# A synthetic scene as a bz2 bag, for the eval study's read-once measurement
+# (benchmarks/results/eval_shards/measure_read_once.sh).
+if(TARGET dirtflow_stage_io AND TARGET dirtflow_stage_synth)
+  add_executable(make_eval_bag eval/make_eval_bag.cpp)
+  target_link_libraries(make_eval_bag PRIVATE dirtflow::stage_io dirtflow::stage_synth)
+endif()

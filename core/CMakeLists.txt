@@ -29,7 +29,8 @@ set(core_sources
   src/graph_keys.cpp
   src/graph_checks.cpp
   src/output_lock.cpp
-  src/runner.cpp)
+  src/runner.cpp
+  src/frame_tee.cpp)
 add_library(dirtflow_core SHARED ${core_sources})
 add_library(dirtflow::core ALIAS dirtflow_core)
 set_target_properties(dirtflow_core PROPERTIES OUTPUT_NAME dirtflow_core EXPORT_NAME core)

@@ -24,7 +24,9 @@
 # logs/merge.<job id>.log, merged/ and merged.rc (the merge's exit status).
 #
 # A shard has succeeded when DIR/shard-K/eval_shard.json exists: dirtflow writes it atomically
-# as its last step, so it never exists half written, whatever the scheduler's accounting says.
+# as its last step, so it never exists half written, whatever the scheduler's accounting says,
+# and only when every scene of the shard was counted (a shard with a scene it could not
+# evaluate writes eval_shard.incomplete.json instead, names the scene and exits 1).
 # When a shard fails (its node died, its time ran out, a bag could not be read), Slurm cancels
 # the merge (--kill-on-invalid-dep=yes); `resubmit` then submits an array of only the shards
 # without a result and a new merge. `wait` exits 0 when the merge succeeded, 1 when a shard

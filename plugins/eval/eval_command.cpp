@@ -5,12 +5,14 @@
 //                  [--frames N] [--seeds 1,2])
 //                 --out DIR [--thresholds 0.10,0.15,...] [--fixed-threshold 0.15] [--jobs N]
 //                 [--threads N] [--set node.param=v ...] [--sweep node.param=v1,v2,... ...]
-//                 [--shard K/N]
+//                 [--shard K/N] [--separate-reads]
 //   dirtflow eval merge SHARD_DIR... --out DIR [--no-plots]
 //
 // Per graph, the dirt_threshold and dirt_map nodes are replaced by one multi_threshold_map
 // node configured from their parameters and the T_d list, sinks are dropped, and the graph
-// runs once per scene (in parallel, --jobs scenes at a time). The fixed T_d is each graph's
+// runs once per scene (in parallel, --jobs scenes at a time). The variants of a scene whose
+// sources are the same run side by side on one read of it (FrameTee: each frame read and
+// decoded once, at most kReadOnceWindow frames held), unless --separate-reads. The fixed T_d is each graph's
 // own dirt_threshold unless --fixed-threshold names one (it is added to the sweep). Per scene and
 // T_d the metrics of stages/eval; outputs in --out: curves.csv, objects.csv, scenes.csv, items.csv,
 // eval.json, summary.md, <graph>/<scene>/*.map (the 2012 files), <graph>/<scene>/map.png,
@@ -23,9 +25,12 @@
 // scene's counters, and the study's identity: the graph files' content hashes, --set,
 // --sweep, the T_d list, the scenes, the tool's version and build ids) plus the scenes' map
 // files; `eval merge` checks the shards make one whole study and writes what one run writes.
-// A shard exits 0 once its file is written, even when scenes were not counted (the merge
-// reports them and exits 1, as one run would), so a batch scheduler's "after ok" means "the
-// shard ran".
+// A shard whose scenes were all counted exits 0 once its file is written; one with a scene not
+// counted (a bag that cannot be read, a folder that cannot be written) writes the same content
+// as eval_shard.incomplete.json instead, names the scenes and exits 1, so that a batch
+// scheduler marks it failed, its "after ok" merge does not run, and a resubmission of the
+// shards without eval_shard.json runs it again.
+#include <dirtflow/frame_tee.h>
 #include <dirtflow/graph.h>
 #include <dirtflow/log.h>
 #include <dirtflow/output_lock.h>
@@ -379,6 +384,13 @@ class Progress {
     ++frames_;
     print(false);
   }
+  /// A line of its own that is not a scene's result.
+  void note(const std::string& line) {
+    std::lock_guard lock(mutex_);
+    if (enabled_) std::fputs("\r\033[K", stderr);
+    std::fprintf(stderr, "%s\n", line.c_str());
+    print_locked(true);
+  }
   void scene_done(const std::string& line) {
     std::lock_guard lock(mutex_);
     ++done_;
@@ -412,29 +424,24 @@ class Progress {
   std::chrono::steady_clock::time_point last_{};
 };
 
-// Runs one scene of one graph and evaluates it; never throws (problems go into the result).
-stages::SceneEval run_scene(const EvalGraph& g, const SceneJob& job, const Registry& registry,
-                            const fs::path& out, int threads, Progress& progress,
-                            bool write_maps, bool write_picture) {
+// What a scene result starts as: its name, floor and dirt group (from the scene's name for
+// recordings), and the problem known before running (a missing input).
+stages::SceneEval scene_start(const SceneJob& job) {
   stages::SceneEval scene;
   scene.name = job.name;
   const stages::SceneInfo named = stages::scene_info_from_name(job.name);
   scene.floor = job.synthetic ? job.floor : named.floor;
   scene.dirt = job.synthetic ? job.dirt : named.dirt;
-  if (!job.problem.empty()) {
-    scene.problem = job.problem;
-    return scene;
-  }
+  scene.problem = job.problem;
+  return scene;
+}
+
+// Evaluates one finished run of one graph on one scene and writes its files; never throws
+// (problems go into the result).
+stages::SceneEval evaluate_run(stages::SceneEval scene, const EvalGraph& g, const SceneJob& job,
+                               GraphRunner& runner, const RunStats& stats,
+                               const fs::path& dir, bool write_maps, bool write_picture) {
   try {
-    GraphConfig graph = graph_for(g, job, registry);
-    const fs::path dir = out / g.eval.graph / job.name;
-    RunOptions options;
-    options.threads = threads;
-    options.max_in_flight = std::max(2, threads * 2);
-    options.output_dir = dir;
-    options.on_frame = [&](const Frame&) { progress.frame(); };
-    GraphRunner runner(graph, options);
-    const RunStats stats = runner.run();
     scene.frames_in = stats.frames_in;
     for (const auto& e : stats.errors) scene.notes.push_back(e);
     const RunContext& ctx = runner.context();
@@ -509,6 +516,115 @@ stages::SceneEval run_scene(const EvalGraph& g, const SceneJob& job, const Regis
     scene.problem = e.what();
   }
   return scene;
+}
+
+// How many frames the variants reading one scene side by side may be apart (FrameTee's
+// window): enough that a run never waits on another's momentary hiccup, few enough that a
+// Kinect stream (about 4.6 MB a frame) costs tens of MB, whatever the bag's length.
+constexpr std::size_t kReadOnceWindow = 8;
+
+// What the scene reads of a study cost, summed over its scenes.
+struct ReadTotals {
+  std::mutex mutex;
+  std::uint64_t frames_read = 0, frames_handed_out = 0;
+  double read_seconds = 0;
+  void add(const FrameTeeStats& s) {
+    std::lock_guard lock(mutex);
+    frames_read += s.frames_read;
+    frames_handed_out += s.frames_handed_out;
+    read_seconds += s.read_seconds;
+  }
+};
+
+// Runs some graph variants on one scene and evaluates each; never throws (problems go into the
+// results, in the order of `variants`). With `read_once`, variants whose sources are the same
+// (plugin and parameters) run side by side on one read of the scene (FrameTee); a variant whose
+// source differs reads the scene on its own, and a line says why.
+std::vector<stages::SceneEval> run_scene(const std::vector<EvalGraph>& graphs,
+                                         const std::vector<std::size_t>& variants,
+                                         const SceneJob& job, const Registry& registry,
+                                         const fs::path& out, int threads, bool read_once,
+                                         bool write_maps, bool write_picture, Progress& progress,
+                                         ReadTotals& reads) {
+  std::vector<stages::SceneEval> results;
+  std::vector<std::optional<GraphConfig>> configs(variants.size());
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    results.push_back(scene_start(job));
+    if (!job.problem.empty()) continue;
+    try {
+      configs[v] = graph_for(graphs[variants[v]], job, registry);
+    } catch (const std::exception& e) {
+      results[v].problem = e.what();
+    }
+  }
+  // The variants in groups that read the scene together, each group's first as its model.
+  std::vector<std::vector<std::size_t>> groups;
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    if (!configs[v]) continue;
+    bool joined = false;
+    for (auto& group : groups) {
+      if (!read_once) break;
+      const std::string difference =
+          FrameTee::source_difference(configs[group.front()]->source, configs[v]->source);
+      if (difference.empty()) {
+        group.push_back(v);
+        joined = true;
+        break;
+      }
+      progress.note("eval: " + job.name + ": " + graphs[variants[v]].eval.graph +
+                    " reads the scene apart from " + graphs[variants[group.front()]].eval.graph +
+                    ": their sources differ (" + difference + ")");
+    }
+    if (!joined) groups.push_back({v});
+  }
+  for (const auto& group : groups) {
+    // The runners live until every run of the group is over: the tee reads through the first
+    // run's source instance, whose context is that runner's.
+    FrameTee tee(group.size(), kReadOnceWindow);
+    std::vector<GraphConfig> run_graphs;
+    for (std::size_t i = 0; i < group.size(); ++i) {
+      run_graphs.push_back(*configs[group[i]]);
+      run_graphs.back().source = tee.source_for(configs[group[i]]->source, i);
+    }
+    std::vector<std::unique_ptr<GraphRunner>> runners(group.size());
+    auto run_one = [&](std::size_t i) {
+      const std::size_t v = group[i];
+      const EvalGraph& g = graphs[variants[v]];
+      const fs::path dir = out / g.eval.graph / job.name;
+      try {
+        RunOptions options;
+        options.threads = threads;
+        options.max_in_flight = std::max(2, threads * 2);
+        options.output_dir = dir;
+        options.on_frame = [&](const Frame&) { progress.frame(); };
+        runners[i] = std::make_unique<GraphRunner>(run_graphs[i], options);
+        RunStats stats;
+        try {
+          stats = runners[i]->run();
+        } catch (...) {
+          tee.release(i);
+          throw;
+        }
+        tee.release(i);
+        results[v] = evaluate_run(std::move(results[v]), g, job, *runners[i], stats, dir,
+                                  write_maps, write_picture);
+      } catch (const std::exception& e) {
+        tee.release(i);
+        results[v].counted = false;
+        results[v].thresholds.clear();
+        results[v].problem = e.what();
+      }
+    };
+    if (group.size() == 1) {
+      run_one(0);
+    } else {
+      std::vector<std::thread> side_by_side;
+      for (std::size_t i = 0; i < group.size(); ++i) side_by_side.emplace_back(run_one, i);
+      for (auto& t : side_by_side) t.join();
+    }
+    reads.add(tee.stats());
+  }
+  return results;
 }
 
 std::string scene_line(const stages::GraphEval& g, const stages::SceneEval& s) {
@@ -623,6 +739,27 @@ int write_report(const fs::path& out_dir, std::vector<stages::GraphEval> results
   return kOk;
 }
 
+std::string read_text(const fs::path& file) {
+  std::ifstream f(file, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  if (!f) throw std::invalid_argument(file.string() + ": cannot read");
+  return ss.str();
+}
+
+// The merge's refusal of a shard that ran but did not count some scenes: which, and why.
+std::string incomplete_shard_message(const fs::path& file) {
+  const stages::ShardFile shard = stages::read_shard_json(read_text(file), file.string());
+  std::string message = file.string() + ": shard " + shard.shard.str() +
+                        " ran but did not count every scene; run it again once the cause is "
+                        "fixed:";
+  for (const auto& t : shard.tasks)
+    if (!t.result.counted)
+      message += "\n    " + shard.graphs.at(t.graph).name + " " + shard.scenes.at(t.scene) +
+                 ": " + t.result.problem;
+  return message;
+}
+
 // `dirtflow eval merge`: the shards' results, checked to be one whole study, written as one run.
 int run_merge(CommandContext& ctx) {
   CLI::App app{
@@ -649,13 +786,13 @@ int run_merge(CommandContext& ctx) {
     const fs::path file =
         fs::is_directory(in) ? fs::path(in) / stages::kShardFileName : fs::path(in);
     try {
-      if (!fs::is_regular_file(file))
+      if (!fs::is_regular_file(file)) {
+        const fs::path incomplete = file.parent_path() / stages::kIncompleteShardFileName;
+        if (fs::is_directory(in) && fs::is_regular_file(incomplete))
+          throw std::invalid_argument(incomplete_shard_message(incomplete));
         throw std::invalid_argument(file.string() + ": no shard file (did that shard finish?)");
-      std::ifstream f(file, std::ios::binary);
-      std::stringstream ss;
-      ss << f.rdbuf();
-      if (!f) throw std::invalid_argument(file.string() + ": cannot read");
-      shards.push_back(stages::read_shard_json(ss.str(), file.string()));
+      }
+      shards.push_back(stages::read_shard_json(read_text(file), file.string()));
       folders.push_back(file.parent_path());
     } catch (const std::exception& e) {
       problems.push_back(e.what());
@@ -716,6 +853,7 @@ int run_eval(CommandContext& ctx) {
   std::vector<std::string> compare, inputs, sets, sweep_args;
   std::string shard_text;
   bool synthetic = false, no_plots = false, no_maps = false, no_pictures = false;
+  bool separate_reads = false;
   double fixed = -1;
   long long frames = 0;
   int jobs = 0, threads = 0;
@@ -750,6 +888,9 @@ int run_eval(CommandContext& ctx) {
       "--shard", shard_text,
       "K/N: run block K of N of the (variant, scene) tasks and write only eval_shard.json "
       "(then `dirtflow eval merge`)");
+  app.add_flag("--separate-reads", separate_reads,
+               "every graph variant reads (decodes) each scene itself, instead of the variants "
+               "of a scene running side by side on one read of it");
   app.add_option("--log-level", log_level, "engine log level")->capture_default_str();
   app.add_flag("--no-plots", no_plots, "skip the PNG plots");
   app.add_flag("--no-maps", no_maps, "skip the .map files");
@@ -960,6 +1101,13 @@ int run_eval(CommandContext& ctx) {
     std::cerr << "dirtflow eval: " << e.what() << "\n";
     return kUsage;
   }
+  if (shard) {
+    // An earlier attempt's outcome must not outlive this one, whatever becomes of it.
+    for (const char* name : {stages::kShardFileName, stages::kIncompleteShardFileName}) {
+      std::error_code ec;
+      fs::remove(out_dir / name, ec);
+    }
+  }
   const std::size_t all_tasks = graphs.size() * scene_jobs.size();
   const auto [first_task, last_task] =
       stages::shard_range(shard.value_or(stages::ShardSpec{}), all_tasks);
@@ -968,27 +1116,46 @@ int run_eval(CommandContext& ctx) {
     tasks.emplace_back(t % graphs.size(), t / graphs.size());
   for (auto& g : graphs) g.eval.scenes.resize(scene_jobs.size());
   Progress progress(isatty(STDERR_FILENO) != 0, tasks.size());
+  // The tasks of one scene (consecutive: the order is scene-major) run as one unit, so that the
+  // variants can share the scene's read.
+  std::vector<std::pair<std::size_t, std::size_t>> scene_units;  // [first, last) into tasks
+  for (std::size_t t = 0; t < tasks.size(); ++t)
+    if (t == 0 || tasks[t].second != tasks[t - 1].second)
+      scene_units.emplace_back(t, t + 1);
+    else
+      scene_units.back().second = t + 1;
+  ReadTotals reads;
   std::atomic<std::size_t> next{0};
   const auto start = std::chrono::steady_clock::now();
   auto worker = [&] {
-    for (std::size_t t; (t = next++) < tasks.size();) {
-      auto [gi, si] = tasks[t];
-      auto result = run_scene(graphs[gi], scene_jobs[si], registry, out_dir, threads, progress,
-                              !no_maps, !no_pictures);
-      graphs[gi].eval.scenes[si] = std::move(result);
-      progress.scene_done(scene_line(graphs[gi].eval, graphs[gi].eval.scenes[si]));
+    for (std::size_t u; (u = next++) < scene_units.size();) {
+      const auto [first, last] = scene_units[u];
+      const std::size_t si = tasks[first].second;
+      std::vector<std::size_t> variants;
+      for (std::size_t t = first; t < last; ++t) variants.push_back(tasks[t].first);
+      auto results = run_scene(graphs, variants, scene_jobs[si], registry, out_dir, threads,
+                               !separate_reads, !no_maps, !no_pictures, progress, reads);
+      for (std::size_t i = 0; i < variants.size(); ++i) {
+        auto& g = graphs[variants[i]].eval;
+        g.scenes[si] = std::move(results[i]);
+        progress.scene_done(scene_line(g, g.scenes[si]));
+      }
     }
   };
   std::vector<std::thread> pool;
-  for (int i = 0; i < std::min<int>(jobs, int(tasks.size())); ++i) pool.emplace_back(worker);
+  for (int i = 0; i < std::min<int>(jobs, int(scene_units.size())); ++i) pool.emplace_back(worker);
   for (auto& th : pool) th.join();
   progress.finish();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  char timing[160];
+  char timing[400];
   std::snprintf(timing, sizeof timing,
-                "\n%zu scene runs in %.1f s (%d at a time, %d thread(s) each)\n", tasks.size(),
-                wall, jobs, threads);
+                "\n%zu scene runs in %.1f s (%d scene(s) at a time, %d thread(s) per run; "
+                "%s)\nframes read from the sources: %llu for %llu frame runs, %.1f s reading\n",
+                tasks.size(), wall, jobs, threads,
+                separate_reads ? "every run reads its scene" : "a scene's variants share its read",
+                static_cast<unsigned long long>(reads.frames_read),
+                static_cast<unsigned long long>(reads.frames_handed_out), reads.read_seconds);
 
   if (shard) {
     stages::ShardFile file;
@@ -997,24 +1164,32 @@ int run_eval(CommandContext& ctx) {
     for (const auto& g : graphs)
       file.graphs.push_back({g.eval.graph, g.eval.dirt_thresholds, g.eval.params});
     for (const auto& job : scene_jobs) file.scenes.push_back(job.name);
-    int not_counted = 0;
+    std::vector<std::string> not_counted;  // "<variant> <scene>: <problem>"
     for (const auto& [gi, si] : tasks) {
-      file.tasks.push_back({gi, si, graphs[gi].eval.scenes[si]});
-      not_counted += graphs[gi].eval.scenes[si].counted ? 0 : 1;
+      const stages::SceneEval& scene = graphs[gi].eval.scenes[si];
+      file.tasks.push_back({gi, si, scene});
+      if (!scene.counted)
+        not_counted.push_back(graphs[gi].eval.graph + " " + scene.name + ": " + scene.problem);
     }
+    const char* written =
+        not_counted.empty() ? stages::kShardFileName : stages::kIncompleteShardFileName;
     try {
-      write_out(out_dir, stages::kShardFileName, stages::shard_json(file));
+      write_out(out_dir, written, stages::shard_json(file));
     } catch (const std::exception& e) {
       std::cerr << "dirtflow eval: " << e.what() << "\n";
       return kFailure;
     }
     std::cout << "shard " << shard->str() << ": " << tasks.size() << " of " << all_tasks
               << " tasks (" << graphs.size() << " graph variant(s) x " << scene_jobs.size()
-              << " scene(s))" << timing << "results in "
-              << (out_dir / stages::kShardFileName).string() << "\n";
-    if (not_counted > 0)
-      std::cerr << "dirtflow eval: " << not_counted
-                << " scene run(s) not counted; `dirtflow eval merge` will report them\n";
+              << " scene(s))" << timing << "results in " << (out_dir / written).string() << "\n";
+    if (!not_counted.empty()) {
+      std::cout << std::flush;  // the reason last, where a log's tail shows it
+      std::cerr << "dirtflow eval: shard " << shard->str() << " failed: " << not_counted.size()
+                << " scene run(s) not counted, so it has no " << stages::kShardFileName
+                << " (run it again once the cause is fixed):\n";
+      for (const auto& line : not_counted) std::cerr << "  " << line << "\n";
+      return kFailure;
+    }
     return kOk;
   }
 

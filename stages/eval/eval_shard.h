@@ -81,6 +81,10 @@ struct ShardFile {
 };
 
 inline constexpr const char* kShardFileName = "eval_shard.json";
+/// What a shard writes instead of kShardFileName when some of its scenes were not counted: the
+/// same content, under a name the merge and a scheduler's "has this shard a result" do not take
+/// for a result, so the shard counts as failed and runs again once the cause is fixed.
+inline constexpr const char* kIncompleteShardFileName = "eval_shard.incomplete.json";
 
 std::string shard_json(const ShardFile& shard);
 /// Throws std::invalid_argument ("<source>: ...") when the text is not a shard file of this

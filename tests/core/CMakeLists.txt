@@ -18,3 +18,5 @@ dirtflow_engine_test(cli_test)
 target_compile_definitions(cli_test PRIVATE DIRTFLOW_EXE="$<TARGET_FILE:dirtflow>")
 add_dependencies(cli_test dirtflow)
 dirtflow_engine_test(stats_test)
+# One source read once for several runs side by side (core/include/dirtflow/frame_tee.h).
+dirtflow_gtest(frame_tee_test SOURCES frame_tee_test.cpp LIBS dirtflow::core)

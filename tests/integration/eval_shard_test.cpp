@@ -1,8 +1,10 @@
 // `dirtflow eval --shard K/N` + `dirtflow eval merge`, as processes: a small study (2 graphs x
-// 2 values of a --sweep x 4 synthetic scenes, 4 frames each) run as one process and as 3
-// shards merged; the reports must be byte-identical. The merge must refuse a missing shard, a
-// shard of another study and a shard given twice, naming them; --sweep and --shard refuse bad
-// values before running anything.
+// 2 values of a --sweep x 4 synthetic scenes, 4 frames each) run as one process whose variants
+// read every scene themselves (--separate-reads) and as 3 shards whose variants share each
+// scene's read, merged; the reports must be byte-identical. The merge must refuse a missing
+// shard, a shard of another study and a shard given twice, naming them; a shard that did not
+// count a scene fails, naming it, and leaves no result; --sweep and --shard refuse bad values
+// before running anything.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -51,8 +53,11 @@ TEST(EvalShardCommand, ThreeShardsMergedEqualOneRunAndBadMergesAreRefused) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path one = dir / "one";
-  ASSERT_EQ(run(kStudy + " --out '" + one.string() + "'", dir / "one.log"), 0)
+  ASSERT_EQ(run(kStudy + " --separate-reads --out '" + one.string() + "'", dir / "one.log"), 0)
       << read(dir / "one.log");
+  // 4 variants x 4 scenes x 4 frames, each frame read by every variant.
+  EXPECT_THAT(read(dir / "one.log"),
+              HasSubstr("every run reads its scene)\nframes read from the sources: 64 for 64 frame runs"));
   for (int k = 1; k <= 3; ++k) {
     const fs::path log = dir / ("shard" + std::to_string(k) + ".log");
     ASSERT_EQ(
@@ -61,6 +66,11 @@ TEST(EvalShardCommand, ThreeShardsMergedEqualOneRunAndBadMergesAreRefused) {
         0)
         << read(log);
     EXPECT_TRUE(fs::exists(shard(dir, k) / "eval_shard.json"));
+    // 16 tasks, scene-major: shard 1 holds scene 1's 4 variants and scene 2's first, which
+    // read each scene once.
+    if (k == 1)
+      EXPECT_THAT(read(log), HasSubstr("a scene's variants share its read)\nframes read from the "
+                                       "sources: 8 for 20 frame runs"));
     // A shard writes only its partial results (and its scenes' map files).
     EXPECT_FALSE(fs::exists(shard(dir, k) / "summary.md"));
   }
@@ -138,6 +148,43 @@ TEST(EvalShardCommand, ThreeShardsMergedEqualOneRunAndBadMergesAreRefused) {
     EXPECT_THAT(log, HasSubstr("shard 2/3 given twice: "));
     EXPECT_FALSE(fs::exists(dir / "m2" / "summary.md"));
   }
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);
+}
+
+// A shard that ran but could not count a scene (here: its bag is missing) exits 1 naming the
+// scene and writes its results as eval_shard.incomplete.json, not eval_shard.json, so that a
+// scheduler's "has a result" test sends it again; an earlier attempt's eval_shard.json is gone;
+// the merge names the scene.
+TEST(EvalShardCommand, AShardWithAnUncountedSceneFailsAndHasNoResult) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("dirtflow_eval_uncounted_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const fs::path out = dir / "shard-1";
+  fs::create_directories(out);
+  std::ofstream(out / "eval_shard.json") << "an earlier attempt's result";
+  const fs::path bag = dir / "kitchen-paper2.bag";
+  const int rc = run("eval --input '" + bag.string() + "' --shard 1/1 --no-plots --out '" +
+                         out.string() + "'",
+                     dir / "shard.log");
+  const std::string log = read(dir / "shard.log");
+  EXPECT_EQ(rc, 1) << log;
+  EXPECT_THAT(log, HasSubstr("dirtflow eval: shard 1/1 failed: 1 scene run(s) not counted, so it "
+                             "has no eval_shard.json (run it again once the cause is fixed):\n"
+                             "  default kitchen-paper2: " + bag.string() + " does not exist"));
+  EXPECT_FALSE(fs::exists(out / "eval_shard.json"));
+  ASSERT_TRUE(fs::exists(out / "eval_shard.incomplete.json"));
+
+  const int merge_rc =
+      run("eval merge '" + out.string() + "' --out '" + (dir / "merged").string() + "'",
+          dir / "merge.log");
+  const std::string merge_log = read(dir / "merge.log");
+  EXPECT_EQ(merge_rc, 2) << merge_log;
+  EXPECT_THAT(merge_log,
+              HasSubstr((out / "eval_shard.incomplete.json").string() +
+                        ": shard 1/1 ran but did not count every scene; run it again once the "
+                        "cause is fixed:\n    default kitchen-paper2: " + bag.string() +
+                        " does not exist"));
+  EXPECT_FALSE(fs::exists(dir / "merged" / "summary.md"));
   if (!::testing::Test::HasFailure()) fs::remove_all(dir);
 }
 

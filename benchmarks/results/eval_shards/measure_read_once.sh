@@ -15,7 +15,7 @@ tmp=$(mktemp -d "${TMPDIR:-/tmp}/dirtflow_read_once.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 
 bag="$tmp/office-paper2.bag"
-offset=$(build/benchmarks/make_eval_bag "$bag" "$frames" bz2)
+offset=$(build/bin/make_eval_bag "$bag" "$frames" bz2)
 echo "bag: $frames frames of 640 x 480, bz2 chunks, $(du -h "$bag" | cut -f1) ($offset)"
 echo "machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg) before the rounds"
 study=(--compare graphs/default.yaml graphs/ipa2013.yaml --sweep lines.thickness_px=7,13

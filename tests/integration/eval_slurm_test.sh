@@ -79,7 +79,7 @@ if [ "\${SLURM_ARRAY_TASK_ID:-}" = 2 ] && [ -e "$tmp/fail-once" ]; then
   rm -f "$tmp/fail-once"
   mkdir -p "\$(dirname "\$blocker")"
   echo "a file, not a folder" > "\$blocker"
-elif [ -f "\$blocker" ]; then
+elif [ "\${SLURM_ARRAY_TASK_ID:-}" = 2 ] && [ -f "\$blocker" ]; then
   rm -f "\$blocker"
 fi
 exec "$exe" "\$@"

@@ -29,6 +29,7 @@ endforeach()
 add_subdirectory(plugins)  # test plugin libraries, used by the engine tests
 add_subdirectory(install)  # `cmake --install` and a plugin built against the installed package
 add_subdirectory(core)
+add_subdirectory(docs)     # the READMEs' parameter tables against the plugins' declarations
 
 # The ROS 1 node over a real roscore (only when the ROS plugin is built).
 add_subdirectory(ros)

@@ -4,6 +4,7 @@
 //   dirtflow validate GRAPH [--set ...]
 //   dirtflow plugins
 //   dirtflow describe PLUGIN
+//   dirtflow describe --markdown [PLUGIN]   (the parameter tables of the READMEs)
 //   dirtflow <plugin command> ...      (synth, eval: added by plugins)
 //
 // Exit codes: 0 success, 1 runtime failure, 2 usage or configuration error.
@@ -11,6 +12,7 @@
 #include <dirtflow/graph.h>
 #include <dirtflow/log.h>
 #include <dirtflow/output_lock.h>
+#include <dirtflow/param_table.h>
 #include <dirtflow/plugin_loader.h>
 #include <dirtflow/runner.h>
 
@@ -366,8 +368,32 @@ int cmd_plugins(PluginLoader& loader) {
   return kOk;
 }
 
-int cmd_describe(const std::string& name, PluginLoader& loader) {
-  const PluginSpec* s = loader.registry().find(name);
+// A plugin's parameter table between the markers that scripts/param_tables.sh finds in the
+// READMEs; every plugin's when `name` is empty.
+int cmd_describe_markdown(const std::string& name, PluginLoader& loader) {
+  std::vector<const PluginSpec*> specs;
+  if (name.empty()) {
+    specs = loader.registry().all();
+  } else if (const PluginSpec* s = loader.registry().find(name)) {
+    specs.push_back(s);
+  }
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    if (i) std::cout << "\n";
+    std::cout << "<!-- params:" << specs[i]->name << " begin -->\n"
+              << markdown_table(specs[i]->params) << "<!-- params:" << specs[i]->name
+              << " end -->\n";
+  }
+  return kOk;
+}
+
+int cmd_describe(const std::string& name, bool markdown, PluginLoader& loader) {
+  const PluginSpec* s = name.empty() ? nullptr : loader.registry().find(name);
+  if (markdown && (name.empty() || s)) return cmd_describe_markdown(name, loader);
+  if (name.empty()) {
+    std::cerr << "dirtflow describe: name a plugin (or give --markdown for every plugin's "
+                 "parameter table)\n";
+    return kUsageError;
+  }
   if (!s) {
     std::cerr << "dirtflow: unknown plugin '" << name << "'";
     const std::string guess = did_you_mean(name, loader.registry().names());
@@ -479,7 +505,11 @@ int main(int argc, char** argv) {
 
   app.add_subcommand("plugins", "list plugin libraries, plugins and plugin commands");
   auto* describe = app.add_subcommand("describe", "parameters, slots and an example of a plugin");
-  describe->add_option("plugin", plugin_name, "plugin name")->required();
+  bool describe_markdown = false;
+  describe->add_option("plugin", plugin_name, "plugin name (with --markdown: all if none)");
+  describe->add_flag("--markdown", describe_markdown,
+                     "print the parameter table as Markdown, between the markers the READMEs "
+                     "carry");
 
   std::vector<std::string> built_in;
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
@@ -567,6 +597,6 @@ int main(int argc, char** argv) {
   if (*run) return cmd_run(rc, loader);
   if (*validate) return cmd_validate(graph_file, sets, input, loader);
   if (app.got_subcommand("plugins")) return cmd_plugins(loader);
-  if (*describe) return cmd_describe(plugin_name, loader);
+  if (*describe) return cmd_describe(plugin_name, describe_markdown, loader);
   return kUsageError;
 }

@@ -1,4 +1,4 @@
-#include <dirtflow/params.h>
+#include <dirtflow/param_table.h>
 
 #include <cmath>
 #include <sstream>
@@ -182,6 +182,42 @@ std::string ParamSpec::type_description() const {
          (max ? format_bound(*max) : std::string("inf")) + "]";
   }
   return s;
+}
+
+namespace {
+
+// A table cell: '|' would end the cell, a line break the row.
+std::string markdown_cell(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '|')
+      out += "\\|";
+    else if (c == '\n')
+      out += ' ';
+    else
+      out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string markdown_table(const ParamSchema& schema) {
+  std::string out =
+      "| parameter | type | default | unit | description |\n"
+      "|---|---|---|---|---|\n";
+  for (const ParamSpec& p : schema) {
+    std::string value = "(required)";
+    if (p.default_value) {
+      value = format_value(*p.default_value);
+      value = value.empty() ? "`\"\"`" : "`" + value + "`";
+    }
+    out += "| `" + p.name + "` | " + markdown_cell(p.type_description()) + " | " +
+           markdown_cell(value) + " | " + markdown_cell(p.unit) + " | " +
+           markdown_cell(p.description) + " |\n";
+  }
+  if (schema.empty()) out += "| (none) | | | | |\n";
+  return out;
 }
 
 const ParamValue& Params::at(const std::string& name) const {

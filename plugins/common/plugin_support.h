@@ -1,6 +1,7 @@
 // Small helpers shared by the plugin adapters.
 #pragma once
 
+#include <dirtflow/param_table.h>
 #include <dirtflow/plugin.h>
 
 #include <oneapi/tbb/enumerable_thread_specific.h>

@@ -27,6 +27,7 @@
 
 #include "common/dirt_label.h"
 #include "io/config_files.h"
+#include "saliency/saliency_settings.h"
 #include "common/grid_spec.h"
 #include "common/world_detection.h"
 
@@ -41,16 +42,12 @@ class FloorMosaic;
 namespace dirtflow::slots {
 
 /// A saliency map with what normalisation needs to repeat the computation on
-/// the image with artificial dirt, whatever the saliency implementation.
+/// the image with artificial dirt, whatever the saliency implementation: the settings as data
+/// (stages/saliency/saliency_settings.h computes with them).
 struct SaliencyOutput {
   cv::Mat map;          ///< D: CV_32F, bird's-eye size, zero outside `restriction`
   cv::Mat restriction;  ///< CV_8U 0/255: where the map is defined (eroded floor, no border)
-  /// Unrestricted raw saliency of another image of the same size, with the same
-  /// settings. Thread-safe; valid while the graph runs.
-  std::function<void(const cv::Mat& bgr, cv::Mat& raw)> raw_saliency;
-  /// The restriction this implementation makes of another floor mask of the same size
-  /// (CV_8U in, CV_8U 0/255 out). Thread-safe; valid while the graph runs.
-  std::function<void(const cv::Mat& valid_mask, cv::Mat& restriction)> restriction_of;
+  stages::SaliencySettings settings;  ///< the implementation and parameters that made `map`
   double max_expected_response = 0;  ///< M for this implementation's raw scale
   std::string variant;               ///< "reference", "paper", "phase_only", "opencv"
 };

@@ -88,14 +88,32 @@ void caption(cv::Mat& image, const std::string& text) {
               cv::LINE_AA);
 }
 
+struct FrameDebugParams {
+  std::string folder = "debug";  // under the run's output folder
+  std::int64_t every = 10;
+  std::vector<std::string> evidence;  // slot names
+};
+
+const ParamTable<FrameDebugParams>& param_table() {
+  static const auto table = [] {
+    using S = FrameDebugParams;
+    ParamTable<S> t;
+    t.string("folder", &S::folder).doc("sub-folder of the output folder");
+    t.integer("every", &S::every).range(1, 1000000).doc("every n-th frame");
+    t.strings("evidence", &S::evidence).doc("further evidence slots (CV_32F, D_s units) drawn beside D_s, e.g. [saliency_evidence, colour_evidence]");
+    return t;
+  }();
+  return table;
+}
+
 class FrameDebugWriter : public Node {
  public:
   explicit FrameDebugWriter(const NodeContext& ctx)
-      : run_(ctx.run), log_(ctx.log),
-        folder_(ctx.run.output_dir / ctx.params.get_string("folder")),
-        every_(ctx.params.get_int("every")),
-        threshold_(ctx.run.scene.get(slots::kDirtThreshold)),
-        evidence_(ctx.params.get_strings("evidence")) {
+      : run_(ctx.run),
+        log_(ctx.log),
+        params_(param_table().read(ctx.params)),
+        folder_(ctx.run.output_dir / params_.folder),
+        threshold_(ctx.run.scene.get(slots::kDirtThreshold)) {
     std::error_code ec;
     fs::create_directories(folder_, ec);
     if (ec)
@@ -104,7 +122,7 @@ class FrameDebugWriter : public Node {
   }
 
   void process(Frame& frame) override {
-    if (frame.index % static_cast<std::uint64_t>(every_) != 0) return;
+    if (frame.index % static_cast<std::uint64_t>(params_.every) != 0) return;
     const auto& view = frame.get(slots::kBirdseye);
     const auto& saliency = frame.get(slots::kDirtSaliency);
     const auto& blobs = frame.get(slots::kDirtBlobs);
@@ -122,8 +140,8 @@ class FrameDebugWriter : public Node {
     }
 
     std::vector<cv::Mat> panels{left, heat_map(saliency, view.valid_mask, threshold_)};
-    if (!evidence_.empty()) caption(panels.back(), slots::kDirtSaliency.name);
-    for (const std::string& name : evidence_) {
+    if (!params_.evidence.empty()) caption(panels.back(), slots::kDirtSaliency.name);
+    for (const std::string& name : params_.evidence) {
       panels.push_back(heat_map(frame.get(Slot<cv::Mat>{name.c_str()}), view.valid_mask, threshold_));
       caption(panels.back(), name);
     }
@@ -139,10 +157,9 @@ class FrameDebugWriter : public Node {
  private:
   RunContext& run_;
   std::shared_ptr<spdlog::logger> log_;
+  FrameDebugParams params_;  // owns the evidence slot names for the lifetime of the node
   fs::path folder_;
-  std::int64_t every_;
   double threshold_;
-  std::vector<std::string> evidence_;  // slot names, owned for the lifetime of the node
 };
 
 void register_plugins(Registry& registry) {
@@ -151,17 +168,12 @@ void register_plugins(Registry& registry) {
   spec.description =
       "Writes a picture per n-th frame: bird's-eye view with labels, blobs and removed lines, "
       "beside the dirt saliency as a heat map.";
-  spec.params = {
-      ParamSpec::string("folder", "debug").doc("sub-folder of the output folder"),
-      ParamSpec::integer("every", 10).range(1, 1000000).doc("every n-th frame"),
-      ParamSpec::strings("evidence", {})
-          .doc("further evidence slots (CV_32F, D_s units) drawn beside D_s, e.g. [saliency_evidence, colour_evidence]"),
-  };
+  spec.params = param_table().schema();
   spec.contract = [](const Params& p) {
     SlotContract c;
     c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDirtSaliency),
                SlotUse::of(slots::kDirtBlobs)};
-    for (const std::string& name : p.get_strings("evidence"))
+    for (const std::string& name : param_table().read(p).evidence)
       c.reads.push_back(SlotUse::named<cv::Mat>(name));
     c.scene_reads = {SlotUse::of(slots::kDirtThreshold)};
     return c;
@@ -177,7 +189,7 @@ void register_plugins(Registry& registry) {
       "  after: [threshold]\n"
       "  params: {every: 5}\n";
   spec.output_files = [](const Params& p) {
-    return std::vector<std::string>{p.get_string("folder") + "/"};
+    return std::vector<std::string>{param_table().read(p).folder + "/"};
   };
   spec.create_node = [](const NodeContext& ctx) { return std::make_unique<FrameDebugWriter>(ctx); };
   registry.add(std::move(spec));

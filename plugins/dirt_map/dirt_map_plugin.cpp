@@ -19,18 +19,47 @@ namespace {
 
 using stages::DirtMapParams;
 
+// A node's parameters: the map's, plus a fixed grid given by its corner and size.
+struct DirtMapNodeParams : DirtMapParams {
+  std::vector<double> grid_origin{0.0, 0.0};
+  std::vector<std::int64_t> grid_size{0, 0};  // [0, 0] = the scene's grid, else grow
+};
+
+const ParamTable<DirtMapNodeParams>& param_table() {
+  static const auto table = [] {
+    using S = DirtMapNodeParams;
+    ParamTable<S> t;
+    add_dirt_map_common_params(t);
+    t.reals("grid_origin", &S::grid_origin)
+        .size(2)
+        .unit_of("m")
+        .doc("world x, y of cell (0, 0)'s corner, with grid_size");
+    t.integers("grid_size", &S::grid_size)
+        .size(2)
+        .range(0, 100000)
+        .doc("[cols, rows] of a fixed grid; [0, 0] = the scene's grid if it has one, else grow");
+    t.real("dirty_ratio", &S::dirty_ratio)
+        .range(0, 1)
+        .doc("T_c: dirty when detections/observations >= it");
+    t.integer("history_frames", &S::history_frames)
+        .range(0, 64)
+        .doc("sliding window per cell, so cleaned spots disappear; 0 = off");
+    t.real("history_dirty_fraction", &S::history_dirty_fraction)
+        .range(0, 1)
+        .doc("with history: dirty when more than this fraction of the window saw dirt");
+    return t;
+  }();
+  return table;
+}
+
 class DirtMapNode : public Node {
  public:
   explicit DirtMapNode(const NodeContext& ctx) : name_(ctx.node_name), run_(ctx.run), log_(ctx.log) {
-    const Params& p = ctx.params;
-    DirtMapParams params;
-    read_dirt_map_common_params(p, params);
-    params.dirty_ratio = p.get_double("dirty_ratio");
-    params.history_frames = int(p.get_int("history_frames"));
-    params.history_dirty_fraction = p.get_double("history_dirty_fraction");
-    const auto& size = p.get_ints("grid_size");
+    const DirtMapNodeParams node_params = param_table().read(ctx.params);
+    DirtMapParams params = node_params;
+    const auto& size = node_params.grid_size;
     if (size[0] > 0 && size[1] > 0) {
-      const auto& origin = p.get_doubles("grid_origin");
+      const auto& origin = node_params.grid_origin;
       params.grid.origin = {origin[0], origin[1]};
       params.grid.cols = int(size[0]);
       params.grid.rows = int(size[1]);
@@ -85,29 +114,17 @@ class DirtMapNode : public Node {
 };
 
 void register_plugins(Registry& registry) {
-  const DirtMapParams d;
   PluginSpec spec;
   spec.name = "dirt_map";
   spec.kind = PluginKind::kStage;
   spec.stateful = true;
   spec.description = "World grid of detection and observation counters; dirty where their ratio >= T_c.";
-  spec.params = dirt_map_common_params();
-  const ParamSchema own = {
-      ParamSpec::reals("grid_origin", {0.0, 0.0}).size(2).unit_of("m")
-          .doc("world x, y of cell (0, 0)'s corner, with grid_size"),
-      ParamSpec::integers("grid_size", {0, 0}).size(2).range(0, 100000)
-          .doc("[cols, rows] of a fixed grid; [0, 0] = the scene's grid if it has one, else grow"),
-      ParamSpec::real("dirty_ratio", d.dirty_ratio).range(0, 1).doc("T_c: dirty when detections/observations >= it"),
-      ParamSpec::integer("history_frames", d.history_frames).range(0, 64)
-          .doc("sliding window per cell, so cleaned spots disappear; 0 = off"),
-      ParamSpec::real("history_dirty_fraction", d.history_dirty_fraction).range(0, 1)
-          .doc("with history: dirty when more than this fraction of the window saw dirt"),
-  };
-  spec.params.insert(spec.params.end(), own.begin(), own.end());
+  spec.params = param_table().schema();
   spec.contract = [](const Params& p) {
     SlotContract c;
     c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDetections)};
-    if (p.get_string("observations") == "floor_inliers") c.reads.push_back(SlotUse::of(slots::kFloor));
+    if (param_table().read(p).observations == stages::ObservationRule::floor_inliers)
+      c.reads.push_back(SlotUse::of(slots::kFloor));
     c.scene_reads = {SlotUse::of(slots::kScene)};        // its grid, when grid_size is [0, 0]
     c.finish_provides = {SlotUse::of(slots::kDirtMap)};  // for the map writers
     return c;

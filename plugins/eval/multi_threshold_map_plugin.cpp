@@ -13,6 +13,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/dirt_blob_params.h"
 #include "common/dirt_map_params.h"
 #include "common/plugin_support.h"
 #include "common/slots.h"
@@ -26,36 +27,82 @@ namespace {
 
 using stages::DirtMapParams;
 
+// A node's parameters: the maps', the threshold's, and where the grid comes from.
+struct MultiThresholdMapParams : DirtMapParams {
+  std::vector<double> dirt_thresholds{0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50};
+  stages::DirtThresholdParams threshold;
+  bool remove_lines = true;
+  std::vector<double> grid_origin{0.0, 0.0};
+  std::vector<std::int64_t> grid_size{0, 0};
+  std::vector<double> fallback_grid_origin{0.0, 0.0};
+  std::vector<std::int64_t> fallback_grid_size{0, 0};
+};
+
+const ParamTable<MultiThresholdMapParams>& param_table() {
+  static const auto table = [] {
+    using S = MultiThresholdMapParams;
+    ParamTable<S> t;
+    t.reals("dirt_thresholds", &S::dirt_thresholds)
+        .range(0, 1)
+        .doc("the T_d to map, each into its own dirt map");
+    t.include(&S::threshold, [] {
+      ParamTable<stages::DirtThresholdParams> blobs;
+      add_dirt_blob_params(blobs);
+      return blobs;
+    }());
+    t.boolean("remove_lines", &S::remove_lines)
+        .doc("zero the Hough line mask (slot line_mask) first");
+    t.reals("grid_origin", &S::grid_origin)
+        .size(2)
+        .unit_of("m")
+        .doc("world x, y of cell (0, 0)'s corner, with grid_size");
+    t.integers("grid_size", &S::grid_size)
+        .size(2)
+        .range(0, 100000)
+        .doc("[cols, rows] of a fixed grid; [0, 0] = the scene's grid, else the fallback, else "
+             "grow");
+    t.reals("fallback_grid_origin", &S::fallback_grid_origin)
+        .size(2)
+        .unit_of("m")
+        .doc("grid corner when the scene names no grid (the 2012 index's offset - 5 m)");
+    t.integers("fallback_grid_size", &S::fallback_grid_size)
+        .size(2)
+        .range(0, 100000)
+        .doc("[cols, rows] when the scene names no grid; [0, 0] = grow");
+    t.real("dirty_ratio", &S::dirty_ratio)
+        .range(0, 1)
+        .doc("T_c of the maps (the evaluation sweeps 1 ... 100 % anyway)");
+    add_dirt_map_common_params(t);
+    return t;
+  }();
+  return table;
+}
+
 class MultiThresholdMapNode : public Node {
  public:
   explicit MultiThresholdMapNode(const NodeContext& ctx)
       : name_(ctx.node_name), run_(ctx.run), log_(ctx.log) {
-    const Params& p = ctx.params;
+    const MultiThresholdMapParams p = param_table().read(ctx.params);
     result_ = std::make_shared<MultiThresholdMaps>();
-    result_->dirt_thresholds = p.get_doubles("dirt_thresholds");
-    threshold_.min_area_px = p.get_double("min_area_px");
-    threshold_.include_holes = p.get_bool("include_holes");
-    threshold_.pixel_area_rect = p.get_bool("pixel_area_rect");
-    remove_lines_ = p.get_bool("remove_lines");
+    result_->dirt_thresholds = p.dirt_thresholds;
+    threshold_ = p.threshold;
+    remove_lines_ = p.remove_lines;
     require_valid(threshold_.validate(), name_);
 
-    DirtMapParams params;
-    read_dirt_map_common_params(p, params);
-    params.dirty_ratio = p.get_double("dirty_ratio");
-    auto fixed_grid = [&](const char* origin, const char* size) -> std::optional<stages::GridSpec> {
-      const auto& s = p.get_ints(size);
+    DirtMapParams params = p;
+    auto fixed_grid = [&](const std::vector<double>& o, const std::vector<std::int64_t>& s)
+        -> std::optional<stages::GridSpec> {
       if (s[0] <= 0 || s[1] <= 0) return std::nullopt;
-      const auto& o = p.get_doubles(origin);
       return stages::GridSpec{Eigen::Vector2d(o[0], o[1]), int(s[0]), int(s[1]), params.cell};
     };
     // Grid: a fixed one; else the scene's own (scene.yaml, the generator); else the fallback
     // (the 2012 index's 10 m x 10 m around the scene offset); else grow from empty.
-    if (auto g = fixed_grid("grid_origin", "grid_size")) {
+    if (auto g = fixed_grid(p.grid_origin, p.grid_size)) {
       params.grid = *g;
     } else if (const auto* scene = run_.scene.find(slots::kScene); scene && scene->info.grid) {
       params.grid = *scene->info.grid;
       params.cell = scene->info.grid->cell;
-    } else if (auto f = fixed_grid("fallback_grid_origin", "fallback_grid_size")) {
+    } else if (auto f = fixed_grid(p.fallback_grid_origin, p.fallback_grid_size)) {
       params.grid = *f;
     }
     require_valid(params.validate(), name_);
@@ -116,44 +163,24 @@ class MultiThresholdMapNode : public Node {
 }  // namespace
 
 void register_multi_threshold_map(Registry& registry) {
-  const stages::DirtThresholdParams t;
-  const DirtMapParams d;
   PluginSpec spec;
   spec.name = "multi_threshold_map";
   spec.kind = PluginKind::kStage;
   spec.stateful = true;
   spec.description =
       "Dirt threshold + dirt map for a list of T_d in one pass (what `dirtflow eval` runs).";
-  spec.params = {
-      ParamSpec::reals("dirt_thresholds", {0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50})
-          .range(0, 1).doc("the T_d to map, each into its own dirt map"),
-      ParamSpec::real("min_area_px", t.min_area_px).range(0, 1e7).unit_of("px")
-          .doc("smallest blob kept; 0 = every pixel (reference)"),
-      ParamSpec::boolean("include_holes", t.include_holes).doc("also report hole contours (reference)"),
-      ParamSpec::boolean("pixel_area_rect", t.pixel_area_rect)
-          .doc("rectangles cover whole pixels (reference: through pixel centres)"),
-      ParamSpec::boolean("remove_lines", true).doc("zero the Hough line mask (slot line_mask) first"),
-      ParamSpec::reals("grid_origin", {0.0, 0.0}).size(2).unit_of("m")
-          .doc("world x, y of cell (0, 0)'s corner, with grid_size"),
-      ParamSpec::integers("grid_size", {0, 0}).size(2).range(0, 100000)
-          .doc("[cols, rows] of a fixed grid; [0, 0] = the scene's grid, else the fallback, else grow"),
-      ParamSpec::reals("fallback_grid_origin", {0.0, 0.0}).size(2).unit_of("m")
-          .doc("grid corner when the scene names no grid (the 2012 index's offset - 5 m)"),
-      ParamSpec::integers("fallback_grid_size", {0, 0}).size(2).range(0, 100000)
-          .doc("[cols, rows] when the scene names no grid; [0, 0] = grow"),
-      ParamSpec::real("dirty_ratio", d.dirty_ratio).range(0, 1)
-          .doc("T_c of the maps (the evaluation sweeps 1 ... 100 % anyway)"),
-  };
-  for (auto& s : dirt_map_common_params()) spec.params.push_back(std::move(s));
+  spec.params = param_table().schema();
   spec.check = [](const Params& p) -> std::string {
-    if (p.get_doubles("dirt_thresholds").empty()) return "dirt_thresholds is empty";
+    if (param_table().read(p).dirt_thresholds.empty()) return "dirt_thresholds is empty";
     return {};
   };
   spec.contract = [](const Params& p) {
+    const MultiThresholdMapParams n = param_table().read(p);
     SlotContract c;
     c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDirtSaliency)};
-    if (p.get_bool("remove_lines")) c.reads.push_back(SlotUse::of(slots::kLineMask));
-    if (p.get_string("observations") == "floor_inliers") c.reads.push_back(SlotUse::of(slots::kFloor));
+    if (n.remove_lines) c.reads.push_back(SlotUse::of(slots::kLineMask));
+    if (n.observations == stages::ObservationRule::floor_inliers)
+      c.reads.push_back(SlotUse::of(slots::kFloor));
     c.scene_reads = {SlotUse::of(slots::kScene)};  // its grid, when grid_size is [0, 0]
     c.finish_provides = {SlotUse::of(kMultiThresholdMaps)};
     return c;

@@ -54,20 +54,64 @@ std::string check_file_name(const std::string& param, const std::string& name) {
   return {};
 }
 
-stages::MapServerParams map_server_params(const Params& p) {
-  stages::MapServerParams m;
-  m.occupied_thresh = p.get_double("occupied_thresh");
-  m.free_thresh = p.get_double("free_thresh");
-  return m;
-}
-
 // ---------------------------------------------------------------------------
 // map_writer
 // ---------------------------------------------------------------------------
+struct MapWriterParams {
+  bool map_server = true;
+  std::string basename = "dirt_map";
+  stages::MapServerParams map_server_options;
+  bool text_maps = true;
+  std::string scene;  // empty = the source's scene name
+  stages::LabelRaster label_raster = stages::LabelRaster::filled;
+  bool picture = true;
+  std::string picture_file = "map.png";
+  stages::MapPictureOptions picture_options;
+};
+
+const ParamTable<MapWriterParams>& map_writer_table() {
+  static const auto table = [] {
+    using S = MapWriterParams;
+    ParamTable<stages::MapServerParams> map_server;
+    map_server.real("occupied_thresh", &stages::MapServerParams::occupied_thresh)
+        .range(0, 1)
+        .doc("map_server occupied_thresh written to the .yaml");
+    map_server.real("free_thresh", &stages::MapServerParams::free_thresh)
+        .range(0, 1)
+        .doc("map_server free_thresh written to the .yaml");
+    ParamTable<stages::MapPictureOptions> picture;
+    picture.real("pixels_per_metre", &stages::MapPictureOptions::pixels_per_metre)
+        .range(1, 1000)
+        .unit_of("px/m")
+        .doc("picture resolution (reduced so that no side exceeds 8000 px)");
+    picture.boolean("north_up", &stages::MapPictureOptions::north_up)
+        .doc("world +y up in the picture, like RViz");
+
+    ParamTable<S> t;
+    t.boolean("map_server", &S::map_server)
+        .doc("write <basename>.pgm and <basename>.yaml (ROS map_server)");
+    t.string("basename", &S::basename).doc("file name (without extension) of the map_server files");
+    t.include(&S::map_server_options, map_server);
+    t.boolean("text_maps", &S::text_maps)
+        .doc("write the 2012 .map grids: <scene>-dt<T_d>-pv.map, -no.map, and -gt.map when "
+             "labels are known");
+    t.string("scene", &S::scene).doc("scene name in the .map names; empty = the source's scene name");
+    t.enumeration("label_raster", &S::label_raster, {"filled", "ipa_cross"},
+                  stages::parse_label_raster)
+        .doc("ground-truth cells of a label: its filled rectangle, or the 2012 tool's '+' of its "
+             "axes");
+    t.boolean("picture", &S::picture).doc("write the map picture (floor mosaic, dirty cells, labels)");
+    t.string("picture_file", &S::picture_file).doc("file name of the picture (.png or .jpg)");
+    t.include(&S::picture_options, picture);
+    return t;
+  }();
+  return table;
+}
+
 class MapWriterNode : public Node {
  public:
   explicit MapWriterNode(const NodeContext& ctx)
-      : name_(ctx.node_name), run_(ctx.run), log_(ctx.log), p_(ctx.params) {}
+      : name_(ctx.node_name), run_(ctx.run), log_(ctx.log), p_(map_writer_table().read(ctx.params)) {}
 
   void process(Frame&) override {}
 
@@ -82,7 +126,7 @@ class MapWriterNode : public Node {
       throw std::runtime_error("node '" + name_ + "': the dirt map is empty (" +
                                std::to_string(map.frames()) + " frames mapped); nothing to write");
     const slots::Scene* scene = run_.scene.find(slots::kScene);
-    std::string scene_name = p_.get_string("scene");
+    std::string scene_name = p_.scene;
     if (scene_name.empty() && scene) scene_name = scene->info.name;
     if (scene_name.empty()) scene_name = "scene";
 
@@ -94,12 +138,12 @@ class MapWriterNode : public Node {
     const cv::Mat observed = decided > 0;
     std::vector<std::string> written;
 
-    if (p_.get_bool("map_server")) {
-      const fs::path base = out / p_.get_string("basename");
-      stages::write_map_server(base, map.grid(), dirty, observed, map_server_params(p_));
+    if (p_.map_server) {
+      const fs::path base = out / p_.basename;
+      stages::write_map_server(base, map.grid(), dirty, observed, p_.map_server_options);
       written.push_back(base.filename().string() + ".pgm/.yaml");
     }
-    if (p_.get_bool("text_maps")) {
+    if (p_.text_maps) {
       const double t_d = run_.scene.get(slots::kDirtThreshold);
       const stages::MapTextNames names = stages::map_text_names(scene_name, t_d);
       stages::write_map_text(out / names.detections, map.detections());
@@ -107,13 +151,12 @@ class MapWriterNode : public Node {
       written.push_back(names.detections);
       written.push_back(names.observations);
       if (scene && scene->has_labels) {
-        const auto raster = parse_enum(p_, "label_raster", stages::parse_label_raster);
         stages::write_map_text(out / names.ground_truth,
-                               stages::rasterise_labels(scene->labels, map.grid(), raster));
+                               stages::rasterise_labels(scene->labels, map.grid(), p_.label_raster));
         written.push_back(names.ground_truth);
       }
     }
-    if (p_.get_bool("picture")) {
+    if (p_.picture) {
       written.push_back(write_picture(out, map, scene));
     }
     log_->info("{} frames, {}x{} cells of {} m -> {}: {}", map.frames(), map.grid().cols,
@@ -129,9 +172,7 @@ class MapWriterNode : public Node {
 
   std::string write_picture(const fs::path& out, const stages::DirtMap& map,
                             const slots::Scene* scene) {
-    stages::MapPictureOptions options;
-    options.pixels_per_metre = p_.get_double("pixels_per_metre");
-    options.north_up = p_.get_bool("north_up");
+    stages::MapPictureOptions options = p_.picture_options;
     // Keep the picture a size image viewers open: at most kMaxPictureSide px per side.
     const double extent = std::max(map.grid().cols, map.grid().rows) * map.grid().cell;
     if (extent * options.pixels_per_metre > kMaxPictureSide) {
@@ -148,7 +189,7 @@ class MapWriterNode : public Node {
     static const stages::DirtLabels kNoLabels;
     const cv::Mat picture =
         stages::render_map_picture(mosaic, layers, scene ? scene->labels : kNoLabels, options);
-    const fs::path file = out / p_.get_string("picture_file");
+    const fs::path file = out / p_.picture_file;
     std::vector<uchar> bytes;
     if (!cv::imencode(file.extension().string(), picture, bytes))
       throw std::runtime_error("node '" + name_ + "': cannot encode " + file.string());
@@ -161,31 +202,30 @@ class MapWriterNode : public Node {
   std::string name_;
   RunContext& run_;
   std::shared_ptr<spdlog::logger> log_;
-  Params p_;
+  MapWriterParams p_;
 };
 
 // The files map_writer writes for these parameters, as MapWriterNode::finish() names them. The
 // scene part of the .map names is the source's scene name when `scene` is empty, and T_d is
 // the threshold node's, both known only at run time: "<scene>" and "<T_d>" stand for them (two
 // such writers in one graph collide all the same).
-std::vector<std::string> map_writer_output_files(const Params& p) {
+std::vector<std::string> map_writer_output_files(const Params& params) {
+  const MapWriterParams p = map_writer_table().read(params);
   std::vector<std::string> files;
-  if (p.get_bool("map_server")) {
-    files.push_back(p.get_string("basename") + ".pgm");
-    files.push_back(p.get_string("basename") + ".yaml");
+  if (p.map_server) {
+    files.push_back(p.basename + ".pgm");
+    files.push_back(p.basename + ".yaml");
   }
-  if (p.get_bool("text_maps")) {
-    const std::string scene = p.get_string("scene").empty() ? "<scene>" : p.get_string("scene");
+  if (p.text_maps) {
+    const std::string scene = p.scene.empty() ? "<scene>" : p.scene;
     const stages::MapTextNames names = stages::map_text_names(scene, "<T_d>");
     files.insert(files.end(), {names.detections, names.observations, names.ground_truth});
   }
-  if (p.get_bool("picture")) files.push_back(p.get_string("picture_file"));
+  if (p.picture) files.push_back(p.picture_file);
   return files;
 }
 
 void register_map_writer(Registry& registry) {
-  const stages::MapServerParams d;
-  const stages::MapPictureOptions pic;
   PluginSpec spec;
   spec.name = "map_writer";
   spec.kind = PluginKind::kSink;
@@ -193,45 +233,17 @@ void register_map_writer(Registry& registry) {
   spec.description =
       "Writes the dirt map at the end: map_server .pgm/.yaml, the 2012 .map grids and a PNG "
       "picture.";
-  spec.params = {
-      ParamSpec::boolean("map_server", true)
-          .doc("write <basename>.pgm and <basename>.yaml (ROS map_server)"),
-      ParamSpec::string("basename", "dirt_map")
-          .doc("file name (without extension) of the map_server files"),
-      ParamSpec::real("occupied_thresh", d.occupied_thresh)
-          .range(0, 1)
-          .doc("map_server occupied_thresh written to the .yaml"),
-      ParamSpec::real("free_thresh", d.free_thresh)
-          .range(0, 1)
-          .doc("map_server free_thresh written to the .yaml"),
-      ParamSpec::boolean("text_maps", true)
-          .doc("write the 2012 .map grids: <scene>-dt<T_d>-pv.map, -no.map, and -gt.map when "
-               "labels are known"),
-      ParamSpec::string("scene", "")
-          .doc("scene name in the .map names; empty = the source's scene name"),
-      ParamSpec::enumeration("label_raster", "filled", {"filled", "ipa_cross"})
-          .doc("ground-truth cells of a label: its filled rectangle, or the 2012 tool's '+' of its "
-               "axes"),
-      ParamSpec::boolean("picture", true)
-          .doc("write the map picture (floor mosaic, dirty cells, labels)"),
-      ParamSpec::string("picture_file", "map.png").doc("file name of the picture (.png or .jpg)"),
-      ParamSpec::real("pixels_per_metre", pic.pixels_per_metre)
-          .range(1, 1000)
-          .unit_of("px/m")
-          .doc("picture resolution (reduced so that no side exceeds 8000 px)"),
-      ParamSpec::boolean("north_up", pic.north_up).doc("world +y up in the picture, like RViz"),
-  };
-  spec.check = [](const Params& p) {
-    if (auto why = check_file_name("basename", p.get_string("basename")); !why.empty()) return why;
-    if (auto why = check_file_name("picture_file", p.get_string("picture_file")); !why.empty())
-      return why;
-    const std::string ext = fs::path(p.get_string("picture_file")).extension().string();
+  spec.params = map_writer_table().schema();
+  spec.check = [](const Params& params) {
+    const MapWriterParams p = map_writer_table().read(params);
+    if (auto why = check_file_name("basename", p.basename); !why.empty()) return why;
+    if (auto why = check_file_name("picture_file", p.picture_file); !why.empty()) return why;
+    const std::string ext = fs::path(p.picture_file).extension().string();
     if (ext != ".png" && ext != ".jpg" && ext != ".jpeg")
-      return "picture_file must end in .png, .jpg or .jpeg, got '" + p.get_string("picture_file") +
-             "'";
-    if (!p.get_string("scene").empty())
-      if (auto why = check_file_name("scene", p.get_string("scene")); !why.empty()) return why;
-    return map_server_params(p).validate();
+      return "picture_file must end in .png, .jpg or .jpeg, got '" + p.picture_file + "'";
+    if (!p.scene.empty())
+      if (auto why = check_file_name("scene", p.scene); !why.empty()) return why;
+    return p.map_server_options.validate();
   };
   spec.example =
       "sinks:\n"
@@ -241,7 +253,7 @@ void register_map_writer(Registry& registry) {
   spec.contract = [](const Params& p) {
     SlotContract c;
     c.finish_reads = {SlotUse::of(slots::kDirtMap)};
-    if (p.get_bool("text_maps")) c.finish_reads.push_back(SlotUse::of(slots::kDirtThreshold));
+    if (map_writer_table().read(p).text_maps) c.finish_reads.push_back(SlotUse::of(slots::kDirtThreshold));
     return c;
   };
   spec.retired_params = {
@@ -256,14 +268,26 @@ void register_map_writer(Registry& registry) {
 // ---------------------------------------------------------------------------
 // detections_writer
 // ---------------------------------------------------------------------------
+struct DetectionsWriterParams {
+  std::string file = "detections.jsonl";
+};
+
+const ParamTable<DetectionsWriterParams>& detections_writer_table() {
+  static const auto table = [] {
+    ParamTable<DetectionsWriterParams> t;
+    t.string("file", &DetectionsWriterParams::file).doc("file name in the run's output folder");
+    return t;
+  }();
+  return table;
+}
+
 class DetectionsWriterNode : public Node {
  public:
-  explicit DetectionsWriterNode(const NodeContext& ctx) : log_(ctx.log) {
+  explicit DetectionsWriterNode(const NodeContext& ctx)
+      : log_(ctx.log), file_(ctx.run.output_dir / detections_writer_table().read(ctx.params).file) {
     std::error_code ec;
     fs::create_directories(ctx.run.output_dir, ec);
-    writer_ = std::make_unique<stages::DetectionsWriter>(ctx.run.output_dir /
-                                                         ctx.params.get_string("file"));
-    file_ = ctx.run.output_dir / ctx.params.get_string("file");
+    writer_ = std::make_unique<stages::DetectionsWriter>(file_);
   }
   void process(Frame& frame) override {
     writer_->write_frame(frame.index, frame.timestamp, frame.get(slots::kDetections));
@@ -275,8 +299,8 @@ class DetectionsWriterNode : public Node {
 
  private:
   std::shared_ptr<spdlog::logger> log_;
-  std::unique_ptr<stages::DetectionsWriter> writer_;
   fs::path file_;
+  std::unique_ptr<stages::DetectionsWriter> writer_;
 };
 
 void register_detections_writer(Registry& registry) {
@@ -287,11 +311,13 @@ void register_detections_writer(Registry& registry) {
   spec.description =
       "Writes each frame's world detections as JSON Lines (frames skipped upstream are not "
       "written).";
-  spec.params = {
-      ParamSpec::string("file", "detections.jsonl").doc("file name in the run's output folder"),
+  spec.params = detections_writer_table().schema();
+  spec.check = [](const Params& p) {
+    return check_file_name("file", detections_writer_table().read(p).file);
   };
-  spec.check = [](const Params& p) { return check_file_name("file", p.get_string("file")); };
-  spec.output_files = [](const Params& p) { return std::vector<std::string>{p.get_string("file")}; };
+  spec.output_files = [](const Params& p) {
+    return std::vector<std::string>{detections_writer_table().read(p).file};
+  };
   spec.slots.reads = {SlotUse::of(slots::kDetections)};
   spec.example =
       "sinks:\n"

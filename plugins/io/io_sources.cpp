@@ -42,65 +42,106 @@ namespace fs = std::filesystem;
 // ---------------------------------------------------------------------------
 // Parameters shared by both sources: where the data is, and the scene grid.
 // ---------------------------------------------------------------------------
-ParamSchema common_params() {
-  return {
-      ParamSpec::string("path", "").doc("the recording to read (set by --input); required"),
-      ParamSpec::string("labels", "")
-          .doc("ground-truth label file; empty = labels.xml in the folder / <scene>.xml beside the "
-               "bag"),
-      ParamSpec::reals("grid_offset", {})
-          .unit_of("m")
-          .doc("[x, y]: centre of the 2012 tool's evaluation grid when scene.yaml names none; [] = "
-               "none"),
-      ParamSpec::real("grid_size_m", 10.0)
-          .range(0.1, 1000)
-          .unit_of("m")
-          .doc("edge of the grid around grid_offset (2012 tool: 10)"),
-      ParamSpec::real("cell", 0.05)
-          .range(0.005, 10)
-          .unit_of("m")
-          .doc("cell edge of the grid around grid_offset (2012 tool: 0.05)"),
-  };
+struct SourceParams {
+  std::string path;    // set by --input
+  std::string labels;  // empty = beside the recording
+  std::vector<double> grid_offset;
+  double grid_size_m = 10.0;
+  double cell = 0.05;
+};
+
+template <class S>
+void add_source_params(ParamTable<S>& t) {
+  t.string("path", &S::path).doc("the recording to read (set by --input); required");
+  t.string("labels", &S::labels)
+      .doc("ground-truth label file; empty = labels.xml in the folder / <scene>.xml beside the "
+           "bag");
+  t.reals("grid_offset", &S::grid_offset)
+      .unit_of("m")
+      .doc("[x, y]: centre of the 2012 tool's evaluation grid when scene.yaml names none; [] = "
+           "none");
+  t.real("grid_size_m", &S::grid_size_m)
+      .range(0.1, 1000)
+      .unit_of("m")
+      .doc("edge of the grid around grid_offset (2012 tool: 10)");
+  t.real("cell", &S::cell)
+      .range(0.005, 10)
+      .unit_of("m")
+      .doc("cell edge of the grid around grid_offset (2012 tool: 0.05)");
 }
 
-std::string check_common(const Params& p) {
-  const auto& offset = p.get_doubles("grid_offset");
+// A source's parameters: where the data is and the scene grid, plus its reader's options.
+struct ReaderSourceParams : SourceParams, stages::ReaderOptions {};
+
+const ParamTable<ReaderSourceParams>& sequence_folder_table() {
+  static const auto table = [] {
+    using S = ReaderSourceParams;
+    ParamTable<S> t;
+    add_source_params(t);
+    t.real("max_time_difference", &S::max_time_difference_s)
+        .range(1e-6, 10)
+        .unit_of("s")
+        .doc("rgb-depth and rgb-pose association window (TUM associate.py)");
+    return t;
+  }();
+  return table;
+}
+
+const ParamTable<ReaderSourceParams>& ros_bag_table() {
+  static const auto table = [] {
+    using S = ReaderSourceParams;
+    ParamTable<S> t;
+    add_source_params(t);
+    t.string("cloud_topic", &S::cloud_topic).doc("sensor_msgs/PointCloud2 topic");
+    t.strings("tf_topics", &S::tf_topics).doc("tf topics; one named tf_static is loaded as static");
+    t.string("map_frame", &S::map_frame).doc("world frame ('/map' and 'map' alike)");
+    t.boolean("strict_transforms", &S::strict_transforms)
+        .doc("a cloud without a transform fails the run instead of being skipped");
+    t.real("tf_wait_s", &S::tf_wait_s)
+        .range(0, 3600)
+        .unit_of("s")
+        .doc("how far tf may run past a cloud's stamp before its transform counts as missing");
+    return t;
+  }();
+  return table;
+}
+
+std::string check_common(const SourceParams& p) {
+  const auto& offset = p.grid_offset;
   if (!offset.empty() && offset.size() != 2)
     return "grid_offset must be [] or [x, y], got " + std::to_string(offset.size()) + " values";
-  if (p.get_double("cell") > p.get_double("grid_size_m")) return "cell must not exceed grid_size_m";
+  if (p.cell > p.grid_size_m) return "cell must not exceed grid_size_m";
   return {};
 }
 
-const std::string& required_path(const NodeContext& ctx, const std::string& plugin) {
-  const std::string& path = ctx.params.get_string("path");
-  if (path.empty())
+const std::string& required_path(const SourceParams& p, const std::string& plugin) {
+  if (p.path.empty())
     throw std::invalid_argument(
         "source '" + plugin + "': parameter 'path' is empty (set it in the graph or give --input)");
-  return path;
+  return p.path;
 }
 
 // What the source knows about the scene: scene.yaml / name, grid, ground truth.
-slots::Scene scene_for(const fs::path& path, const Params& p) {
+slots::Scene scene_for(const fs::path& path, const SourceParams& p) {
   slots::Scene scene;
   scene.info = stages::scene_info_for(path);
-  const auto& offset = p.get_doubles("grid_offset");
+  const auto& offset = p.grid_offset;
   if (!scene.info.grid && offset.size() == 2) {
     stages::IndexEntry entry;
     entry.name = scene.info.name;
     entry.path = path;
     entry.offset = {offset[0], offset[1]};
     scene.info.grid =
-        stages::grid_for_index_entry(entry, p.get_double("grid_size_m"), p.get_double("cell"));
+        stages::grid_for_index_entry(entry, p.grid_size_m, p.cell);
   }
-  const fs::path labels = p.get_string("labels").empty() ? stages::labels_path_for(path)
-                                                         : fs::path(p.get_string("labels"));
+  const fs::path labels = p.labels.empty() ? stages::labels_path_for(path) : fs::path(p.labels);
   std::error_code ec;
   if (fs::exists(labels, ec)) {
     // Anything at the labels path is read, so a folder or an empty file is an error naming it,
     // never a scene silently taken as clean.
     scene.labels = stages::read_labels(labels);
     scene.has_labels = true;
-  } else if (!p.get_string("labels").empty()) {
+  } else if (!p.labels.empty()) {
     throw std::invalid_argument("labels file '" + labels.string() + "' does not exist");
   }
   return scene;
@@ -109,10 +150,10 @@ slots::Scene scene_for(const fs::path& path, const Params& p) {
 /// A source over any RgbdReader.
 class ReaderSource : public Source {
  public:
-  ReaderSource(const NodeContext& ctx, const fs::path& path,
+  ReaderSource(const NodeContext& ctx, const SourceParams& params, const fs::path& path,
                std::unique_ptr<stages::RgbdReader> reader)
       : reader_(std::move(reader)) {
-    slots::Scene scene = scene_for(path, ctx.params);
+    slots::Scene scene = scene_for(path, params);
     const auto size = reader_->size();
     std::string grid = "no grid";
     if (scene.info.grid)
@@ -163,18 +204,13 @@ bool has_rosbag_magic(const fs::path& path) {
 // sequence_folder
 // ---------------------------------------------------------------------------
 void register_sequence_folder(Registry& registry) {
-  const stages::ReaderOptions d;
   PluginSpec spec;
   spec.name = "sequence_folder";
   spec.kind = PluginKind::kSource;
   spec.description =
       "Reads a TUM RGB-D sequence folder (rgb.txt, depth.txt, groundtruth.txt, camera.yaml).";
-  spec.params = common_params();
-  spec.params.push_back(ParamSpec::real("max_time_difference", d.max_time_difference_s)
-                            .range(1e-6, 10)
-                            .unit_of("s")
-                            .doc("rgb-depth and rgb-pose association window (TUM associate.py)"));
-  spec.check = [](const Params& p) { return check_common(p); };
+  spec.params = sequence_folder_table().schema();
+  spec.check = [](const Params& p) { return check_common(sequence_folder_table().read(p)); };
   spec.accepts_input = [](const fs::path& path) {
     std::error_code ec;
     return fs::is_directory(path, ec) && fs::is_regular_file(path / "rgb.txt", ec);
@@ -185,12 +221,12 @@ void register_sequence_folder(Registry& registry) {
       "  params: {path: data/office-paper1, max_time_difference: 0.02}\n";
   spec.slots.scene_provides = {SlotUse::of(slots::kScene)};
   spec.create_source = [](const NodeContext& ctx) -> std::unique_ptr<Source> {
-    const fs::path path = required_path(ctx, "sequence_folder");
-    stages::ReaderOptions options;
-    options.max_time_difference_s = ctx.params.get_double("max_time_difference");
+    const ReaderSourceParams p = sequence_folder_table().read(ctx.params);
+    const fs::path path = required_path(p, "sequence_folder");
+    const stages::ReaderOptions& options = p;
     require_valid(options.validate(), ctx.node_name);
     return std::make_unique<ReaderSource>(
-        ctx, path, std::make_unique<stages::SequenceFolderReader>(path, options));
+        ctx, p, path, std::make_unique<stages::SequenceFolderReader>(path, options));
   };
   registry.add(std::move(spec));
 }
@@ -199,33 +235,18 @@ void register_sequence_folder(Registry& registry) {
 // ros_bag
 // ---------------------------------------------------------------------------
 void register_ros_bag(Registry& registry) {
-  const stages::ReaderOptions d;
   PluginSpec spec;
   spec.name = "ros_bag";
   spec.kind = PluginKind::kSource;
   spec.description =
       "Reads a ROS 1 bag of PointCloud2 clouds with poses from tf (the IPA dirt database).";
-  spec.params = common_params();
-  spec.params.push_back(
-      ParamSpec::string("cloud_topic", d.cloud_topic).doc("sensor_msgs/PointCloud2 topic"));
-  spec.params.push_back(ParamSpec::strings("tf_topics", d.tf_topics)
-                            .doc("tf topics; one named tf_static is loaded as static"));
-  spec.params.push_back(
-      ParamSpec::string("map_frame", d.map_frame).doc("world frame ('/map' and 'map' alike)"));
-  spec.params.push_back(
-      ParamSpec::boolean("strict_transforms", d.strict_transforms)
-          .doc("a cloud without a transform fails the run instead of being skipped"));
-  spec.params.push_back(
-      ParamSpec::real("tf_wait_s", d.tf_wait_s)
-          .range(0, 3600)
-          .unit_of("s")
-          .doc("how far tf may run past a cloud's stamp before its transform counts as missing"));
-  spec.check = [](const Params& p) {
+  spec.params = ros_bag_table().schema();
+  spec.check = [](const Params& params) {
+    const ReaderSourceParams p = ros_bag_table().read(params);
     if (auto why = check_common(p); !why.empty()) return why;
-    if (p.get_string("cloud_topic").empty()) return std::string("cloud_topic must not be empty");
-    if (p.get_strings("tf_topics").empty())
-      return std::string("tf_topics must name at least one topic");
-    if (p.get_string("map_frame").empty()) return std::string("map_frame must not be empty");
+    if (p.cloud_topic.empty()) return std::string("cloud_topic must not be empty");
+    if (p.tf_topics.empty()) return std::string("tf_topics must name at least one topic");
+    if (p.map_frame.empty()) return std::string("map_frame must not be empty");
     return std::string();
   };
   // A name ending in .bag is taken even when missing, so the reader says what is wrong.
@@ -242,16 +263,11 @@ void register_ros_bag(Registry& registry) {
       "map_frame: map}\n";
   spec.slots.scene_provides = {SlotUse::of(slots::kScene)};
   spec.create_source = [](const NodeContext& ctx) -> std::unique_ptr<Source> {
-    const fs::path path = required_path(ctx, "ros_bag");
-    const Params& p = ctx.params;
-    stages::ReaderOptions options;
-    options.cloud_topic = p.get_string("cloud_topic");
-    options.tf_topics = p.get_strings("tf_topics");
-    options.map_frame = p.get_string("map_frame");
-    options.strict_transforms = p.get_bool("strict_transforms");
-    options.tf_wait_s = p.get_double("tf_wait_s");
+    const ReaderSourceParams p = ros_bag_table().read(ctx.params);
+    const fs::path path = required_path(p, "ros_bag");
+    const stages::ReaderOptions& options = p;
     require_valid(options.validate(), ctx.node_name);
-    return std::make_unique<ReaderSource>(ctx, path,
+    return std::make_unique<ReaderSource>(ctx, p, path,
                                           std::make_unique<stages::BagReader>(path, options));
   };
   registry.add(std::move(spec));

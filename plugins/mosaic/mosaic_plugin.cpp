@@ -2,7 +2,6 @@
 // floor in world coordinates (stateful), for the map picture a person looks at.
 // Adapter over stages/mosaic.
 #include <dirtflow/plugin.h>
-
 #include <spdlog/spdlog.h>
 
 #include "common/plugin_support.h"
@@ -13,15 +12,36 @@
 namespace dirtflow::plugins {
 namespace {
 
+// A node's parameters: the mosaic's, plus how often a frame is added.
+struct FloorMosaicNodeParams : stages::FloorMosaicParams {
+  std::int64_t every = 1;
+};
+
+const ParamTable<FloorMosaicNodeParams>& param_table() {
+  static const auto table = [] {
+    using S = FloorMosaicNodeParams;
+    ParamTable<S> t;
+    t.real("pixels_per_metre", &S::pixels_per_metre)
+        .range(1, 1000)
+        .unit_of("px/m")
+        .doc("mosaic resolution");
+    t.enumeration("blend", &S::blend, {"latest", "average"}, stages::parse_mosaic_blend)
+        .doc("newest view wins, or the mean of all views");
+    t.real("max_extent", &S::max_extent_m)
+        .range(1, 1000)
+        .unit_of("m")
+        .doc("largest extent per axis");
+    t.integer("every", &S::every).range(1, 1000).doc("add every n-th frame (cheaper on long runs)");
+    return t;
+  }();
+  return table;
+}
+
 class FloorMosaicNode : public Node {
  public:
   explicit FloorMosaicNode(const NodeContext& ctx) : run_(ctx.run), log_(ctx.log) {
-    const Params& p = ctx.params;
-    stages::FloorMosaicParams params;
-    params.pixels_per_metre = p.get_double("pixels_per_metre");
-    params.blend = parse_enum(p, "blend", stages::parse_mosaic_blend);
-    params.max_extent_m = p.get_double("max_extent");
-    every_ = p.get_int("every");
+    const FloorMosaicNodeParams params = param_table().read(ctx.params);
+    every_ = params.every;
     require_valid(params.validate(), ctx.node_name);
     mosaic_ = std::make_shared<stages::FloorMosaic>(params);
   }
@@ -31,7 +51,9 @@ class FloorMosaicNode : public Node {
     if (auto why = mosaic_->add(view.image, view.valid_mask, view.mapping); !why.empty())
       log_->debug("frame {} not in the mosaic: {}", frame.index, why);
   }
-  void finish() override { run_.scene.set(slots::kFloorMosaic, std::shared_ptr<const stages::FloorMosaic>(mosaic_)); }
+  void finish() override {
+    run_.scene.set(slots::kFloorMosaic, std::shared_ptr<const stages::FloorMosaic>(mosaic_));
+  }
 
  private:
   RunContext& run_;
@@ -41,19 +63,11 @@ class FloorMosaicNode : public Node {
 };
 
 void register_plugins(Registry& registry) {
-  const stages::FloorMosaicParams d;
   PluginSpec spec;
   spec.name = "floor_mosaic";
   spec.stateful = true;
   spec.description = "Stitches bird's-eye views into a world-aligned picture of the floor.";
-  spec.params = {
-      ParamSpec::real("pixels_per_metre", d.pixels_per_metre).range(1, 1000).unit_of("px/m")
-          .doc("mosaic resolution"),
-      ParamSpec::enumeration("blend", stages::to_string(d.blend), {"latest", "average"})
-          .doc("newest view wins, or the mean of all views"),
-      ParamSpec::real("max_extent", d.max_extent_m).range(1, 1000).unit_of("m").doc("largest extent per axis"),
-      ParamSpec::integer("every", 1).range(1, 1000).doc("add every n-th frame (cheaper on long runs)"),
-  };
+  spec.params = param_table().schema();
   spec.slots.reads = {SlotUse::of(slots::kBirdseye)};
   spec.slots.finish_provides = {SlotUse::of(slots::kFloorMosaic)};
   spec.example =

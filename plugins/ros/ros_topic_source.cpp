@@ -30,6 +30,7 @@
 
 #include <cv_bridge/cv_bridge.h>
 #include <dirtflow/log.h>
+#include <dirtflow/param_table.h>
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/approximate_time.h>
 #include <message_filters/synchronizer.h>
@@ -44,6 +45,7 @@
 #include <deque>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <string_view>
 
 #include "io/point_cloud2.h"
 #include "io/sequence_folder.h"
@@ -67,26 +69,85 @@ using ImagePairPolicy =
     message_filters::sync_policies::ApproximateTime<sensor_msgs::Image, sensor_msgs::Image,
                                                     sensor_msgs::CameraInfo>;
 
+enum class RosInput { kCloud, kImages };
+std::optional<RosInput> parse_ros_input(std::string_view name) {
+  if (name == "cloud") return RosInput::kCloud;
+  if (name == "images") return RosInput::kImages;
+  return std::nullopt;
+}
+
+struct RosTopicParams {
+  RosInput input = RosInput::kCloud;
+  std::string cloud_topic = "/cam3d/rgb/points";
+  std::string depth_topic = "/cam3d/depth_registered/image_raw";
+  std::string colour_topic = "/cam3d/rgb/image_raw";
+  std::string camera_info_topic = "/cam3d/rgb/camera_info";
+  double sync_slop = 0.02;
+  std::string map_frame = "map";
+  double tf_timeout = 0.1;
+  std::int64_t receive_queue = 4;   // messages the subscriber holds for the callback
+  std::int64_t waiting_frames = 4;  // frames that wait here for the graph
+};
+
+const ParamTable<RosTopicParams>& param_table() {
+  static const auto table = [] {
+    using S = RosTopicParams;
+    ParamTable<S> t;
+    t.enumeration("input", &S::input, {"cloud", "images"}, parse_ros_input)
+        .doc("cloud: one PointCloud2 topic; images: depth + colour + camera info, synchronised");
+    t.string("cloud_topic", &S::cloud_topic)
+        .doc("organised sensor_msgs/PointCloud2 with x, y, z, rgb");
+    t.string("depth_topic", &S::depth_topic)
+        .doc("input images: sensor_msgs/Image depth, 16UC1 (mm) or 32FC1 (m)");
+    t.string("colour_topic", &S::colour_topic)
+        .doc("input images: sensor_msgs/Image colour registered to the depth, bgr8 or rgb8");
+    t.string("camera_info_topic", &S::camera_info_topic)
+        .doc("input images: sensor_msgs/CameraInfo of the depth image");
+    t.real("sync_slop", &S::sync_slop)
+        .range(0, 1)
+        .unit_of("s")
+        .doc("input images: largest stamp difference within one depth/colour/info triple");
+    t.string("map_frame", &S::map_frame).doc("fixed frame the camera pose is looked up in");
+    t.real("tf_timeout", &S::tf_timeout)
+        .range(0, 10)
+        .unit_of("s")
+        .doc("longest wait for the camera's transform at a cloud's stamp");
+    t.integer("receive_queue", &S::receive_queue)
+        .range(1, 64)
+        .unit_of("messages")
+        .doc("messages the subscriber holds while the callback is busy; older ones are dropped");
+    t.integer("waiting_frames", &S::waiting_frames)
+        .range(1, 64)
+        .unit_of("frames")
+        .doc("posed frames that wait for the graph when max_in_flight are in it; a frame "
+             "that finds them all taken is dropped (dropped_busy)");
+    return t;
+  }();
+  return table;
+}
+
 class RosTopicSource : public Source {
  public:
   RosTopicSource(const NodeContext& ctx, std::shared_ptr<RosLink> link)
+      : RosTopicSource(ctx, std::move(link), param_table().read(ctx.params)) {}
+
+  RosTopicSource(const NodeContext& ctx, std::shared_ptr<RosLink> link, const RosTopicParams& p)
       : run_(ctx.run),
         link_(std::move(link)),
-        cloud_topic_(ctx.params.get_string("cloud_topic")),
-        map_frame_(without_leading_slash(ctx.params.get_string("map_frame"))),
-        tf_timeout_(ctx.params.get_double("tf_timeout")),
-        receive_queue_(static_cast<std::uint32_t>(ctx.params.get_int("receive_queue"))),
-        waiting_frames_(static_cast<std::size_t>(ctx.params.get_int("waiting_frames"))) {
-    if (ctx.params.get_string("input") == "images") {
+        cloud_topic_(p.cloud_topic),
+        map_frame_(without_leading_slash(p.map_frame)),
+        tf_timeout_(p.tf_timeout),
+        receive_queue_(static_cast<std::uint32_t>(p.receive_queue)),
+        waiting_frames_(static_cast<std::size_t>(p.waiting_frames)) {
+    if (p.input == RosInput::kImages) {
       ros::NodeHandle& nh = link_->node();
       const auto hints = ros::TransportHints().tcpNoDelay();
-      depth_sub_.subscribe(nh, ctx.params.get_string("depth_topic"), receive_queue_ + 1, hints);
-      colour_sub_.subscribe(nh, ctx.params.get_string("colour_topic"), receive_queue_ + 1, hints);
-      info_sub_.subscribe(nh, ctx.params.get_string("camera_info_topic"), receive_queue_ + 1,
-                          hints);
+      depth_sub_.subscribe(nh, p.depth_topic, receive_queue_ + 1, hints);
+      colour_sub_.subscribe(nh, p.colour_topic, receive_queue_ + 1, hints);
+      info_sub_.subscribe(nh, p.camera_info_topic, receive_queue_ + 1, hints);
       sync_ = std::make_unique<message_filters::Synchronizer<ImagePairPolicy>>(
           ImagePairPolicy(5), depth_sub_, colour_sub_, info_sub_);
-      sync_->setMaxIntervalDuration(ros::Duration(ctx.params.get_double("sync_slop")));
+      sync_->setMaxIntervalDuration(ros::Duration(p.sync_slop));
       sync_->registerCallback(&RosTopicSource::on_images, this);
       link_->log().info("source: depth {} + colour {} + camera info {}, poses in '{}' from tf",
                         depth_sub_.getTopic(), colour_sub_.getTopic(), info_sub_.getTopic(),
@@ -269,36 +330,7 @@ PluginSpec ros_topic_source_spec() {
       "Live frames from a ROS 1 camera (a PointCloud2 topic, or depth + colour + CameraInfo "
       "images), "
       "posed from tf at each frame's stamp.";
-  spec.params = {
-      ParamSpec::enumeration("input", "cloud", {"cloud", "images"})
-          .doc("cloud: one PointCloud2 topic; images: depth + colour + camera info, synchronised"),
-      ParamSpec::string("cloud_topic", "/cam3d/rgb/points")
-          .doc("organised sensor_msgs/PointCloud2 with x, y, z, rgb"),
-      ParamSpec::string("depth_topic", "/cam3d/depth_registered/image_raw")
-          .doc("input images: sensor_msgs/Image depth, 16UC1 (mm) or 32FC1 (m)"),
-      ParamSpec::string("colour_topic", "/cam3d/rgb/image_raw")
-          .doc("input images: sensor_msgs/Image colour registered to the depth, bgr8 or rgb8"),
-      ParamSpec::string("camera_info_topic", "/cam3d/rgb/camera_info")
-          .doc("input images: sensor_msgs/CameraInfo of the depth image"),
-      ParamSpec::real("sync_slop", 0.02)
-          .range(0, 1)
-          .unit_of("s")
-          .doc("input images: largest stamp difference within one depth/colour/info triple"),
-      ParamSpec::string("map_frame", "map").doc("fixed frame the camera pose is looked up in"),
-      ParamSpec::real("tf_timeout", 0.1)
-          .range(0, 10)
-          .unit_of("s")
-          .doc("longest wait for the camera's transform at a cloud's stamp"),
-      ParamSpec::integer("receive_queue", 4)
-          .range(1, 64)
-          .unit_of("messages")
-          .doc("messages the subscriber holds while the callback is busy; older ones are dropped"),
-      ParamSpec::integer("waiting_frames", 4)
-          .range(1, 64)
-          .unit_of("frames")
-          .doc("posed frames that wait for the graph when max_in_flight are in it; a frame "
-               "that finds them all taken is dropped (dropped_busy)"),
-  };
+  spec.params = param_table().schema();
   spec.example =
       "source:\n"
       "  plugin: ros_topic\n"

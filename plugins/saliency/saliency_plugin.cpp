@@ -15,65 +15,107 @@ namespace {
 
 using stages::SpectralResidualParams;
 
+// A node's parameters: the stage's, plus the slot the map goes to and M.
+struct SpectralResidualNodeParams : SpectralResidualParams {
+  std::string output = slots::kSaliency.name;
+  double max_expected_response = 0;  // 0 = the variant's measured default
+};
+struct OpenCvNodeParams : stages::OpenCvSpectralResidualParams {
+  double max_expected_response = 1.0;
+};
+
 // The floor-restriction parameters both plugins share.
-void add_mask_params(ParamSchema& schema, const SpectralResidualParams& d) {
-  schema.push_back(ParamSpec::boolean("restrict_to_mask", d.restrict_to_mask)
-                       .doc("zero the map outside the eroded floor mask"));
-  schema.push_back(ParamSpec::integer("mask_dilate_iterations", d.mask_dilate_iterations).range(0, 200)
-                       .doc("3x3 dilations of the floor mask (per 640 px of width)"));
-  schema.push_back(ParamSpec::integer("mask_erode_iterations", d.mask_erode_iterations).range(0, 500)
-                       .doc("3x3 erosions of the floor mask, removing its strong edge (per 640 px)"));
-  schema.push_back(ParamSpec::integer("mask_vertical_erode_iterations", d.mask_vertical_erode_iterations)
-                       .range(0, 500).doc("further 3x1 vertical erosions (per 640 px)"));
-  schema.push_back(ParamSpec::boolean("scale_mask_with_width", d.scale_mask_with_width)
-                       .doc("scale the iteration counts by width/640"));
-  schema.push_back(ParamSpec::boolean("zero_border", d.zero_border)
-                       .doc("zero a band at the image border; false keeps it (the reference in effect)"));
-  schema.push_back(ParamSpec::real("border_fraction", d.border_fraction).range(0, 0.5)
-                       .doc("border band: W*f left/right, H*f top/bottom"));
+template <class S>
+void add_mask_params(ParamTable<S>& t) {
+  t.boolean("restrict_to_mask", &S::restrict_to_mask)
+      .doc("zero the map outside the eroded floor mask");
+  t.integer("mask_dilate_iterations", &S::mask_dilate_iterations)
+      .range(0, 200)
+      .doc("3x3 dilations of the floor mask (per 640 px of width)");
+  t.integer("mask_erode_iterations", &S::mask_erode_iterations)
+      .range(0, 500)
+      .doc("3x3 erosions of the floor mask, removing its strong edge (per 640 px)");
+  t.integer("mask_vertical_erode_iterations", &S::mask_vertical_erode_iterations)
+      .range(0, 500)
+      .doc("further 3x1 vertical erosions (per 640 px)");
+  t.boolean("scale_mask_with_width", &S::scale_mask_with_width)
+      .doc("scale the iteration counts by width/640");
+  t.boolean("zero_border", &S::zero_border)
+      .doc("zero a band at the image border; false keeps it (the reference in effect)");
+  t.real("border_fraction", &S::border_fraction)
+      .range(0, 0.5)
+      .doc("border band: W*f left/right, H*f top/bottom");
 }
 
-template <class P>
-void read_mask_params(const Params& p, P& out) {
-  out.restrict_to_mask = p.get_bool("restrict_to_mask");
-  out.mask_dilate_iterations = int(p.get_int("mask_dilate_iterations"));
-  out.mask_erode_iterations = int(p.get_int("mask_erode_iterations"));
-  out.mask_vertical_erode_iterations = int(p.get_int("mask_vertical_erode_iterations"));
-  out.scale_mask_with_width = p.get_bool("scale_mask_with_width");
-  out.zero_border = p.get_bool("zero_border");
-  out.border_fraction = p.get_double("border_fraction");
+const ParamTable<SpectralResidualNodeParams>& spectral_table() {
+  static const auto table = [] {
+    using S = SpectralResidualNodeParams;
+    ParamTable<S> t;
+    t.string("output", &S::output)
+        .doc("slot of the map (another name lets a graph run several scales side by side)");
+    t.enumeration("variant", &S::variant, {"reference", "paper", "phase_only"},
+                  stages::parse_saliency_variant)
+        .doc("reference: |Re| unscaled, not squared, channel mean; paper: sum of |d|^2; "
+             "phase_only: PFT (no residual)");
+    t.real("image_size_ratio", &S::image_size_ratio)
+        .range(0.01, 1)
+        .doc("downscale before the DFT (reference 0.25: 640x480 -> 160x120)");
+    t.enumeration("downscale", &S::downscale, {"bilinear", "area"}, stages::parse_downscale_method)
+        .doc("bilinear (reference) or area: anti-aliased, fine texture and noise average out");
+    t.integer("blur_iterations", &S::blur_iterations)
+        .range(0, 100)
+        .doc("3x3 Gaussian passes at the small size");
+    t.real("blur_sigma", &S::blur_sigma)
+        .range(0, 10)
+        .unit_of("px")
+        .doc("sigma of the 3x3 Gaussian; 0 = OpenCV's fixed [1/4 1/2 1/4] taps (reference)");
+    t.real("log_epsilon", &S::log_epsilon)
+        .range(0, 1)
+        .doc("log(A + eps) guard for zero amplitudes; 0 = none (reference; log 0 = -88, finite)");
+    t.real("max_expected_response", &S::max_expected_response)
+        .range(0, 1e15)
+        .doc("M: the largest artificial-dirt response expected, in this variant's raw units; "
+             "0 = the variant's measured default (reference 1500)");
+    t.real("edge_padding", &S::edge_padding)
+        .range(0, 0.5)
+        .doc("mirror the small image by this fraction of its size before the DFT, so the jump "
+             "between opposite edges is no saliency; 0 = none (reference)");
+    add_mask_params(t);
+    return t;
+  }();
+  return table;
 }
 
-SpectralResidualParams to_spectral_params(const Params& p) {
-  SpectralResidualParams s;
-  s.variant = parse_enum(p, "variant", stages::parse_saliency_variant);
-  s.image_size_ratio = p.get_double("image_size_ratio");
-  s.downscale = parse_enum(p, "downscale", stages::parse_downscale_method);
-  s.blur_iterations = int(p.get_int("blur_iterations"));
-  s.blur_sigma = p.get_double("blur_sigma");
-  s.log_epsilon = p.get_double("log_epsilon");
-  s.edge_padding = p.get_double("edge_padding");
-  read_mask_params(p, s);
-  return s;
-}
-
-stages::OpenCvSpectralResidualParams to_opencv_params(const Params& p) {
-  stages::OpenCvSpectralResidualParams s;
-  s.resized_width = int(p.get_int("resized_width"));
-  s.resized_height = int(p.get_int("resized_height"));
-  read_mask_params(p, s);
-  return s;
+const ParamTable<OpenCvNodeParams>& opencv_table() {
+  static const auto table = [] {
+    using S = OpenCvNodeParams;
+    ParamTable<S> t;
+    t.integer("resized_width", &S::resized_width)
+        .range(8, 4096)
+        .unit_of("px")
+        .doc("OpenCV's working width");
+    t.integer("resized_height", &S::resized_height)
+        .range(8, 4096)
+        .unit_of("px")
+        .doc("OpenCV's working height");
+    t.real("max_expected_response", &S::max_expected_response)
+        .range(1e-9, 1e15)
+        .doc("M in OpenCV's units (its map is scaled to [0, 1] per image)");
+    add_mask_params(t);
+    return t;
+  }();
+  return table;
 }
 
 class SpectralResidualNode : public Node {
  public:
   explicit SpectralResidualNode(const NodeContext& ctx)
       : name_(ctx.node_name),
-        output_name_(ctx.params.get_string("output")),
-        params_(to_spectral_params(ctx.params)) {
+        params_(spectral_table().read(ctx.params)),
+        max_response_(params_.max_expected_response > 0
+                          ? params_.max_expected_response
+                          : stages::default_max_response(params_.variant)) {
     require_valid(params_.validate(), name_);
-    const double m = ctx.params.get_double("max_expected_response");
-    max_response_ = m > 0 ? m : stages::default_max_response(params_.variant);
   }
 
   void process(Frame& frame) override {
@@ -85,21 +127,15 @@ class SpectralResidualNode : public Node {
     stages::compute_raw_saliency(view.image, params_, ws, out.map);
     stages::compute_restriction_mask(view.image.size(), view.valid_mask, params_, ws, out.restriction);
     stages::apply_restriction_mask(out.map, out.restriction);
-    out.raw_saliency = [this](const cv::Mat& bgr, cv::Mat& raw) {
-      stages::compute_raw_saliency(bgr, params_, workspaces_.local(), raw);
-    };
-    out.restriction_of = [this](const cv::Mat& mask, cv::Mat& restriction) {
-      stages::compute_restriction_mask(mask.size(), mask, params_, workspaces_.local(), restriction);
-    };
+    out.settings = static_cast<const SpectralResidualParams&>(params_);
     out.max_expected_response = max_response_;
     out.variant = stages::to_string(params_.variant);
-    frame.set(Slot<slots::SaliencyOutput>{output_name_.c_str()}, std::move(out));
+    frame.set(Slot<slots::SaliencyOutput>{params_.output.c_str()}, std::move(out));
   }
 
  private:
   std::string name_;
-  std::string output_name_;  // owns the slot name for the lifetime of the node
-  SpectralResidualParams params_;
+  SpectralResidualNodeParams params_;  // owns the output slot's name for the node's lifetime
   double max_response_ = 0;
   PerThread<stages::SaliencyWorkspace> workspaces_;
 };
@@ -107,9 +143,8 @@ class SpectralResidualNode : public Node {
 class OpenCvSaliencyNode : public Node {
  public:
   explicit OpenCvSaliencyNode(const NodeContext& ctx)
-      : name_(ctx.node_name), params_(to_opencv_params(ctx.params)) {
+      : name_(ctx.node_name), params_(opencv_table().read(ctx.params)) {
     require_valid(params_.validate(), name_);
-    max_response_ = ctx.params.get_double("max_expected_response");
   }
 
   void process(Frame& frame) override {
@@ -121,59 +156,28 @@ class OpenCvSaliencyNode : public Node {
     stages::compute_restriction_mask(view.image.size(), view.valid_mask, params_.restriction_params(),
                                      ws.mask_workspace, out.restriction);
     stages::apply_restriction_mask(out.map, out.restriction);
-    out.raw_saliency = [this](const cv::Mat& bgr, cv::Mat& raw) {
-      stages::compute_opencv_raw_saliency(bgr, params_, workspaces_.local(), raw);
-    };
-    out.restriction_of = [this](const cv::Mat& mask, cv::Mat& restriction) {
-      stages::compute_restriction_mask(mask.size(), mask, params_.restriction_params(),
-                                       workspaces_.local().mask_workspace, restriction);
-    };
-    out.max_expected_response = max_response_;
+    out.settings = static_cast<const stages::OpenCvSpectralResidualParams&>(params_);
+    out.max_expected_response = params_.max_expected_response;
     out.variant = "opencv";
     frame.set(slots::kSaliency, std::move(out));
   }
 
  private:
   std::string name_;
-  stages::OpenCvSpectralResidualParams params_;
-  double max_response_ = 1.0;
+  OpenCvNodeParams params_;
   PerThread<stages::OpenCvSaliencyWorkspace> workspaces_;
 };
 
 void register_plugins(Registry& registry) {
-  const SpectralResidualParams d;
   PluginSpec sr;
   sr.name = "spectral_residual_saliency";
   sr.description = "Spectral residual saliency per colour channel (Hou & Zhang 2007), floor-restricted.";
-  sr.params = {
-      ParamSpec::string("output", slots::kSaliency.name)
-          .doc("slot of the map (another name lets a graph run several scales side by side)"),
-      ParamSpec::enumeration("variant", stages::to_string(d.variant), {"reference", "paper", "phase_only"})
-          .doc("reference: |Re| unscaled, not squared, channel mean; paper: sum of |d|^2; "
-               "phase_only: PFT (no residual)"),
-      ParamSpec::real("image_size_ratio", d.image_size_ratio).range(0.01, 1)
-          .doc("downscale before the DFT (reference 0.25: 640x480 -> 160x120)"),
-      ParamSpec::enumeration("downscale", stages::to_string(d.downscale), {"bilinear", "area"})
-          .doc("bilinear (reference) or area: anti-aliased, fine texture and noise average out"),
-      ParamSpec::integer("blur_iterations", d.blur_iterations).range(0, 100)
-          .doc("3x3 Gaussian passes at the small size"),
-      ParamSpec::real("blur_sigma", d.blur_sigma).range(0, 10).unit_of("px")
-          .doc("sigma of the 3x3 Gaussian; 0 = OpenCV's fixed [1/4 1/2 1/4] taps (reference)"),
-      ParamSpec::real("log_epsilon", d.log_epsilon).range(0, 1)
-          .doc("log(A + eps) guard for zero amplitudes; 0 = none (reference; log 0 = -88, finite)"),
-      ParamSpec::real("max_expected_response", 0.0).range(0, 1e15)
-          .doc("M: the largest artificial-dirt response expected, in this variant's raw units; "
-               "0 = the variant's measured default (reference 1500)"),
-      ParamSpec::real("edge_padding", d.edge_padding).range(0, 0.5)
-          .doc("mirror the small image by this fraction of its size before the DFT, so the jump "
-               "between opposite edges is no saliency; 0 = none (reference)"),
-  };
-  add_mask_params(sr.params, d);
-  sr.check = check_with(to_spectral_params);
+  sr.params = spectral_table().schema();
+  sr.check = check_with([](const Params& p) { return spectral_table().read(p); });
   sr.contract = [](const Params& p) {
     SlotContract c;
     c.reads = {SlotUse::of(slots::kBirdseye)};
-    c.writes = {SlotUse::named<slots::SaliencyOutput>(p.get_string("output"))};
+    c.writes = {SlotUse::named<slots::SaliencyOutput>(spectral_table().read(p).output)};
     return c;
   };
   sr.slots = sr.contract(Params::defaults(sr.params));
@@ -184,20 +188,11 @@ void register_plugins(Registry& registry) {
   sr.create_node = [](const NodeContext& ctx) { return std::make_unique<SpectralResidualNode>(ctx); };
   registry.add(std::move(sr));
 
-  const stages::OpenCvSpectralResidualParams o;
   PluginSpec cv;
   cv.name = "opencv_saliency";
   cv.description = "OpenCV contrib's StaticSaliencySpectralResidual (grey, 64x64), floor-restricted.";
-  cv.params = {
-      ParamSpec::integer("resized_width", o.resized_width).range(8, 4096).unit_of("px")
-          .doc("OpenCV's working width"),
-      ParamSpec::integer("resized_height", o.resized_height).range(8, 4096).unit_of("px")
-          .doc("OpenCV's working height"),
-      ParamSpec::real("max_expected_response", 1.0).range(1e-9, 1e15)
-          .doc("M in OpenCV's units (its map is scaled to [0, 1] per image)"),
-  };
-  add_mask_params(cv.params, SpectralResidualParams{});
-  cv.check = check_with(to_opencv_params);
+  cv.params = opencv_table().schema();
+  cv.check = check_with([](const Params& p) { return opencv_table().read(p); });
   cv.slots.reads = {SlotUse::of(slots::kBirdseye)};
   cv.slots.writes = {SlotUse::of(slots::kSaliency)};
   cv.example =

@@ -1,79 +1,11 @@
 #include "synth_params_schema.h"
 
 #include <stdexcept>
-#include <variant>
 
 namespace dirtflow::plugins {
 namespace {
 
 using stages::SynthParams;
-
-// One row per field. The member pointer gives both the type and the default.
-struct Field {
-  const char* name;
-  std::variant<std::uint64_t SynthParams::*, int SynthParams::*, double SynthParams::*,
-               bool SynthParams::*, std::string SynthParams::*>
-      member;
-  const char* unit;
-  const char* description;
-};
-
-const std::vector<Field>& fields() {
-  static const std::vector<Field> table = {
-    {"seed", &SynthParams::seed, "", "scene seed; frame k uses (seed, k)"},
-    {"width", &SynthParams::width, "px", "image width"},
-    {"height", &SynthParams::height, "px", "image height"},
-    {"fx", &SynthParams::fx, "px", "focal length x"},
-    {"fy", &SynthParams::fy, "px", "focal length y"},
-    {"cx", &SynthParams::cx, "px", "principal point x"},
-    {"cy", &SynthParams::cy, "px", "principal point y"},
-    {"camera_height_m", &SynthParams::camera_height_m, "m", "optical centre above the floor"},
-    {"camera_tilt_deg", &SynthParams::camera_tilt_deg, "deg", "optical axis below the horizontal"},
-    {"camera_forward_m", &SynthParams::camera_forward_m, "m", "camera ahead of the robot's centre of rotation"},
-    {"frame_count", &SynthParams::frame_count, "", "frames in the sequence"},
-    {"frame_rate_hz", &SynthParams::frame_rate_hz, "Hz", "nominal frame rate, 10-30 like the database"},
-    {"timestamp_jitter", &SynthParams::timestamp_jitter, "", "timestamp jitter, fraction of the period, < 0.4"},
-    {"start_time_s", &SynthParams::start_time_s, "s", "timestamp of frame 0"},
-    {"speed_mps", &SynthParams::speed_mps, "m/s", "mean linear speed while driving"},
-    {"max_drive_distance_m", &SynthParams::max_drive_distance_m, "m", "forward drive is capped at this distance"},
-    {"turn_amplitude_deg", &SynthParams::turn_amplitude_deg, "deg", "in-place turn amplitude; weaving is 1/3 of it"},
-    {"room_front_m", &SynthParams::room_front_m, "m", "front wall, ahead of the start position"},
-    {"room_back_m", &SynthParams::room_back_m, "m", "back wall, behind the start position"},
-    {"room_half_width_m", &SynthParams::room_half_width_m, "m", "side walls at +-this"},
-    {"walls", &SynthParams::walls, "", "render the room walls (else the floor continues)"},
-    {"texture_resolution_m", &SynthParams::texture_resolution_m, "m/texel", "floor texture texel size"},
-    {"floor_image_path", &SynthParams::floor_image_path, "", "optional image texture (tiled); empty = procedural"},
-    {"floor_image_tile_m", &SynthParams::floor_image_tile_m, "m", "physical width of floor_image_path's image"},
-    {"floor_image_flips", &SynthParams::floor_image_flips, "", "mirror each repeat of the image at random, so the floor does not repeat exactly"},
-    {"min_items", &SynthParams::min_items, "", "items per dirty scene, at least"},
-    {"max_items", &SynthParams::max_items, "", "items per dirty scene, at most"},
-    {"min_item_spacing_m", &SynthParams::min_item_spacing_m, "m", "gap between item footprints, at least"},
-    {"dirty_area_near_m", &SynthParams::dirty_area_near_m, "m", "dirty area starts this far ahead of the start"},
-    {"dirty_area_far_m", &SynthParams::dirty_area_far_m, "m", "dirty area ends this far ahead"},
-    {"dirty_area_half_width_m", &SynthParams::dirty_area_half_width_m, "m", "dirty area spans +-this laterally"},
-    {"boxes", &SynthParams::boxes, "", "cardboard/plastic boxes standing on the floor"},
-    {"chairs", &SynthParams::chairs, "", "chairs: 4 legs + seat each"},
-    {"exposure", &SynthParams::exposure, "", "overall brightness gain"},
-    {"exposure_jitter", &SynthParams::exposure_jitter, "fraction", "per-frame gain variation, std dev"},
-    {"vignetting", &SynthParams::vignetting, "fraction", "brightness loss at the image corner"},
-    {"shadow_strength", &SynthParams::shadow_strength, "fraction", "light removed in the core of a clutter shadow"},
-    {"specular_strength", &SynthParams::specular_strength, "", "scales the floor's gloss (0 = matte everywhere)"},
-    {"colour_noise", &SynthParams::colour_noise, "8-bit units", "read noise std dev before blur"},
-    {"shot_noise", &SynthParams::shot_noise, "8-bit units", "shot noise: variance = shot_noise * intensity"},
-    {"blur_sigma", &SynthParams::blur_sigma, "", "Gaussian optical blur (px); 0 = off"},
-    {"min_range_m", &SynthParams::min_range_m, "m", "no reading closer than this"},
-    {"max_range_m", &SynthParams::max_range_m, "m", "no reading beyond this"},
-    {"depth_noise_coeff", &SynthParams::depth_noise_coeff, "", "sigma_z = coeff * z^2 (1/m), i.e. in inverse depth"},
-    {"depth_quantisation", &SynthParams::depth_quantisation, "", "disparity step: delta_z = q * z^2 (1/m); 0 = off"},
-    {"projector_baseline_m", &SynthParams::projector_baseline_m, "", "IR projector offset, gives shadows left of objects (m); 0 = off"},
-    {"edge_dropout", &SynthParams::edge_dropout, "", "probability of no reading at a depth edge"},
-    {"edge_threshold", &SynthParams::edge_threshold, "", "depth jump that counts as an edge, relative to z"},
-    {"random_dropout", &SynthParams::random_dropout, "", "probability of no reading anywhere"},
-    {"dark_dropout", &SynthParams::dark_dropout, "", "probability of no reading on very dark floor/dirt"},
-    {"specular_dropout", &SynthParams::specular_dropout, "", "probability of no reading on a bright specular spot"},
-  };
-  return table;
-}
 
 std::vector<std::string> floor_names() {
   std::vector<std::string> out;
@@ -88,55 +20,119 @@ std::vector<std::string> dirt_names() {
 
 }  // namespace
 
-ParamSchema synth_param_schema() {
-  const SynthParams d;
-  ParamSchema schema = {
-      ParamSpec::enumeration("floor", stages::to_string(d.floor), floor_names()).doc("floor kind"),
-      ParamSpec::enumeration("dirt", stages::to_string(d.dirt), dirt_names())
-          .doc("dirt group; clean = no items"),
-  };
-  for (const Field& f : fields()) {
-    ParamSpec spec = std::visit(
-        [&](auto member) -> ParamSpec {
-          using T = std::decay_t<decltype(d.*member)>;
-          if constexpr (std::is_same_v<T, std::uint64_t>)
-            return ParamSpec::integer(f.name, std::int64_t(d.*member)).range(0, 9.007e15);
-          else if constexpr (std::is_same_v<T, int>)
-            return ParamSpec::integer(f.name, d.*member);
-          else if constexpr (std::is_same_v<T, double>)
-            return ParamSpec::real(f.name, d.*member);
-          else if constexpr (std::is_same_v<T, bool>)
-            return ParamSpec::boolean(f.name, d.*member);
-          else
-            return ParamSpec::string(f.name, d.*member);
-        },
-        f.member);
-    schema.push_back(spec.unit_of(f.unit).doc(f.description));
-  }
-  return schema;
+const ParamTable<SynthParams>& synth_param_table() {
+  static const auto table = [] {
+    using S = SynthParams;
+    ParamTable<S> t;
+    t.enumeration("floor", &S::floor, floor_names(), stages::parse_floor_type).doc("floor kind");
+    t.enumeration("dirt", &S::dirt, dirt_names(), stages::parse_dirt_group)
+        .doc("dirt group; clean = no items");
+    t.integer("seed", &S::seed).range(0, 9.007e15).doc("scene seed; frame k uses (seed, k)");
+    t.integer("width", &S::width).unit_of("px").doc("image width");
+    t.integer("height", &S::height).unit_of("px").doc("image height");
+    t.real("fx", &S::fx).unit_of("px").doc("focal length x");
+    t.real("fy", &S::fy).unit_of("px").doc("focal length y");
+    t.real("cx", &S::cx).unit_of("px").doc("principal point x");
+    t.real("cy", &S::cy).unit_of("px").doc("principal point y");
+    t.real("camera_height_m", &S::camera_height_m)
+        .unit_of("m")
+        .doc("optical centre above the floor");
+    t.real("camera_tilt_deg", &S::camera_tilt_deg)
+        .unit_of("deg")
+        .doc("optical axis below the horizontal");
+    t.real("camera_forward_m", &S::camera_forward_m)
+        .unit_of("m")
+        .doc("camera ahead of the robot's centre of rotation");
+    t.integer("frame_count", &S::frame_count).doc("frames in the sequence");
+    t.real("frame_rate_hz", &S::frame_rate_hz)
+        .unit_of("Hz")
+        .doc("nominal frame rate, 10-30 like the database");
+    t.real("timestamp_jitter", &S::timestamp_jitter)
+        .doc("timestamp jitter, fraction of the period, < 0.4");
+    t.real("start_time_s", &S::start_time_s).unit_of("s").doc("timestamp of frame 0");
+    t.real("speed_mps", &S::speed_mps).unit_of("m/s").doc("mean linear speed while driving");
+    t.real("max_drive_distance_m", &S::max_drive_distance_m)
+        .unit_of("m")
+        .doc("forward drive is capped at this distance");
+    t.real("turn_amplitude_deg", &S::turn_amplitude_deg)
+        .unit_of("deg")
+        .doc("in-place turn amplitude; weaving is 1/3 of it");
+    t.real("room_front_m", &S::room_front_m)
+        .unit_of("m")
+        .doc("front wall, ahead of the start position");
+    t.real("room_back_m", &S::room_back_m).unit_of("m").doc("back wall, behind the start position");
+    t.real("room_half_width_m", &S::room_half_width_m).unit_of("m").doc("side walls at +-this");
+    t.boolean("walls", &S::walls).doc("render the room walls (else the floor continues)");
+    t.real("texture_resolution_m", &S::texture_resolution_m)
+        .unit_of("m/texel")
+        .doc("floor texture texel size");
+    t.string("floor_image_path", &S::floor_image_path)
+        .doc("optional image texture (tiled); empty = procedural");
+    t.real("floor_image_tile_m", &S::floor_image_tile_m)
+        .unit_of("m")
+        .doc("physical width of floor_image_path's image");
+    t.boolean("floor_image_flips", &S::floor_image_flips)
+        .doc("mirror each repeat of the image at random, so the floor does not repeat exactly");
+    t.integer("min_items", &S::min_items).doc("items per dirty scene, at least");
+    t.integer("max_items", &S::max_items).doc("items per dirty scene, at most");
+    t.real("min_item_spacing_m", &S::min_item_spacing_m)
+        .unit_of("m")
+        .doc("gap between item footprints, at least");
+    t.real("dirty_area_near_m", &S::dirty_area_near_m)
+        .unit_of("m")
+        .doc("dirty area starts this far ahead of the start");
+    t.real("dirty_area_far_m", &S::dirty_area_far_m)
+        .unit_of("m")
+        .doc("dirty area ends this far ahead");
+    t.real("dirty_area_half_width_m", &S::dirty_area_half_width_m)
+        .unit_of("m")
+        .doc("dirty area spans +-this laterally");
+    t.integer("boxes", &S::boxes).doc("cardboard/plastic boxes standing on the floor");
+    t.integer("chairs", &S::chairs).doc("chairs: 4 legs + seat each");
+    t.real("exposure", &S::exposure).doc("overall brightness gain");
+    t.real("exposure_jitter", &S::exposure_jitter)
+        .unit_of("fraction")
+        .doc("per-frame gain variation, std dev");
+    t.real("vignetting", &S::vignetting)
+        .unit_of("fraction")
+        .doc("brightness loss at the image corner");
+    t.real("shadow_strength", &S::shadow_strength)
+        .unit_of("fraction")
+        .doc("light removed in the core of a clutter shadow");
+    t.real("specular_strength", &S::specular_strength)
+        .doc("scales the floor's gloss (0 = matte everywhere)");
+    t.real("colour_noise", &S::colour_noise)
+        .unit_of("8-bit units")
+        .doc("read noise std dev before blur");
+    t.real("shot_noise", &S::shot_noise)
+        .unit_of("8-bit units")
+        .doc("shot noise: variance = shot_noise * intensity");
+    t.real("blur_sigma", &S::blur_sigma).doc("Gaussian optical blur (px); 0 = off");
+    t.real("min_range_m", &S::min_range_m).unit_of("m").doc("no reading closer than this");
+    t.real("max_range_m", &S::max_range_m).unit_of("m").doc("no reading beyond this");
+    t.real("depth_noise_coeff", &S::depth_noise_coeff)
+        .doc("sigma_z = coeff * z^2 (1/m), i.e. in inverse depth");
+    t.real("depth_quantisation", &S::depth_quantisation)
+        .doc("disparity step: delta_z = q * z^2 (1/m); 0 = off");
+    t.real("projector_baseline_m", &S::projector_baseline_m)
+        .doc("IR projector offset, gives shadows left of objects (m); 0 = off");
+    t.real("edge_dropout", &S::edge_dropout).doc("probability of no reading at a depth edge");
+    t.real("edge_threshold", &S::edge_threshold)
+        .doc("depth jump that counts as an edge, relative to z");
+    t.real("random_dropout", &S::random_dropout).doc("probability of no reading anywhere");
+    t.real("dark_dropout", &S::dark_dropout)
+        .doc("probability of no reading on very dark floor/dirt");
+    t.real("specular_dropout", &S::specular_dropout)
+        .doc("probability of no reading on a bright specular spot");
+    return t;
+  }();
+  return table;
 }
 
+ParamSchema synth_param_schema() { return synth_param_table().schema(); }
+
 SynthParams synth_params_from(const Params& params) {
-  SynthParams p;
-  p.floor = *stages::parse_floor_type(params.get_string("floor"));
-  p.dirt = *stages::parse_dirt_group(params.get_string("dirt"));
-  for (const Field& f : fields()) {
-    std::visit(
-        [&](auto member) {
-          using T = std::decay_t<decltype(p.*member)>;
-          if constexpr (std::is_same_v<T, std::uint64_t>)
-            p.*member = std::uint64_t(params.get_int(f.name));
-          else if constexpr (std::is_same_v<T, int>)
-            p.*member = int(params.get_int(f.name));
-          else if constexpr (std::is_same_v<T, double>)
-            p.*member = params.get_double(f.name);
-          else if constexpr (std::is_same_v<T, bool>)
-            p.*member = params.get_bool(f.name);
-          else
-            p.*member = params.get_string(f.name);
-        },
-        f.member);
-  }
+  SynthParams p = synth_param_table().read(params);
   if (auto err = p.validate(); !err.empty()) throw std::invalid_argument(err);
   return p;
 }

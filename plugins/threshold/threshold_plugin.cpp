@@ -4,6 +4,7 @@
 // their outputs with it. Adapter over stages/threshold.
 #include <dirtflow/plugin.h>
 
+#include "common/dirt_blob_params.h"
 #include "common/plugin_support.h"
 #include "common/slots.h"
 #include "threshold/dirt_blobs.h"
@@ -12,21 +13,30 @@
 namespace dirtflow::plugins {
 namespace {
 
-stages::DirtThresholdParams to_stage_params(const Params& p) {
-  stages::DirtThresholdParams s;
-  s.dirt_threshold = p.get_double("dirt_threshold");
-  s.min_area_px = p.get_double("min_area_px");
-  s.include_holes = p.get_bool("include_holes");
-  s.pixel_area_rect = p.get_bool("pixel_area_rect");
-  return s;
+// A node's parameters: the stage's, plus whether the line band is painted out first.
+struct DirtThresholdNodeParams : stages::DirtThresholdParams {
+  bool remove_lines = true;
+};
+
+const ParamTable<DirtThresholdNodeParams>& param_table() {
+  static const auto table = [] {
+    using S = DirtThresholdNodeParams;
+    ParamTable<S> t;
+    t.real("dirt_threshold", &S::dirt_threshold)
+        .range(0, 1)
+        .doc("T_d: normalised saliency above it is dirt (paper 0.15)");
+    add_dirt_blob_params(t);
+    t.boolean("remove_lines", &S::remove_lines)
+        .doc("zero the Hough line mask (slot line_mask) first");
+    return t;
+  }();
+  return table;
 }
 
 class DirtThresholdNode : public Node {
  public:
   explicit DirtThresholdNode(const NodeContext& ctx)
-      : name_(ctx.node_name),
-        params_(to_stage_params(ctx.params)),
-        remove_lines_(ctx.params.get_bool("remove_lines")) {
+      : name_(ctx.node_name), params_(param_table().read(ctx.params)) {
     require_valid(params_.validate(), name_);
     // T_d is declared here only; the writers downstream take it from the run.
     ctx.run.scene.set(slots::kDirtThreshold, params_.dirt_threshold);
@@ -35,7 +45,7 @@ class DirtThresholdNode : public Node {
   void process(Frame& frame) override {
     const auto& view = frame.get(slots::kBirdseye);
     cv::Mat saliency = frame.get(slots::kDirtSaliency);
-    if (remove_lines_) {
+    if (params_.remove_lines) {
       // Paint the lines out of a copy: the slot's map stays as it was for others.
       saliency = saliency.clone();
       saliency.setTo(0.0f, frame.get(slots::kLineMask));
@@ -47,31 +57,21 @@ class DirtThresholdNode : public Node {
 
  private:
   std::string name_;
-  stages::DirtThresholdParams params_;
-  bool remove_lines_ = true;
+  DirtThresholdNodeParams params_;
   PerThread<stages::DirtThresholdWorkspace> workspaces_;
 };
 
 void register_plugins(Registry& registry) {
-  const stages::DirtThresholdParams d;
   PluginSpec spec;
   spec.name = "dirt_threshold";
-  spec.description = "Dirt blobs where the normalised saliency exceeds T_d, as world rectangles with scores.";
-  spec.params = {
-      ParamSpec::real("dirt_threshold", d.dirt_threshold).range(0, 1)
-          .doc("T_d: normalised saliency above it is dirt (paper 0.15)"),
-      ParamSpec::real("min_area_px", d.min_area_px).range(0, 1e7).unit_of("px")
-          .doc("smallest blob kept; 0 = every pixel (reference)"),
-      ParamSpec::boolean("include_holes", d.include_holes).doc("also report hole contours (reference)"),
-      ParamSpec::boolean("pixel_area_rect", d.pixel_area_rect)
-          .doc("rectangles cover whole pixels (reference: through pixel centres)"),
-      ParamSpec::boolean("remove_lines", true).doc("zero the Hough line mask (slot line_mask) first"),
-  };
-  spec.check = check_with(to_stage_params);
+  spec.description =
+      "Dirt blobs where the normalised saliency exceeds T_d, as world rectangles with scores.";
+  spec.params = param_table().schema();
+  spec.check = check_with([](const Params& p) { return param_table().read(p); });
   spec.contract = [](const Params& p) {
     SlotContract c;
     c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDirtSaliency)};
-    if (p.get_bool("remove_lines")) c.reads.push_back(SlotUse::of(slots::kLineMask));
+    if (param_table().read(p).remove_lines) c.reads.push_back(SlotUse::of(slots::kLineMask));
     c.writes = {SlotUse::of(slots::kDirtBlobs), SlotUse::of(slots::kDetections)};
     c.scene_provides = {SlotUse::of(slots::kDirtThreshold)};
     return c;
@@ -81,7 +81,9 @@ void register_plugins(Registry& registry) {
       "  plugin: dirt_threshold\n"
       "  after: [normalise, lines]\n"
       "  params: {dirt_threshold: 0.15, min_area_px: 4, remove_lines: true}\n";
-  spec.create_node = [](const NodeContext& ctx) { return std::make_unique<DirtThresholdNode>(ctx); };
+  spec.create_node = [](const NodeContext& ctx) {
+    return std::make_unique<DirtThresholdNode>(ctx);
+  };
   registry.add(std::move(spec));
 }
 

@@ -13,19 +13,80 @@
 namespace dirtflow::plugins {
 namespace {
 
+const ParamTable<stages::BirdseyeWarpParams>& birdseye_table() {
+  static const auto table = [] {
+    using S = stages::BirdseyeWarpParams;
+    ParamTable<S> t;
+    t.real("pixels_per_metre", &S::pixels_per_metre)
+        .range(10, 5000)
+        .unit_of("px/m")
+        .doc("bird's-eye resolution rho (reference 300: 3.33 mm per pixel)");
+    t.real("max_distance", &S::max_distance)
+        .range(0.1, 20)
+        .unit_of("m")
+        .doc("floor pixels farther from the camera are ignored");
+    t.converted<std::vector<std::int64_t>>(
+         ParamType::kIntList, "output_size", &S::output_size,
+         [](const std::vector<std::int64_t>& v) { return cv::Size(int(v[0]), int(v[1])); },
+         [](const cv::Size& s) {
+           return std::vector<std::int64_t>{s.width, s.height};
+         })
+        .size(2)
+        .range(0, 8192)
+        .unit_of("px")
+        .doc("[width, height] of the bird's-eye image; [0, 0] = the input size (reference)");
+    t.enumeration("homography", &S::method, {"closed_form", "fitted", "fitted_robust"},
+                  stages::parse_homography_method)
+        .doc(
+            "exact from intrinsics and plane, or fitted to ~100 floor samples (reference), or "
+            "RANSAC-fitted");
+    t.integer("min_floor_pixels", &S::min_floor_pixels)
+        .range(4, 1e7)
+        .doc("floor pixels within max_distance needed, else the frame is skipped");
+    t.integer("fit_samples", &S::fit_samples)
+        .range(4, 100000)
+        .doc("correspondences for the fitted homographies");
+    t.real("ransac_reprojection_px", &S::ransac_reprojection_px)
+        .range(0.1, 100)
+        .unit_of("px")
+        .doc("inlier threshold of fitted_robust");
+    t.boolean("black_outside_floor", &S::black_outside_floor)
+        .doc("warp the colour with non-floor pixels black (reference)");
+    return t;
+  }();
+  return table;
+}
+
+const ParamTable<stages::CameraViewParams>& camera_view_table() {
+  static const auto table = [] {
+    using S = stages::CameraViewParams;
+    ParamTable<S> t;
+    t.real("pixels_per_metre", &S::pixels_per_metre)
+        .range(10, 5000)
+        .unit_of("px/m")
+        .doc("scale of the plane frame behind the mapping (the image is not resampled)");
+    t.real("max_distance", &S::max_distance)
+        .range(0.1, 20)
+        .unit_of("m")
+        .doc("floor pixels within it centre the plane frame and count for min_floor_pixels");
+    t.integer("min_floor_pixels", &S::min_floor_pixels)
+        .range(1, 1e7)
+        .doc("floor pixels within max_distance needed, else the frame is skipped");
+    t.integer("valid_erode_px", &S::valid_erode_px)
+        .range(0, 100)
+        .unit_of("px")
+        .doc("3x3 erosions of the floor mask for the valid mask");
+    t.boolean("black_outside_floor", &S::black_outside_floor)
+        .doc("non-floor pixels black in the image (the reference's plane colour image)");
+    return t;
+  }();
+  return table;
+}
+
 class BirdseyeWarpNode : public Node {
  public:
   explicit BirdseyeWarpNode(const NodeContext& ctx) : name_(ctx.node_name) {
-    const Params& p = ctx.params;
-    params_.pixels_per_metre = p.get_double("pixels_per_metre");
-    params_.max_distance = p.get_double("max_distance");
-    const auto& size = p.get_ints("output_size");
-    params_.output_size = cv::Size(int(size[0]), int(size[1]));
-    params_.method = parse_enum(p, "homography", stages::parse_homography_method);
-    params_.min_floor_pixels = int(p.get_int("min_floor_pixels"));
-    params_.fit_samples = int(p.get_int("fit_samples"));
-    params_.ransac_reprojection_px = p.get_double("ransac_reprojection_px");
-    params_.black_outside_floor = p.get_bool("black_outside_floor");
+    params_ = birdseye_table().read(ctx.params);
     require_valid(params_.validate(), name_);
   }
 
@@ -47,18 +108,8 @@ class BirdseyeWarpNode : public Node {
 class CameraViewNode : public Node {
  public:
   explicit CameraViewNode(const NodeContext& ctx) : name_(ctx.node_name) {
-    params_ = to_camera_view_params(ctx.params);
+    params_ = camera_view_table().read(ctx.params);
     require_valid(params_.validate(), name_);
-  }
-
-  static stages::CameraViewParams to_camera_view_params(const Params& p) {
-    stages::CameraViewParams out;
-    out.pixels_per_metre = p.get_double("pixels_per_metre");
-    out.max_distance = p.get_double("max_distance");
-    out.min_floor_pixels = int(p.get_int("min_floor_pixels"));
-    out.valid_erode_px = int(p.get_int("valid_erode_px"));
-    out.black_outside_floor = p.get_bool("black_outside_floor");
-    return out;
   }
 
   void process(Frame& frame) override {
@@ -77,27 +128,13 @@ class CameraViewNode : public Node {
 };
 
 void register_camera_view(Registry& registry) {
-  const stages::CameraViewParams d;
   PluginSpec spec;
   spec.name = "camera_view";
   spec.description =
       "The camera image itself as the floor view, with a projective pixel <-> floor mapping "
       "(the 2012 'no warp' system, for comparison).";
-  spec.params = {
-      ParamSpec::real("pixels_per_metre", d.pixels_per_metre).range(10, 5000).unit_of("px/m")
-          .doc("scale of the plane frame behind the mapping (the image is not resampled)"),
-      ParamSpec::real("max_distance", d.max_distance).range(0.1, 20).unit_of("m")
-          .doc("floor pixels within it centre the plane frame and count for min_floor_pixels"),
-      ParamSpec::integer("min_floor_pixels", d.min_floor_pixels).range(1, 1e7)
-          .doc("floor pixels within max_distance needed, else the frame is skipped"),
-      ParamSpec::integer("valid_erode_px", d.valid_erode_px).range(0, 100).unit_of("px")
-          .doc("3x3 erosions of the floor mask for the valid mask"),
-      ParamSpec::boolean("black_outside_floor", d.black_outside_floor)
-          .doc("non-floor pixels black in the image (the reference's plane colour image)"),
-  };
-  spec.check = [](const Params& p) {
-    return CameraViewNode::to_camera_view_params(p).validate();
-  };
+  spec.params = camera_view_table().schema();
+  spec.check = check_with([](const Params& p) { return camera_view_table().read(p); });
   spec.slots.reads = {SlotUse::of(slots::kFloor)};
   spec.slots.writes = {SlotUse::of(slots::kBirdseye)};
   spec.example =
@@ -110,29 +147,11 @@ void register_camera_view(Registry& registry) {
 
 void register_plugins(Registry& registry) {
   register_camera_view(registry);
-  const stages::BirdseyeWarpParams d;
   PluginSpec spec;
   spec.name = "birdseye_warp";
-  spec.description = "Warps the floor to a bird's-eye view at a fixed resolution (perspective normalisation).";
-  spec.params = {
-      ParamSpec::real("pixels_per_metre", d.pixels_per_metre).range(10, 5000).unit_of("px/m")
-          .doc("bird's-eye resolution rho (reference 300: 3.33 mm per pixel)"),
-      ParamSpec::real("max_distance", d.max_distance).range(0.1, 20).unit_of("m")
-          .doc("floor pixels farther from the camera are ignored"),
-      ParamSpec::integers("output_size", {0, 0}).size(2).range(0, 8192).unit_of("px")
-          .doc("[width, height] of the bird's-eye image; [0, 0] = the input size (reference)"),
-      ParamSpec::enumeration("homography", stages::to_string(d.method),
-                             {"closed_form", "fitted", "fitted_robust"})
-          .doc("exact from intrinsics and plane, or fitted to ~100 floor samples (reference), or RANSAC-fitted"),
-      ParamSpec::integer("min_floor_pixels", d.min_floor_pixels).range(4, 1e7)
-          .doc("floor pixels within max_distance needed, else the frame is skipped"),
-      ParamSpec::integer("fit_samples", d.fit_samples).range(4, 100000)
-          .doc("correspondences for the fitted homographies"),
-      ParamSpec::real("ransac_reprojection_px", d.ransac_reprojection_px).range(0.1, 100).unit_of("px")
-          .doc("inlier threshold of fitted_robust"),
-      ParamSpec::boolean("black_outside_floor", d.black_outside_floor)
-          .doc("warp the colour with non-floor pixels black (reference)"),
-  };
+  spec.description =
+      "Warps the floor to a bird's-eye view at a fixed resolution (perspective normalisation).";
+  spec.params = birdseye_table().schema();
   spec.slots.reads = {SlotUse::of(slots::kFloor)};
   spec.slots.writes = {SlotUse::of(slots::kBirdseye)};
   spec.example =
@@ -146,4 +165,5 @@ void register_plugins(Registry& registry) {
 }  // namespace
 }  // namespace dirtflow::plugins
 
-DIRTFLOW_PLUGIN("warp", "Bird's-eye perspective normalisation; the unwarped camera view", dirtflow::plugins::register_plugins)
+DIRTFLOW_PLUGIN("warp", "Bird's-eye perspective normalisation; the unwarped camera view",
+                dirtflow::plugins::register_plugins)

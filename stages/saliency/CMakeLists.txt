@@ -3,5 +3,5 @@
 find_package(OpenCV REQUIRED COMPONENTS saliency)
 
 dirtflow_stage(saliency
-  SOURCES spectral_residual.cpp opencv_spectral_residual.cpp
+  SOURCES spectral_residual.cpp opencv_spectral_residual.cpp saliency_settings.cpp
   DEPS opencv_saliency)

@@ -51,6 +51,20 @@ if(TARGET dirtflow_stage_synth AND TARGET dirtflow_stage_io)
 endif()
 
 
+# Single plugin nodes on hand-made frames (tests/support/node_harness.h).
+if(TARGET dirtflow_stage_normalise AND TARGET dirtflow_stage_threshold)
+  dirtflow_gtest(node_harness_test SOURCES node_harness_test.cpp
+    LIBS dirtflow::core dirtflow_plugin_common dirtflow::stage_normalise dirtflow::stage_saliency
+         dirtflow::stage_threshold dirtflow::stage_warp yaml-cpp
+    LABELS integration)
+  target_compile_definitions(node_harness_test PRIVATE
+    DIRTFLOW_PLUGIN_DIR="${DIRTFLOW_PLUGIN_OUTPUT_DIR}")
+  foreach(plugin dirtflow_plugin_saliency dirtflow_plugin_normalise dirtflow_plugin_threshold
+                 dirtflow_plugin_periodicity)
+    add_dependencies(node_harness_test ${plugin})
+  endforeach()
+endif()
+
 # `dirtflow eval` end to end (tests/integration/eval_tests.cmake, owned by the eval work).
 include(${CMAKE_CURRENT_SOURCE_DIR}/eval_tests.cmake OPTIONAL)
 

@@ -49,7 +49,13 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 # The OpenCV modules dirtflow's headers and libraries use; dirtflowConfig.cmake asks for the same.
 set(DIRTFLOW_OPENCV_COMPONENTS core imgproc imgcodecs calib3d ml)
 find_package(OpenCV REQUIRED COMPONENTS ${DIRTFLOW_OPENCV_COMPONENTS})
-find_package(TBB REQUIRED COMPONENTS tbb tbbmalloc tbbmalloc_proxy)
+# The scalable allocator's libraries only when it is linked (a sanitizer build uses a oneTBB
+# built without them: scripts/sanitize.sh).
+set(dirtflow_tbb_components tbb)
+if(DIRTFLOW_SCALABLE_MALLOC)
+  list(APPEND dirtflow_tbb_components tbbmalloc tbbmalloc_proxy)
+endif()
+find_package(TBB REQUIRED COMPONENTS ${dirtflow_tbb_components})
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -1,4 +1,5 @@
 include(GoogleTest)
+include(${CMAKE_CURRENT_SOURCE_DIR}/sanitizers/subset.cmake)
 
 # dirtflow_gtest(<target> SOURCES ... LIBS ... [LABELS ...])
 function(dirtflow_gtest target)
@@ -7,6 +8,9 @@ function(dirtflow_gtest target)
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
+  endif()
+  if(target IN_LIST DIRTFLOW_SANITIZE_SUBSET)
+    list(APPEND ARG_LABELS sanitize)
   endif()
   gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST
     PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "DIRTFLOW_LOG_LEVEL=warn")
@@ -38,3 +42,6 @@ add_subdirectory(ros)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
 endif()
+
+# Sanitizer build targets and the ThreadSanitizer-only tests.
+add_subdirectory(sanitizers)

@@ -46,8 +46,11 @@ foreach(target ${dirtflow_fuzz_targets})
     set(exe fuzz_replay_${target})
     add_executable(${exe} ${target}_fuzzer.cpp fuzz_replay_main.cpp)
     add_test(NAME fuzz_replay.${target} COMMAND ${exe} ${corpus})
-    set_tests_properties(fuzz_replay.${target} PROPERTIES LABELS unit TIMEOUT 120
+    set_tests_properties(fuzz_replay.${target} PROPERTIES LABELS "unit;sanitize" TIMEOUT 120
       ENVIRONMENT "DIRTFLOW_LOG_LEVEL=warn")
+    if(TARGET dirtflow_sanitize_targets)  # tests/sanitizers: built under ASan + UBSan in CI
+      add_dependencies(dirtflow_sanitize_targets ${exe})
+    endif()
   endif()
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${exe} PRIVATE ${dirtflow_fuzz_libs_${target}})

@@ -1,0 +1,49 @@
+# Targets that scripts/sanitize.sh builds in the sanitizer build folders (only those, not the
+# whole project), and the tests that only a ThreadSanitizer build has.
+
+# `asan`: the test programs of the sanitize subset (subset.cmake) and the fuzz replays.
+add_custom_target(dirtflow_sanitize_targets)
+foreach(t ${DIRTFLOW_SANITIZE_SUBSET})
+  if(TARGET ${t})
+    add_dependencies(dirtflow_sanitize_targets ${t})
+  endif()
+endforeach()
+
+# (The fuzz replays add themselves: tests/fuzz is configured after this folder.)
+
+# `tsan`: the engine, the plugins graphs/ipa2013.yaml and graphs/default.yaml name, eval, and
+# runner_test.
+add_custom_target(dirtflow_tsan_targets)
+add_dependencies(dirtflow_tsan_targets dirtflow runner_test)
+foreach(plugin io synth segmentation warp saliency normalise hough_mask threshold dirt_map mosaic
+               periodicity eval)
+  if(TARGET dirtflow_plugin_${plugin})
+    add_dependencies(dirtflow_tsan_targets dirtflow_plugin_${plugin})
+  endif()
+endforeach()
+
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=thread")
+  # TSan's runtime reads TSAN_OPTIONS; the instrumented libtbb must be the one loaded (OpenCV
+  # links libtbb.so.12 too), hence LD_LIBRARY_PATH.
+  get_target_property(dirtflow_tbb_library TBB::tbb IMPORTED_LOCATION_RELWITHDEBINFO)
+  if(NOT dirtflow_tbb_library)
+    get_target_property(dirtflow_tbb_library TBB::tbb IMPORTED_LOCATION_RELEASE)
+  endif()
+  get_filename_component(dirtflow_tbb_libdir "${dirtflow_tbb_library}" DIRECTORY)
+  set(dirtflow_tsan_env
+    "TSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp:second_deadlock_stack=1"
+    "LD_LIBRARY_PATH=${dirtflow_tbb_libdir}"
+    "DIRTFLOW_LOG_LEVEL=warn")
+  # `dirtflow eval --jobs 2` of two graphs on synthetic scenes: two runners side by side, the
+  # case that crashed. A TSan report makes dirtflow exit 66, which fails the test.
+  add_test(NAME tsan_eval_jobs2
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/eval_jobs2.sh $<TARGET_FILE:dirtflow> ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/tsan_eval_jobs2)
+  set_tests_properties(tsan_eval_jobs2 PROPERTIES LABELS tsan TIMEOUT 1500
+    ENVIRONMENT "${dirtflow_tsan_env}")
+  # runner_test under TSan (its gtest cases run in one process here, so runners overlap in
+  # time as they do in eval).
+  add_test(NAME tsan_runner_test COMMAND runner_test)
+  set_tests_properties(tsan_runner_test PROPERTIES LABELS tsan TIMEOUT 900
+    ENVIRONMENT "${dirtflow_tsan_env}")
+endif()

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# `dirtflow eval` of two graphs on 20 synthetic scenes, two scenes at a time (--jobs 2): two
+# GraphRunners in one process side by side, which is what crashed in 2 of 7 runs before the
+# runners stopped lowering OpenCV's and oneTBB's process-wide thread limits behind each other's
+# backs. Run under ThreadSanitizer (label `tsan`): any report makes dirtflow exit 66.
+#   eval_jobs2.sh DIRTFLOW_EXE SOURCE_DIR WORK_DIR
+set -euo pipefail
+exe=$1 source_dir=$2 work=$3
+out=$work/out
+rm -rf "$work"
+mkdir -p "$work"
+cd "$source_dir"
+# 2 floors x 10 dirt groups = 20 scenes of 3 frames each, 2 graphs: 40 scene runs.
+set +e
+"$exe" eval --compare graphs/ipa2013.yaml graphs/default.yaml --synthetic --floors carpet,kitchen \
+  --frames 3 --jobs 2 --threads 2 --no-plots --out "$out" >"$work/log.txt" 2>&1
+rc=$?
+set -e
+cat "$work/log.txt"
+if [ "$rc" -ne 0 ]; then
+  echo "FAIL: dirtflow eval exited $rc" >&2
+  exit 1
+fi
+grep -q "ThreadSanitizer" "$work/log.txt" && { echo "FAIL: a ThreadSanitizer report" >&2; exit 1; }
+for f in eval.json summary.md; do
+  [ -s "$out/$f" ] || { echo "FAIL: $out/$f missing" >&2; exit 1; }
+done
+# Both graphs scored all 20 scenes.
+scenes=$(python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(sorted({len(g["scenes"]) for g in d["graphs"]}))' "$out/eval.json")
+[ "$scenes" = "[20]" ] || { echo "FAIL: scenes per graph in eval.json: $scenes (expected [20])" >&2; exit 1; }
+echo "OK: 2 graphs x 20 scenes, no ThreadSanitizer report"

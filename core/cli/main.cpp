@@ -280,6 +280,10 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
     std::cerr << "dirtflow: " << e.what() << "\n";
     return kUsageError;
   }
+  if (entries.empty()) {  // "0 of 0 scenes ran without error" would read as success
+    std::cerr << "dirtflow: --input '" << cmd.input << "': the list names no scenes; nothing was run\n";
+    return kUsageError;
+  }
   GraphConfig base;
   try {
     base = load_graph_file(cmd.graph_file, loader, without_source_overrides(parse_overrides(cmd.sets)));

@@ -894,7 +894,16 @@ void replace_source_for_input(GraphConfig& graph, const Registry& registry, cons
     }
   }
   if (!chosen) {
-    throw ConfigError({Diagnostic{where, "no source plugin reads '" + input.string() + "'; sources: " +
+    // What the path is, so that a typo or a folder of the wrong kind is told from a missing plugin.
+    std::error_code ec;
+    const fs::file_status status = fs::status(input, ec);
+    std::string what;
+    if (!fs::exists(status))
+      what = " (it does not exist)";
+    else if (fs::is_directory(status))
+      what = " (a folder without rgb.txt, so no sequence folder)";
+    throw ConfigError({Diagnostic{where, "no source plugin reads '" + input.string() + "'" + what +
+                                             "; sources: " +
                                              (sources.empty() ? std::string("none loaded") : join(sources))}});
   }
   const ParamSpec* input_spec = nullptr;

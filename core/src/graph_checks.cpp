@@ -7,6 +7,8 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <string>
+#include <string_view>
 
 #include "graph_internal.h"
 
@@ -58,8 +60,37 @@ NodeCheck check_node(const PluginSpec& spec, const Params& params, const std::st
 // Pass 5, continued: the files each node writes into the output folder.
 // ---------------------------------------------------------------------------
 
+namespace {
+
+// The placeholder output_files() writes for the scene name, known only at run time.
+constexpr std::string_view kScenePlaceholder = "<scene>";
+
+// The scene name under which `pattern` (a name with "<scene>" in it) is `name`, or "" when no
+// scene name makes them equal. "<scene>-dt<T_d>-pv.map" is "b-dt<T_d>-pv.map" for scene "b".
+std::string scene_making_equal(const std::string& pattern, const std::string& name) {
+  const std::size_t at = pattern.find(kScenePlaceholder);
+  if (at == std::string::npos || name.find(kScenePlaceholder) != std::string::npos) return "";
+  const std::string_view prefix = std::string_view(pattern).substr(0, at);
+  const std::string_view suffix = std::string_view(pattern).substr(at + kScenePlaceholder.size());
+  if (name.size() <= prefix.size() + suffix.size()) return "";
+  if (name.compare(0, prefix.size(), prefix) != 0) return "";
+  if (name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) return "";
+  std::string scene = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+  // A scene name is one folder entry, and not another placeholder ("<T_d>").
+  return scene.find_first_of("/<>") == std::string::npos ? scene : "";
+}
+
+std::string clash_message(const OutputWriter& n, const OutputWriter& other, const std::string& name) {
+  return n.label + " and " + other.label + " (line " + std::to_string(other.where.line) +
+         ") both write '" + name + "' into the output folder";
+}
+
+}  // namespace
+
 // Two nodes writing one name into the output folder would overwrite each other (the last to
-// finish wins) or mix their files, so every file and folder a node declares is its own.
+// finish wins) or mix their files, so every file and folder a node declares is its own. A name
+// with the run's scene in it ("<scene>-gt.map") is one file with a fixed name of that form when
+// the scene is named so: a graph that works only on the scenes not named that is refused too.
 void check_output_files(const std::vector<OutputWriter>& writers, std::vector<Diagnostic>& out) {
   std::map<std::string, const OutputWriter*> owner;  // by name, a folder's without its '/'
   for (const OutputWriter& n : writers) {
@@ -73,17 +104,33 @@ void check_output_files(const std::vector<OutputWriter>& writers, std::vector<Di
       continue;
     }
     std::set<std::string> own;
+    std::vector<std::string> new_keys;
     for (const std::string& name : names) {
       std::string key = name;
       while (!key.empty() && key.back() == '/') key.pop_back();
       if (key.empty() || !own.insert(key).second) continue;
       const auto [first, inserted] = owner.emplace(key, &n);
-      if (inserted) continue;
-      const OutputWriter& other = *first->second;
-      out.push_back({n.where, n.label + " and " + other.label + " (line " +
-                                  std::to_string(other.where.line) + ") both write '" + name +
-                                  "' into the output folder; give one of them another " +
-                                  (name.back() == '/' ? "folder" : "file") + " name"});
+      if (!inserted) {
+        out.push_back({n.where, clash_message(n, *first->second, name) + "; give one of them another " +
+                                    (name.back() == '/' ? "folder" : "file") + " name"});
+        continue;
+      }
+      new_keys.push_back(key);
+    }
+    // The earlier writers' names against this one's, with the scene name as the unknown.
+    for (const std::string& key : new_keys) {
+      for (const auto& [other_key, other] : owner) {
+        if (other == &n) continue;
+        std::string scene = scene_making_equal(key, other_key);
+        std::string fixed = other_key;
+        if (scene.empty()) {
+          scene = scene_making_equal(other_key, key);
+          fixed = key;
+        }
+        if (scene.empty()) continue;
+        out.push_back({n.where, clash_message(n, *other, fixed) + " when the scene is named '" +
+                                    scene + "'; give both writers a fixed scene name, or another name"});
+      }
     }
   }
 }

@@ -57,6 +57,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -85,7 +86,8 @@ namespace fs = std::filesystem;
 constexpr int kOk = 0, kFailure = 1, kUsage = 2;
 
 struct SceneJob {
-  std::string name;
+  std::string name;       ///< also its folder <out>/<graph>/<name>: unique among the scenes
+  std::string base_name;  ///< the name it was given, when a repeat made `name` "<base>-2"
   bool synthetic = false;
   std::string floor, dirt;
   long long seed = 1;
@@ -429,7 +431,8 @@ class Progress {
 stages::SceneEval scene_start(const SceneJob& job) {
   stages::SceneEval scene;
   scene.name = job.name;
-  const stages::SceneInfo named = stages::scene_info_from_name(job.name);
+  const stages::SceneInfo named =
+      stages::scene_info_from_name(job.base_name.empty() ? job.name : job.base_name);
   scene.floor = job.synthetic ? job.floor : named.floor;
   scene.dirt = job.synthetic ? job.dirt : named.dirt;
   scene.problem = job.problem;
@@ -671,6 +674,37 @@ std::vector<SceneJob> input_jobs(const std::vector<std::string>& inputs) {
     jobs.push_back(std::move(job));
   }
   return jobs;
+}
+
+// Each scene writes into <out>/<graph>/<name>, side by side with the others (--jobs): a name
+// that is not a plain folder name ("..", "a/b") would write elsewhere, and two scenes of one
+// name (two folders called "scene", an index listing one twice) would write the same files at
+// the same time. As `dirtflow run` does with an index, such a scene is reported and not run,
+// and the second of a name is called "<name>-2", the third "<name>-3".
+void give_scenes_their_own_folders(std::vector<SceneJob>& jobs) {
+  std::set<std::string> taken;
+  for (const auto& job : jobs) taken.insert(job.name);
+  std::map<std::string, int> uses;
+  for (auto& job : jobs) {
+    const std::string name = job.name;
+    if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos) {
+      if (job.problem.empty())
+        job.problem = "scene '" + name + "' (" + job.path.string() +
+                      "): not a folder name inside --out; skipped";
+      continue;
+    }
+    if (++uses[name] == 1) continue;
+    std::string unique;
+    do {
+      unique = name + "-" + std::to_string(uses[name]++);
+    } while (taken.count(unique));
+    --uses[name];
+    taken.insert(unique);
+    std::cerr << "dirtflow eval: scene " << name << " appears more than once; this one ("
+              << job.path.string() << ") is called " << unique << "\n";
+    job.base_name = name;
+    job.name = unique;
+  }
 }
 
 // What a scene's results depend on, for the study's identity. Input files are known by their
@@ -989,6 +1023,7 @@ int run_eval(CommandContext& ctx) {
     std::cerr << "dirtflow eval: " << e.what() << "\n";
     return kUsage;
   }
+  give_scenes_their_own_folders(scene_jobs);
   if (scene_jobs.empty()) {
     std::cerr << "dirtflow eval: no scenes\n";
     return kUsage;

@@ -178,6 +178,40 @@ TEST_F(CliTest, ASecondRunIntoALockedOutputFolderIsRefusedAtOnce) {
   EXPECT_TRUE(fs::exists(stats));
 }
 
+// The pid of a process that has ended.
+pid_t ended_process() {
+  const pid_t pid = fork();
+  if (pid == 0) _exit(0);
+  waitpid(pid, nullptr, 0);
+  return pid;
+}
+
+// A run killed while writing (SIGKILL cannot be caught) leaves its ".<name>.tmp-<pid>-<n>"
+// temporary behind; the next run into the folder removes such leftovers when it takes the lock,
+// and nothing else: not a file that only looks alike, not one whose writer still runs, not one
+// in a subfolder that is another run's output folder (it has a lock of its own).
+TEST_F(CliTest, TheNextRunRemovesTemporariesAKilledRunLeftInTheOutputFolder) {
+  const std::string graph = write("good.yaml", kGoodGraph);
+  const fs::path out = dir_ / "out";
+  fs::create_directories(out / "scene");
+  fs::create_directories(out / "other_run");
+  std::ofstream(out / "other_run" / ".dirtflow.lock");
+  const std::string dead = std::to_string(ended_process());
+  const std::string alive = std::to_string(getpid());
+  const std::vector<fs::path> leftovers = {out / (".dirt_map.pgm.tmp-" + dead + "-0"),
+                                           out / "scene" / (".detections.jsonl.tmp-" + dead + "-3")};
+  const std::vector<fs::path> kept = {out / "notes.txt", out / ".notes.tmp-x-1", out / ".tmp-1-2",
+                                      out / (".map.png.tmp-" + alive + "-0"),
+                                      out / "other_run" / (".map.png.tmp-" + dead + "-1"),
+                                      dir_ / (".beside.tmp-" + dead + "-1")};
+  for (const auto& f : leftovers) std::ofstream(f) << "half written";
+  for (const auto& f : kept) std::ofstream(f) << "the user's";
+  const Result r = dirtflow("run " + graph + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  for (const auto& f : leftovers) EXPECT_FALSE(fs::exists(f)) << f;
+  for (const auto& f : kept) EXPECT_EQ(read_text(f), "the user's") << f;
+}
+
 TEST_F(CliTest, SetOverridesAreValidatedLikeTheFile) {
   const std::string graph = write("good.yaml", kGoodGraph);
   Result r = dirtflow("run " + graph + " --set a.max_sleep_us=-1 --out " + dir_.string());

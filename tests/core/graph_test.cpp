@@ -955,7 +955,8 @@ TEST_F(GraphTest, ReplaceSourceForInputErrors) {
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "--input '/data/notes.txt': error: no source plugin reads '/data/notes.txt'; sources: "
+              "--input '/data/notes.txt': error: no source plugin reads '/data/notes.txt' (it does "
+              "not exist); sources: "
               "bag_reader, empty_source, folder_reader, synthetic_scene");
   }
   EXPECT_EQ(g.source.plugin, "synthetic_scene");  // unchanged

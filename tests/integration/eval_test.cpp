@@ -9,12 +9,15 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -138,6 +141,87 @@ TEST(EvalCommand, BadScenesAreReportedAndTheRestEvaluated) {
   EXPECT_NE(summary.find("lost pebble"), std::string::npos);
   const auto json = nlohmann::json::parse(read(out / "eval" / "eval.json"));
   EXPECT_EQ(group(json[0], "all", "all")["scenes"], 2);
+}
+
+// A scene folder whose name is not UTF-8: `run --stats` aborted on it (nlohmann's
+// type_error 316) and eval lost eval.json and summary.md. Now the bytes become U+FFFD in the
+// JSON and both reports are written.
+TEST(EvalCommand, AScenePathThatIsNotUtf8KeepsEveryReport) {
+  const fs::path out = temp_dir("not_utf8");
+  const fs::path scene = out / "caf\xff\xfe";  // bytes that are no UTF-8 sequence
+  ASSERT_EQ(run("synth --floor kitchen --dirt food --frames 3 --out '" + scene.string() + "'",
+                out / "synth.txt"),
+            0)
+      << read(out / "synth.txt");
+  const fs::path run_out = out / "run";
+  ASSERT_EQ(run("run graphs/default.yaml --input '" + scene.string() + "' --out '" +
+                    run_out.string() + "' --stats '" + (run_out / "stats.json").string() + "'",
+                out / "run.txt"),
+            0)
+      << read(out / "run.txt");
+  const auto stats = nlohmann::json::parse(read(run_out / "stats.json"));
+  EXPECT_NE(stats.dump().find("caf\xef\xbf\xbd"), std::string::npos) << stats.dump();
+
+  const int rc = run("eval --graph graphs/default.yaml --input '" + scene.string() +
+                         "' --thresholds 0.15 --no-plots --no-pictures --out '" +
+                         (out / "eval").string() + "'",
+                     out / "log.txt");
+  EXPECT_EQ(rc, 0) << read(out / "log.txt");
+  const auto json = nlohmann::json::parse(read(out / "eval" / "eval.json"));
+  EXPECT_EQ(group(json[0], "all", "all")["scenes"], 1);
+  EXPECT_NE(read(out / "eval" / "summary.md").find("1 of 1 scenes counted"), std::string::npos)
+      << read(out / "eval" / "summary.md");
+  // Nothing was written beside the output folders.
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(out)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"caf\xff\xfe", "eval", "log.txt", "run", "run.txt",
+                                             "synth.txt"}));
+  fs::remove_all(out);
+}
+
+// Two scenes of one name ran side by side (--jobs 2) into one folder, <out>/<graph>/<name>,
+// writing the same .map files; a folder named ".." wrote into <out>/<graph>/.. . Now the second
+// is called <name>-2 and ".." is reported and not run.
+TEST(EvalCommand, EveryScenesFilesGoToAFolderOfItsOwn) {
+  const fs::path out = temp_dir("same_names");
+  for (const char* copy : {"a", "b"}) {
+    ASSERT_EQ(run("synth --floor kitchen --dirt food --frames 3 --seed " +
+                      std::string(copy[0] == 'a' ? "1" : "2") + " --out '" +
+                      (out / copy / "kitchen-food").string() + "'",
+                  out / "synth.txt"),
+              0)
+        << read(out / "synth.txt");
+  }
+  fs::create_directories(out / "a" / "sub");
+  const fs::path eval = out / "eval";
+  const int rc = run("eval --graph graphs/default.yaml --jobs 2 --thresholds 0.15 --no-plots --out '" +
+                         eval.string() + "' --input '" + (out / "a" / "kitchen-food").string() +
+                         "' '" + (out / "b" / "kitchen-food").string() + "' '" +
+                         (out / "a" / "sub" / "..").string() + "'",
+                     out / "log.txt");
+  const std::string log = read(out / "log.txt");
+  EXPECT_EQ(rc, 1) << log;  // the ".." scene was not counted
+  EXPECT_NE(log.find("this one (" + (out / "b" / "kitchen-food").string() + ") is called kitchen-food-2"),
+            std::string::npos)
+      << log;
+  const std::string summary = read(eval / "summary.md");
+  EXPECT_NE(summary.find("2 of 3 scenes counted"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("scene '..' (" + (out / "a" / "sub" / "..").string() +
+                         "): not a folder name inside --out; skipped"),
+            std::string::npos)
+      << summary;
+  for (const char* scene : {"kitchen-food", "kitchen-food-2"}) {
+    EXPECT_TRUE(fs::exists(eval / "default" / scene / "map.png")) << scene;
+    EXPECT_TRUE(fs::exists(eval / "default" / scene / (std::string(scene) + "-gt.map"))) << scene;
+  }
+  // The two scenes' maps differ (other seeds): neither overwrote the other's.
+  EXPECT_NE(read(eval / "default" / "kitchen-food" / "kitchen-food-gt.map"),
+            read(eval / "default" / "kitchen-food-2" / "kitchen-food-2-gt.map"));
+  // Nothing landed in <out>/default's parent from the ".." scene but the reports.
+  for (const auto& e : fs::directory_iterator(eval))
+    EXPECT_EQ(e.path().extension() == ".map", false) << e.path();
+  fs::remove_all(out);
 }
 
 // Values the command must refuse before running anything (exit 2, the option named).

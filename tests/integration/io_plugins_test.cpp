@@ -464,6 +464,30 @@ TEST_F(IoPluginsTest, IndexScenesWriteOnlyIntoTheirOwnFolderInsideOut) {
 
 // ---- errors ----------------------------------------------------------------
 
+// An index that lists no scenes ran nothing and said "0 of 0 scenes ran without error", exit 0;
+// a folder that is no sequence folder only said that no source reads it.
+TEST_F(IoPluginsTest, AnEmptyIndexAndAFolderWithoutListsAreUsageErrors) {
+  const fs::path index = g_data->root / "empty_index.txt";
+  std::ofstream(index) << ".\n0\n";
+  const fs::path out = g_data->root / "out_empty_index";
+  const std::string graph = (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string();
+  Cli r = dirtflow_cli("run " + graph + " --input " + index.string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--input '" + index.string() + "': the list names no scenes; nothing was run"));
+  EXPECT_FALSE(fs::exists(out));
+  const fs::path folder = g_data->root / "not_a_sequence";
+  fs::create_directories(folder);
+  r = dirtflow_cli("run " + graph + " --input " + folder.string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("no source plugin reads '" + folder.string() +
+                                  "' (a folder without rgb.txt, so no sequence folder)"));
+  r = dirtflow_cli("run " + graph + " --input " + (folder / "missing").string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("(it does not exist)"));
+  EXPECT_FALSE(fs::exists(out));
+}
+
+
 // `--set source.*` with an --input that switches the source: applied to the reader of the input
 // (the graph's synthetic_scene has no max_time_difference), or refused when it has no such
 // parameter (never silently dropped).
@@ -611,11 +635,25 @@ sinks:
   EXPECT_THAT(r.output, HasSubstr(graph.string() + ":7:5: error: sink 'pictures' and sink "
                                   "'map_a' (line 4) both write 'dirt_map.yaml/' into the output "
                                   "folder; give one of them another folder name"));
+  // One with the run's scene in its .map names, one with a fixed scene: the same files when the
+  // source's scene is called 'b'.
+  std::ofstream(graph) << R"(name: clash_by_scene
+source: {plugin: sequence_folder, params: {path: x}}
+sinks:
+  - {name: map_a, plugin: map_writer, params: {picture: false}}
+  - {name: map_b, plugin: map_writer, params: {basename: b, scene: b, picture_file: b.png}}
+)";
+  const Cli by_scene = dirtflow_cli("validate " + graph.string());
+  EXPECT_EQ(by_scene.exit_code, 2) << by_scene.output;
+  EXPECT_THAT(by_scene.output,
+              HasSubstr(graph.string() + ":5:5: error: sink 'map_b' and sink 'map_a' (line 4) both "
+                        "write 'b-dt<T_d>-pv.map' into the output folder when the scene is named "
+                        "'b'; give both writers a fixed scene name, or another name"));
   // Told apart by their names, the same writers validate.
   std::ofstream(graph) << R"(name: apart
 source: {plugin: sequence_folder, params: {path: x}}
 sinks:
-  - {name: map_a, plugin: map_writer, params: {picture: false}}
+  - {name: map_a, plugin: map_writer, params: {picture: false, scene: a}}
   - {name: map_b, plugin: map_writer, params: {basename: b, scene: b, picture_file: b.png}}
   - {name: detections, plugin: detections_writer}
   - {name: pictures, plugin: frame_debug_writer}

@@ -10,6 +10,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "io/config_files.h"
 #include "io/labels.h"
@@ -127,6 +129,22 @@ TEST_F(SynthCommandTest, PreviewNeverReplacesAFifo) {
   EXPECT_THAT(r.output, HasSubstr(fifo.string()));
   EXPECT_THAT(r.output, HasSubstr("not a regular file"));
   EXPECT_TRUE(fs::is_fifo(fifo));
+  // No temporary was left beside it.
+  std::vector<fs::path> names;
+  for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename());
+  EXPECT_EQ(names, std::vector<fs::path>{"sheet.png"});
+}
+
+// /dev/full used to be replaced by the contact sheet (a rename over the device, as root).
+TEST_F(SynthCommandTest, PreviewNeverReplacesADevice) {
+  const fs::path device = "/dev/full";
+  if (!fs::is_character_file(device)) GTEST_SKIP() << "no /dev/full here";
+  const Result r = run("synth --preview " + device.string() + " --set texture_resolution_m=0.004 --frames 8");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(device.string() + ": exists and is not a regular file"));
+  EXPECT_TRUE(fs::is_character_file(device));
+  for (const auto& e : fs::directory_iterator("/dev"))
+    EXPECT_EQ(e.path().filename().string().rfind(".full.tmp-", 0), std::string::npos) << e.path();
 }
 
 }  // namespace

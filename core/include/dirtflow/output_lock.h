@@ -5,10 +5,15 @@
 // take an advisory lock (flock) on `<folder>/.dirtflow.lock` before their first frame and keep
 // it until they exit; a second process refuses at once instead of waiting. The kernel releases
 // the lock when the process ends, however it ends, so a crash never leaves a folder locked.
+//
+// Outputs are written to temporaries (".<name>.tmp-<pid>-<n>", atomic_file.h) and renamed; a
+// run killed while writing (SIGKILL, power loss) leaves its temporary behind. Whoever holds the
+// lock is the only writer in the folder, so taking the lock removes such leftovers.
 #pragma once
 
 #include <filesystem>
 #include <stdexcept>
+#include <string>
 
 namespace dirtflow {
 
@@ -25,10 +30,13 @@ class OutputFolderLock {
   /// let a third process lock a new file while a second still holds the old one.
   static constexpr const char* kFileName = ".dirtflow.lock";
 
-  /// Creates `folder` if needed and takes its lock without waiting. Throws OutputFolderBusy
-  /// when another process holds it, std::runtime_error (naming the path) when the folder or
-  /// the lock file cannot be made.
+  /// Creates `folder` if needed and takes its lock without waiting, then removes the
+  /// temporaries that interrupted earlier runs left in the folder and its subfolders (those whose
+  /// writing process is gone; links and subfolders with a lock of their own are not entered).
+  /// Throws OutputFolderBusy when another process holds the lock, std::runtime_error (naming the
+  /// path) when the folder or the lock file cannot be made.
   explicit OutputFolderLock(const std::filesystem::path& folder);
+
   ~OutputFolderLock();
   OutputFolderLock(const OutputFolderLock&) = delete;
   OutputFolderLock& operator=(const OutputFolderLock&) = delete;
@@ -36,5 +44,8 @@ class OutputFolderLock {
  private:
   int fd_ = -1;
 };
+
+/// Is `name` a temporary of AtomicFileStream (".<name>.tmp-<pid>-<n>")?
+bool is_atomic_write_temporary(const std::string& name);
 
 }  // namespace dirtflow

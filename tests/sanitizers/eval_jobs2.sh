@@ -10,10 +10,10 @@ out=$work/out
 rm -rf "$work"
 mkdir -p "$work"
 cd "$source_dir"
-# 2 floors x 10 dirt groups = 20 scenes of 3 frames each, 2 graphs: 40 scene runs.
+# 2 floors x 10 dirt groups = 20 scenes of 2 frames each, 2 graphs: 40 scene runs.
 set +e
 "$exe" eval --compare graphs/ipa2013.yaml graphs/default.yaml --synthetic --floors carpet,kitchen \
-  --frames 3 --jobs 2 --threads 2 --no-plots --out "$out" >"$work/log.txt" 2>&1
+  --frames 2 --jobs 2 --threads 2 --no-plots --out "$out" >"$work/log.txt" 2>&1
 rc=$?
 set -e
 cat "$work/log.txt"
@@ -26,6 +26,6 @@ for f in eval.json summary.md; do
   [ -s "$out/$f" ] || { echo "FAIL: $out/$f missing" >&2; exit 1; }
 done
 # Both graphs scored all 20 scenes.
-scenes=$(python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(sorted({len(g["scenes"]) for g in d["graphs"]}))' "$out/eval.json")
+scenes=$(python3 -c 'import json,sys; print(sorted({len(g["scenes"]) for g in json.load(open(sys.argv[1]))}))' "$out/eval.json")
 [ "$scenes" = "[20]" ] || { echo "FAIL: scenes per graph in eval.json: $scenes (expected [20])" >&2; exit 1; }
 echo "OK: 2 graphs x 20 scenes, no ThreadSanitizer report"

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # `dirtflow eval` of two graphs on 20 synthetic scenes, two scenes at a time (--jobs 2): two
-# GraphRunners in one process side by side, which is what crashed in 2 of 7 runs before the
-# runners stopped lowering OpenCV's and oneTBB's process-wide thread limits behind each other's
-# backs. Run under ThreadSanitizer (label `tsan`): any report makes dirtflow exit 66.
+# GraphRunners in one process side by side, the case that crashed in 2 of 7 runs (the likely
+# cause, runners changing OpenCV's process-wide thread count behind each other's backs, is
+# guarded in core/src/runner.cpp). Run under ThreadSanitizer (label `tsan`): any report makes
+# dirtflow exit 66.
 #   eval_jobs2.sh DIRTFLOW_EXE SOURCE_DIR WORK_DIR
 set -euo pipefail
 exe=$1 source_dir=$2 work=$3

@@ -16,8 +16,8 @@
 // max_in_flight are in it; up to `waiting_frames` converted and posed frames wait here for that,
 // and up to `receive_queue` messages wait in the subscriber for the callback. A cloud that finds
 // both full is dropped and counted (dropped_busy here, dropped_transport in the subscriber),
-// never queued without bound. The short queues absorb the slow frames of a run's start and a
-// busy machine's hiccups; at a steady rate above the graph's own, frames are dropped.
+// never queued without bound. Deeper queues absorb a driver's bursts at the cost of latency; at
+// a steady rate above the graph's own, frames are dropped whatever their depth.
 //
 // next() blocks until a frame is ready; it ends the stream when ROS shuts down (Ctrl-C,
 // rosnode kill) or the run is asked to stop.
@@ -85,8 +85,11 @@ struct RosTopicParams {
   double sync_slop = 0.02;
   std::string map_frame = "map";
   double tf_timeout = 0.1;
-  std::int64_t receive_queue = 4;   // messages the subscriber holds for the callback
-  std::int64_t waiting_frames = 4;  // frames that wait here for the graph
+  // One each: measured at 30 Hz on the idle machine, 4 and 4 dropped no fewer clouds than 1 and
+  // 1 (0 busy, 10-14 lost either way) and doubled the p99 latency (290-570 ms against 166 ms).
+  // Deeper queues are for drivers that send in bursts.
+  std::int64_t receive_queue = 1;   // messages the subscriber holds for the callback
+  std::int64_t waiting_frames = 1;  // frames that wait here for the graph
 };
 
 const ParamTable<RosTopicParams>& param_table() {

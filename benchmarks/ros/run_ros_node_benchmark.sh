@@ -4,7 +4,9 @@
 # line has its own count of drops and its stamp -> detections latency. Everything started here
 # is ended by the EXIT trap.
 #
-#   benchmarks/ros/run_ros_node_benchmark.sh [BUILD_DIR] [GRAPH] [THREADS]
+#   benchmarks/ros/run_ros_node_benchmark.sh [BUILD_DIR] [GRAPH] [THREADS] [NODE_ARGS...]
+#
+# NODE_ARGS go to the node as they are, e.g. `_waiting_frames:=4` for a private parameter.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=${1:-$here/build} graph=${2:-$here/graphs/default.yaml} threads=${3:-2}
@@ -27,7 +29,7 @@ export ROS_MASTER_URI=http://127.0.0.1:$port ROS_IP=127.0.0.1 ROS_HOME=$work/ros
 setsid roscore -p "$port" >"$work/roscore.log" 2>&1 &
 groups+=($!)
 for i in $(seq 300); do rosparam get /rosdistro >/dev/null 2>&1 && break; sleep 0.1; done
-setsid "$build/bin/dirtflow" ros "$graph" --threads "$threads" --out "$work/out" >"$work/node.log" 2>&1 &
+setsid "$build/bin/dirtflow" ros "$graph" --threads "$threads" --out "$work/out" "${@:4}" >"$work/node.log" 2>&1 &
 node=$!
 groups+=($node)
 "$build/bin/ros_node_benchmark" --benchmark_counters_tabular=true

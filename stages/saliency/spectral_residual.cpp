@@ -180,13 +180,13 @@ void compute_raw_saliency(const cv::Mat& bgr, const SpectralResidualParams& para
   const bool reference = params.variant == SaliencyVariant::kReference;
   for (const cv::Mat& c : ws.small_channels) {
     c.convertTo(ws.channel, CV_32F, 1.0 / 255.0);
-    if (padded) {
+    // Both buffers keep their sizes from frame to frame: nothing is reallocated per channel.
+    if (padded)
       cv::copyMakeBorder(ws.channel, ws.padded, pad_y, padded_size.height - small.height - pad_y,
                          pad_x, padded_size.width - small.width - pad_x, cv::BORDER_REFLECT_101);
-      cv::swap(ws.channel, ws.padded);
-    }
+    const cv::Mat& dft_input = padded ? ws.padded : ws.channel;
     // Step 2-5.
-    cv::dft(ws.channel, ws.spectrum, cv::DFT_COMPLEX_OUTPUT);
+    cv::dft(dft_input, ws.spectrum, cv::DFT_COMPLEX_OUTPUT);
     apply_residual_gain(params, ws);
     cv::dft(ws.spectrum, ws.back, cv::DFT_INVERSE | cv::DFT_COMPLEX_OUTPUT);  // unscaled
     // Step 6: combine.

@@ -2,6 +2,8 @@
 
 #include <dirtflow/rgbd.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -41,6 +43,10 @@ std::string DirtMapParams::validate() const {
     err << "dirty_ratio must be in (0, 1] (got " << dirty_ratio << "); ";
   if (min_observations < 1)
     err << "min_observations must be >= 1 (got " << min_observations << "); ";
+  if (!(std::isfinite(view_margin) && view_margin >= 0))
+    err << "view_margin must be >= 0 m (got " << view_margin << "); ";
+  if (view_margin > 0 && observations != ObservationRule::visible_view)
+    err << "view_margin needs observations: visible_view; ";
   if (history_frames < 0 || history_frames > 64)
     err << "history_frames must be in [0, 64] (got " << history_frames << "); ";
   if (!(std::isfinite(history_dirty_fraction) && history_dirty_fraction >= 0 &&
@@ -331,6 +337,15 @@ DirtMapUpdate DirtMap::add_frame(const WorldDetections& detections, const Birdse
     ++up.cells_observed;
     touched_.push_back(idx);
   };
+  // The view's core: the valid mask eroded by view_margin, with everything outside the image
+  // counted as not valid (so the image's own edges are a view edge too).
+  const int margin_px = static_cast<int>(std::lround(params_.view_margin * m.pixels_per_metre));
+  const cv::Mat* observed_view = &valid;
+  if (visible_rule && margin_px > 0) {
+    const cv::Mat square = cv::getStructuringElement(cv::MORPH_RECT, {2 * margin_px + 1, 2 * margin_px + 1});
+    cv::erode(valid, view_core_, square, {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    observed_view = &view_core_;
+  }
   if (visible_rule && !grid_.empty() && std::isfinite(minx)) {
     // World (x, y) -> floor point below/above it -> bird's-eye pixel: affine in (x, y).
     auto to_px = [&](double x, double y) {
@@ -351,7 +366,7 @@ DirtMapUpdate DirtMap::add_frame(const WorldDetections& detections, const Birdse
         const Eigen::Vector2d px = p00 + col * dc + row * dr;
         const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
         if (u < 0 || v < 0 || u >= valid.cols || v >= valid.rows) continue;
-        if (valid.at<std::uint8_t>(v, u)) observe(col, row);
+        if (observed_view->at<std::uint8_t>(v, u)) observe(col, row);
       }
     }
   } else if (!visible_rule) {
@@ -361,6 +376,8 @@ DirtMapUpdate DirtMap::add_frame(const WorldDetections& detections, const Birdse
   const size_t n_observed = touched_.size();
 
   // ---- detections ----------------------------------------------------------------------
+  // Outside the view's core a frame has no say: its detections there are dropped as well.
+  const bool detections_need_observation = params_.detections_need_observation || margin_px > 0;
   for (size_t i = 0; i < detections.size(); ++i) {
     if (!det_ok[i]) {
       ++up.detections_ignored;
@@ -374,7 +391,7 @@ DirtMapUpdate DirtMap::add_frame(const WorldDetections& detections, const Birdse
     ++up.detections_used;
     for (const auto& c : cells) {
       const int idx = c.y() * grid_.cols + c.x();
-      if (params_.detections_need_observation && observed_stamp_[idx] != stamp) continue;
+      if (detections_need_observation && observed_stamp_[idx] != stamp) continue;
       ++detections_.at<int>(c.y(), c.x());
       if (detected_stamp_[idx] != stamp && observed_stamp_[idx] != stamp) touched_.push_back(idx);
       detected_stamp_[idx] = stamp;

@@ -20,6 +20,10 @@
 // With detections_need_observation, a detection counts only in cells observed in the same
 // frame (so detections <= observations, and a footprint that pokes out of the view does not
 // raise the ratio of a cell it was never seen in).
+// With view_margin > 0 (m), a frame observes, and detects in, only the part of its view at least
+// that far inside the view's edge: along the edge the detector has no floor on one side to
+// compare a spot with, and the cells at the fringe of the path are judged on those views alone.
+// A cell there waits for a frame that sees it well inside the view (or stays undecided).
 //
 // Optional sliding history (later reference versions, for online use): with history_frames
 // N > 0, each cell keeps the last N frames in which it was observed or detected, one bit each
@@ -83,6 +87,7 @@ struct DirtMapParams {
   double dirty_ratio = 0.25;      ///< T_c: dirty when detections/observations >= it ([0, 1])
   int min_observations = 1;       ///< cells observed fewer times stay undecided (frames, >= 1)
   bool detections_need_observation = false;  ///< count detections only in cells seen this frame
+  double view_margin = 0.0;       ///< band along the view's edge not observed (m; visible_view)
   int history_frames = 0;         ///< sliding window length (frames, 0 = off, max 64)
   double history_dirty_fraction = 0.25;  ///< dirty when > this fraction of the window ([0, 1])
 
@@ -158,6 +163,7 @@ class DirtMap {
   std::vector<int> observed_stamp_;
   std::vector<int> detected_stamp_;
   std::vector<int> touched_;  ///< cell indices touched this frame (for the history)
+  cv::Mat view_core_;         ///< the valid mask shrunk by view_margin (reused between frames)
 };
 
 }  // namespace dirtflow::stages

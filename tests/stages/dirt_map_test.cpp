@@ -399,3 +399,44 @@ TEST(DirtMap, MinObservationsMustBePositive) {
   EXPECT_NE(p.validate().find("min_observations must be >= 1"), std::string::npos) << p.validate();
   EXPECT_THROW(ds::DirtMap{p}, std::invalid_argument);
 }
+
+// view_margin 0.1 m = 10 px: a cell is observed only where its centre pixel lies at least 10 px
+// inside the view (pixels 10..89; the view's cells 10..29 have centres at pixels 3, 8, ..., 98),
+// and a detection in the band is dropped even without detections_need_observation.
+TEST(DirtMap, ViewMarginLeavesTheBandAlongTheViewEdgeUnobserved) {
+  auto p = fixed_grid();
+  p.view_margin = 0.1;
+  ds::DirtMap map(p);
+  const auto up = map.add_frame({rect(1.01, 1.01, 1.04, 1.04), rect(1.41, 1.01, 1.49, 1.04)},
+                                looking_down(1.0, 1.0), all_valid());
+  ASSERT_TRUE(up.ok) << up.reason;
+  EXPECT_EQ(up.cells_observed, 16 * 16);
+  const cv::Mat& obs = map.observations();
+  for (int c = 10; c < 30; ++c) {
+    const bool core = c >= 12 && c <= 27;
+    EXPECT_EQ(obs.at<int>(20, c), core ? 1 : 0) << c;
+    EXPECT_EQ(obs.at<int>(c, 20), core ? 1 : 0) << c;
+  }
+  EXPECT_EQ(map.detections().at<int>(20, 20), 1);  // well inside
+  EXPECT_EQ(map.detections().at<int>(20, 28), 0);  // in the band
+  EXPECT_EQ(map.detections().at<int>(20, 29), 0);
+  EXPECT_EQ(cv::countNonZero(map.detections()), 1);
+
+  // The part of the view that is not floor has an edge too.
+  ds::DirtMap half(p);
+  cv::Mat valid = all_valid();
+  valid(cv::Rect(0, 0, 50, 100)).setTo(0);  // pixels 0..49 invalid: the core starts at 60
+  half.add_frame({}, looking_down(1.0, 1.0), valid);
+  EXPECT_EQ(half.observations().at<int>(20, 21), 0);  // centre pixel 58
+  EXPECT_EQ(half.observations().at<int>(20, 22), 1);  // centre pixel 63
+}
+
+TEST(DirtMap, ViewMarginIsCheckedAndNeedsTheVisibleViewRule) {
+  auto p = fixed_grid();
+  p.view_margin = -0.01;
+  EXPECT_NE(p.validate().find("view_margin must be >= 0 m"), std::string::npos) << p.validate();
+  p.view_margin = 0.05;
+  p.observations = ds::ObservationRule::floor_inliers;
+  EXPECT_NE(p.validate().find("view_margin needs observations: visible_view"), std::string::npos)
+      << p.validate();
+}

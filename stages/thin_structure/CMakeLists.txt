@@ -1,0 +1,1 @@
+dirtflow_stage(thin_structure SOURCES thin_structure.cpp)

@@ -61,6 +61,7 @@
 #include <sstream>
 #include <thread>
 
+#include "common/dirt_blob_params.h"
 #include "common/dirt_map_params.h"
 #include "common/plugin_support.h"
 #include "common/slots.h"
@@ -276,8 +277,8 @@ EvalGraph make_eval_graph(GraphConfig graph, const Registry& registry,
   node.after = threshold.after;
   node.params = Params::defaults(multi->params);
   node.params.set("dirt_thresholds", thresholds);
-  for (const char* p : {"min_area_px", "include_holes", "pixel_area_rect", "remove_lines"})
-    node.params.set(p, threshold.params.at(p));
+  for (const ParamSpec& p : dirt_blob_params()) node.params.set(p.name, threshold.params.at(p.name));
+  node.params.set("remove_lines", threshold.params.at("remove_lines"));
   for (const char* p : {"grid_origin", "grid_size", "dirty_ratio"})
     node.params.set(p, map.params.at(p));
   for (const ParamSpec& p : dirt_map_common_params())

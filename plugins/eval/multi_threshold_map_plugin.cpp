@@ -125,7 +125,7 @@ class MultiThresholdMapNode : public Node {
     for (std::size_t i = 0; i < maps_.size(); ++i) {
       stages::DirtThresholdParams tp = threshold_;
       tp.dirt_threshold = result_->dirt_thresholds[i];
-      const auto blobs = stages::find_dirt_blobs(saliency, view.valid_mask, tp, workspace_);
+      const auto blobs = stages::find_dirt_blobs(saliency, view.valid_mask, tp, workspace_, view.image);
       const auto detections = stages::to_world(blobs, view.mapping);
       const auto update =
           floor ? maps_[i]->add_frame(detections, view.mapping, view.valid_mask,

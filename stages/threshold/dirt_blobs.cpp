@@ -2,7 +2,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <array>
+#include <functional>
+#include <limits>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -15,6 +18,13 @@ std::string DirtThresholdParams::validate() const {
     err << "dirt_threshold must be in [0, 1] (got " << dirt_threshold << "); ";
   if (!(std::isfinite(min_area_px) && min_area_px >= 0.0))
     err << "min_area_px must be >= 0 (got " << min_area_px << "); ";
+  if (!(std::isfinite(min_contrast_sigma) && min_contrast_sigma >= 0.0))
+    err << "min_contrast_sigma must be >= 0 (got " << min_contrast_sigma << "); ";
+  if (contrast_gap_px < 0) err << "contrast_gap_px must be >= 0 (got " << contrast_gap_px << "); ";
+  if (contrast_ring_px < 1) err << "contrast_ring_px must be >= 1 (got " << contrast_ring_px << "); ";
+  if (contrast_top_px < 1) err << "contrast_top_px must be >= 1 (got " << contrast_top_px << "); ";
+  if (!(std::isfinite(contrast_min_std) && contrast_min_std > 0.0))
+    err << "contrast_min_std must be > 0 (got " << contrast_min_std << "); ";
   std::string s = err.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
   return s;
@@ -29,9 +39,71 @@ DirtThresholdParams DirtThresholdParams::reference() {
   return p;
 }
 
+namespace {
+
+// The visible contrast of one blob (see the header): `blob` is its mask inside `box` of the
+// view `bgr`. Returns +inf when the ring has too little valid floor to compare with. Only the
+// blob's neighbourhood is converted to Lab: a frame has tens of blobs, and the evaluation
+// thresholds each frame at many T_d.
+double visible_contrast(const cv::Mat& blob, const cv::Rect& box, const cv::Mat& bgr,
+                        const cv::Mat& valid, const DirtThresholdParams& params,
+                        DirtThresholdWorkspace& ws) {
+  const int reach = params.contrast_gap_px + params.contrast_ring_px;
+  const cv::Rect image(0, 0, bgr.cols, bgr.rows);
+  const cv::Rect roi = cv::Rect(box.x - reach, box.y - reach, box.width + 2 * reach,
+                                box.height + 2 * reach) & image;
+  ws.blob_in_roi.create(roi.size(), CV_8UC1);
+  ws.blob_in_roi.setTo(0);
+  blob.copyTo(ws.blob_in_roi(box - roi.tl()));
+  auto grow = [](const cv::Mat& in, int px, cv::Mat& out) {
+    if (px <= 0) return in.copyTo(out);
+    cv::dilate(in, out, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * px + 1, 2 * px + 1}));
+  };
+  grow(ws.blob_in_roi, params.contrast_gap_px, ws.inner);
+  grow(ws.blob_in_roi, reach, ws.outer);
+  cv::bitwise_and(ws.outer, ~ws.inner, ws.ring);
+  if (!valid.empty()) cv::bitwise_and(ws.ring, valid(roi), ws.ring);
+  if (cv::countNonZero(ws.ring) < params.contrast_ring_px)
+    return std::numeric_limits<double>::infinity();
+
+  // Lab (8-bit scale), box-smoothed so one noisy pixel is not a contrast.
+  cv::cvtColor(bgr(roi), ws.lab, cv::COLOR_BGR2Lab);
+  ws.lab.convertTo(ws.lab_float, CV_32F);
+  cv::blur(ws.lab_float, ws.lab_float, {3, 3}, {-1, -1}, cv::BORDER_REPLICATE);
+  const cv::Mat& lab = ws.lab_float;
+  cv::Scalar mean, std_dev;
+  cv::meanStdDev(lab, mean, std_dev, ws.ring);
+  std::array<float, 3> inv_std{};
+  for (int c = 0; c < 3; ++c)
+    inv_std[c] = static_cast<float>(1.0 / std::max(std_dev[c], params.contrast_min_std));
+  std::vector<float> contrasts;
+  for (int r = 0; r < roi.height; ++r) {
+    const std::uint8_t* in_blob = ws.blob_in_roi.ptr<std::uint8_t>(r);
+    const cv::Vec3f* px = lab.ptr<cv::Vec3f>(r);
+    for (int x = 0; x < roi.width; ++x) {
+      if (!in_blob[x]) continue;
+      float sum = 0.0f;
+      for (int c = 0; c < 3; ++c) {
+        const float z = (px[x][c] - static_cast<float>(mean[c])) * inv_std[c];
+        sum += z * z;
+      }
+      contrasts.push_back(std::sqrt(sum));
+    }
+  }
+  const size_t top = std::min(contrasts.size(), static_cast<size_t>(params.contrast_top_px));
+  if (top == 0) return 0.0;
+  std::partial_sort(contrasts.begin(), contrasts.begin() + static_cast<std::ptrdiff_t>(top),
+                    contrasts.end(), std::greater<float>());
+  double sum = 0.0;
+  for (size_t i = 0; i < top; ++i) sum += contrasts[i];
+  return sum / static_cast<double>(top);
+}
+
+}  // namespace
+
 std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
                                       const DirtThresholdParams& params,
-                                      DirtThresholdWorkspace& ws) {
+                                      DirtThresholdWorkspace& ws, const cv::Mat& bgr) {
   if (const std::string e = params.validate(); !e.empty())
     throw std::invalid_argument("threshold: invalid parameters: " + e);
   if (d.empty()) throw std::invalid_argument("threshold: the normalised saliency is empty");
@@ -47,6 +119,14 @@ std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
     if (valid.type() != CV_8UC1)
       throw std::invalid_argument("threshold: valid mask must be CV_8UC1 (got type " +
                                   std::to_string(valid.type()) + ")");
+  }
+
+  const bool contrast_test = params.min_contrast_sigma > 0.0;
+  if (contrast_test) {
+    if (bgr.type() != CV_8UC3 || bgr.size() != d.size())
+      throw std::invalid_argument(
+          "threshold: the visible-contrast test needs the bird's-eye colour image (CV_8UC3 of "
+          "the saliency's size)");
   }
 
   // NaN > T_d is false, so NaN never becomes dirt.
@@ -83,6 +163,9 @@ std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
     double peak = 0.0;
     cv::minMaxLoc(d(box), nullptr, &peak, nullptr, nullptr, ws.blob_mask);
     const double mean = cv::mean(d(box), ws.blob_mask)[0];
+    const double contrast =
+        contrast_test ? visible_contrast(ws.blob_mask, box, bgr, valid, params, ws) : 0.0;
+    if (contrast_test && contrast < params.min_contrast_sigma) continue;
 
     DirtBlob b;
     b.rect = cv::minAreaRect(c);
@@ -94,6 +177,7 @@ std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
     b.peak = peak;
     b.mean = mean;
     b.hole = hole;
+    b.contrast = std::isfinite(contrast) ? contrast : 0.0;
     blobs.push_back(b);
   }
   return blobs;

@@ -17,6 +17,18 @@
 //   pixel_area_rect true   grow the rectangle by 1 px in width and height so it covers the
 //                          pixel areas, not just the pixel centres (a single pixel -> 1x1 px
 //                          instead of 0x0). Reference: false (plain minAreaRect of the contour).
+//   min_contrast_sigma 0   the visible-contrast test (0 = off): a blob is kept only if some of
+//                          its pixels differ in colour from the floor around it by at least
+//                          this many of that floor's standard deviations (below).
+//
+// The visible-contrast test. The saliency is blind to amplitude: whitening makes a faint
+// blotch in the grain as salient as a sheet of paper. With the bird's-eye colour image, each
+// blob's pixels are compared, in CIE Lab (8-bit scale, 3x3 box-smoothed against sensor noise),
+// with a ring of valid floor `contrast_gap_px` to `contrast_gap_px + contrast_ring_px` outside
+// the blob: per channel, (pixel - ring mean) / max(ring std, contrast_min_std), the Euclidean
+// norm of the three, and the mean of the `contrast_top_px` largest over the blob is its
+// contrast. A blob whose ring has fewer than contrast_ring_px valid pixels is kept (nothing to
+// compare with).
 //
 // Reentrant: scratch in DirtThresholdWorkspace (one per thread).
 //
@@ -41,6 +53,11 @@ struct DirtThresholdParams {
   double min_area_px = 4.0;      ///< smallest blob kept (pixels, >= 0; 0 = keep all)
   bool include_holes = false;    ///< also return hole contours (reference behaviour: true)
   bool pixel_area_rect = true;   ///< grow rect by 1 px per side pair (reference: false)
+  double min_contrast_sigma = 0.0;  ///< visible-contrast test: floor sigmas a blob needs (0 = off)
+  int contrast_gap_px = 2;          ///< gap between the blob and its floor ring (px)
+  int contrast_ring_px = 12;        ///< width of the floor ring (px)
+  int contrast_top_px = 5;          ///< blob pixels whose contrast is averaged (the largest)
+  double contrast_min_std = 2.0;    ///< smallest floor std per Lab channel (8-bit units)
 
   /// Empty when valid, else a description of every problem.
   std::string validate() const;
@@ -54,6 +71,7 @@ struct DirtBlob {
   double area_px = 0.0;  ///< pixels of the blob (inside its contour and above T_d)
   double peak = 0.0;     ///< max D_s over the blob's pixels
   double mean = 0.0;     ///< mean D_s over the blob's pixels
+  double contrast = 0.0; ///< visible contrast in floor sigmas (0 when the test is off)
   bool hole = false;     ///< true for a hole contour (only with include_holes)
 };
 
@@ -63,13 +81,16 @@ struct DirtThresholdWorkspace {
   cv::Mat blob_mask;
   std::vector<std::vector<cv::Point>> contours;
   std::vector<cv::Vec4i> hierarchy;
+  cv::Mat lab, lab_float, inner, outer, ring, blob_in_roi;  ///< visible-contrast test
 };
 
 /// Throws std::invalid_argument on an empty or non-CV_32FC1 map, a mask of another size or
-/// type, or invalid params. NaN in D_s counts as no dirt.
+/// type, or invalid params. NaN in D_s counts as no dirt. `bgr` is the bird's-eye colour image
+/// (CV_8UC3 of the map's size) the visible-contrast test needs; it may be empty when the test
+/// is off.
 std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& normalised, const cv::Mat& valid_mask,
                                       const DirtThresholdParams& params,
-                                      DirtThresholdWorkspace& workspace);
+                                      DirtThresholdWorkspace& workspace, const cv::Mat& bgr = {});
 /// Convenience overload with a temporary workspace (allocates per call).
 std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& normalised, const cv::Mat& valid_mask,
                                       const DirtThresholdParams& params);

@@ -218,3 +218,51 @@ TEST(Threshold, ToWorld) {
   m.world_from_camera.translation().x() = std::nan("");
   EXPECT_THROW(ds::to_world(b, m), std::invalid_argument);
 }
+
+// The visible-contrast test: two blobs of equal saliency, one over a dark item on the floor and
+// one over a faint blotch of the floor's own grain (2 grey levels on grain of sigma 8). Only
+// the item is kept at 4 floor sigmas; with the test off both are.
+TEST(Threshold, VisibleContrastKeepsTheItemAndDropsTheFaintBlotch) {
+  cv::Mat grain(200, 300, CV_32F);
+  cv::RNG(3).fill(grain, cv::RNG::NORMAL, 150.0, 8.0);
+  cv::circle(grain, {80, 100}, 6, cv::Scalar(60), cv::FILLED);    // the item
+  cv::Mat blotch = cv::Mat::zeros(grain.size(), CV_32F);
+  cv::circle(blotch, {220, 100}, 10, cv::Scalar(-2), cv::FILLED);  // the blotch
+  grain += blotch;
+  cv::Mat grey, bgr;
+  grain.convertTo(grey, CV_8U);
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  cv::Mat saliency = cv::Mat::zeros(grain.size(), CV_32F);
+  cv::circle(saliency, {80, 100}, 12, cv::Scalar(0.5), cv::FILLED);
+  cv::circle(saliency, {220, 100}, 12, cv::Scalar(0.5), cv::FILLED);
+
+  ds::DirtThresholdParams p;
+  ds::DirtThresholdWorkspace ws;
+  EXPECT_EQ(ds::find_dirt_blobs(saliency, {}, p, ws, bgr).size(), 2u);
+  p.min_contrast_sigma = 4.0;
+  const auto kept = ds::find_dirt_blobs(saliency, {}, p, ws, bgr);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_NEAR(kept[0].rect.center.x, 80.0, 1.5);
+  EXPECT_GT(kept[0].contrast, 8.0);  // 90 grey levels on grain of sigma 8
+
+  // The ring lies on valid floor only: with no floor around the blob there is nothing to
+  // compare with, and the blob is kept.
+  cv::Mat valid = cv::Mat::zeros(grain.size(), CV_8UC1);
+  cv::circle(valid, {220, 100}, 13, cv::Scalar(255), cv::FILLED);
+  const auto alone = ds::find_dirt_blobs(saliency, valid, p, ws, bgr);
+  ASSERT_EQ(alone.size(), 1u);
+  EXPECT_NEAR(alone[0].rect.center.x, 220.0, 1.5);
+}
+
+TEST(Threshold, VisibleContrastNeedsTheColourImageAndValidParameters) {
+  const cv::Mat saliency(50, 50, CV_32F, cv::Scalar(0.5));
+  ds::DirtThresholdParams p;
+  p.min_contrast_sigma = 3.0;
+  ds::DirtThresholdWorkspace ws;
+  EXPECT_THROW(ds::find_dirt_blobs(saliency, {}, p, ws), std::invalid_argument);
+  p.contrast_ring_px = 0;
+  p.contrast_min_std = 0;
+  const std::string e = p.validate();
+  EXPECT_NE(e.find("contrast_ring_px must be >= 1"), std::string::npos) << e;
+  EXPECT_NE(e.find("contrast_min_std must be > 0"), std::string::npos) << e;
+}

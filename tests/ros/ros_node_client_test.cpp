@@ -235,6 +235,13 @@ TEST(RosNode, DeactivateStopsMappingAndActivateResumesIt) {
   std_srvs::Trigger off;
   ASSERT_TRUE(call("deactivate_dirt_detection", off));
   EXPECT_TRUE(off.response.success);
+  // Whatever fails below, the cases after this one get an active node again.
+  struct ActivateAtExit {
+    ~ActivateAtExit() {
+      std_srvs::Trigger on;
+      call("activate_dirt_detection", on);
+    }
+  } activate_at_exit;
   const std::uint64_t done = counter("frames_done");
   const std::uint64_t received = counter("clouds_received");
   const std::uint64_t ignored = counter("ignored_inactive");

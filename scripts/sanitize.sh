@@ -63,11 +63,15 @@ build_onetbb() {
   fi
   dpkg-source --no-check -x "$root/download"/onetbb_"${version#*:}".dsc "$root/src" >/dev/null
   echo "== building oneTBB $version with TBB_SANITIZE=thread into $prefix"
+  # A compiler cache where one is installed (the presets use it too): a rebuild is then minutes.
+  local launcher=()
+  command -v ccache >/dev/null &&
+    launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
   # TBB_STRICT off: gcc warns that TSan does not model atomic_thread_fence, which -Werror would
   # turn into an error. IPO off: the sanitizer's instrumentation stays per object.
   cmake -S "$root/src" -B "$root/build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DTBB_SANITIZE=thread -DTBB_TEST=OFF -DTBB_EXAMPLES=OFF -DTBBMALLOC_BUILD=OFF \
-    -DTBB_STRICT=OFF -DTBB_ENABLE_IPO=OFF \
+    -DTBB_STRICT=OFF -DTBB_ENABLE_IPO=OFF "${launcher[@]}" \
     -DCMAKE_INSTALL_PREFIX="$prefix" -DCMAKE_INSTALL_LIBDIR=lib >/dev/null
   cmake --build "$root/build" -j "$jobs"
   cmake --install "$root/build" >/dev/null

@@ -12,8 +12,18 @@ function(dirtflow_gtest target)
   if(target IN_LIST DIRTFLOW_SANITIZE_SUBSET)
     list(APPEND ARG_LABELS sanitize)
   endif()
-  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST
-    PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "DIRTFLOW_LOG_LEVEL=warn")
+  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST TEST_LIST ${target}_cases
+    PROPERTIES ENVIRONMENT "DIRTFLOW_LOG_LEVEL=warn")
+  # The labels are set after discovery, on the list of discovered cases: a list value passed in
+  # PROPERTIES is split again on its way into the generated set_tests_properties call, so only
+  # its first label would survive (`unit sanitize` became LABELS unit plus a property named
+  # `sanitize`). CTest includes this file after the discovery script (TEST_INCLUDE_FILES order).
+  set(labels_script ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)
+  file(WRITE ${labels_script}
+    "if(NOT \"\${${target}_cases}\" STREQUAL \"\")\n"
+    "  set_tests_properties(\${${target}_cases} PROPERTIES LABELS \"${ARG_LABELS}\")\n"
+    "endif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_script})
 endfunction()
 
 

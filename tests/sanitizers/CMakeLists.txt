@@ -11,6 +11,12 @@ endforeach()
 
 # (The fuzz replays add themselves: tests/fuzz is configured after this folder.)
 
+# The label reaches the subset's gtest cases (set after discovery, see dirtflow_gtest).
+add_test(NAME sanitize_label_reaches_gtest_cases
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/label_reaches_gtest_cases.sh ${CMAKE_CTEST_COMMAND}
+          ${PROJECT_BINARY_DIR})
+set_tests_properties(sanitize_label_reaches_gtest_cases PROPERTIES LABELS "unit;sanitize" TIMEOUT 120)
+
 # `tsan`: the engine, the plugins graphs/ipa2013.yaml and graphs/default.yaml name, eval, and
 # runner_test.
 add_custom_target(dirtflow_tsan_targets)

@@ -52,4 +52,24 @@ if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=thread")
   add_test(NAME tsan_runner_test COMMAND runner_test)
   set_tests_properties(tsan_runner_test PROPERTIES LABELS tsan TIMEOUT 900
     ENVIRONMENT "${dirtflow_tsan_env}")
+
+  # The OpenCV and GDAL reports of the eval, made by OpenCV alone (opencv_tsan_probe.cpp): each
+  # appears without tsan.supp, and tsan.supp silences it.
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+  add_executable(opencv_tsan_probe opencv_tsan_probe.cpp)
+  target_link_libraries(opencv_tsan_probe PRIVATE opencv_core opencv_imgcodecs Threads::Threads)
+  add_dependencies(dirtflow_tsan_targets opencv_tsan_probe)
+  function(dirtflow_tsan_probe probe report)
+    add_test(NAME tsan_probe_${probe}_reports_without_suppressions
+      COMMAND opencv_tsan_probe ${probe})
+    set_tests_properties(tsan_probe_${probe}_reports_without_suppressions PROPERTIES LABELS tsan
+      TIMEOUT 120 ENVIRONMENT "TSAN_OPTIONS=second_deadlock_stack=1;LD_LIBRARY_PATH=${dirtflow_tbb_libdir}"
+      PASS_REGULAR_EXPRESSION "${report}")
+    # A report makes the probe exit 66 (and prints "ThreadSanitizer"): passing means none is left.
+    add_test(NAME tsan_probe_${probe}_suppressed COMMAND opencv_tsan_probe ${probe})
+    set_tests_properties(tsan_probe_${probe}_suppressed PROPERTIES LABELS tsan TIMEOUT 120
+      ENVIRONMENT "${dirtflow_tsan_env}" FAIL_REGULAR_EXPRESSION "ThreadSanitizer")
+  endfunction()
+  dirtflow_tsan_probe(codecs "lock-order-inversion.*in CPLAcquireMutex")
+  dirtflow_tsan_probe(lazy-matop "data race.*#0 cv::Mat::operator=\\(cv::MatExpr const&\\)")
 endif()

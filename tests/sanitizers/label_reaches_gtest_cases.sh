@@ -7,17 +7,17 @@ set -euo pipefail
 ctest=$1 build=$2
 listing=$("$ctest" --test-dir "$build" -N -L sanitize)
 fail=0
-# One case of a subset program in each part: the engine (runner, graph loader), the command line,
-# an io reader, and a fuzz replay.
-for name in RunnerTest. GraphTest. CliTest. IoSequence. fuzz_replay.; do
+# One case of a subset program in each part: the engine (runner, graph loader, plugin loader), an
+# io reader, and a fuzz replay.
+for name in RunnerTest. GraphTest. PluginLoader. IoSequence. fuzz_replay.; do
   if ! grep -q "Test *#[0-9]*: ${name}" <<<"$listing"; then
     echo "FAIL: no '${name}*' test carries the label sanitize" >&2
     fail=1
   fi
 done
-# eval_test is outside the subset: none of its cases may carry the label.
-if grep -q "Test *#[0-9]*: EvalCommand\." <<<"$listing"; then
-  echo "FAIL: EvalCommand.* (eval_test, outside the subset) carries the label sanitize" >&2
+# cli_test is outside the subset: none of its cases may carry the label.
+if grep -q "Test *#[0-9]*: CliTest\." <<<"$listing"; then
+  echo "FAIL: CliTest.* (cli_test, outside the subset) carries the label sanitize" >&2
   fail=1
 fi
 tail -n 1 <<<"$listing"

@@ -36,6 +36,10 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
 jobs=${JOBS:-$(nproc)}
 supp=$here/tests/sanitizers
+# The asan-ubsan and tsan presets compile through ccache; without it installed, configure without.
+preset_launcher=()
+command -v ccache >/dev/null ||
+  preset_launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER= -DCMAKE_C_COMPILER_LAUNCHER=)
 
 build_onetbb() {
   local root=$here/build-tsan/onetbb
@@ -84,7 +88,7 @@ build_tsan() {
   build_onetbb
   if [ ! -f build-tsan/build.ninja ]; then
     echo "== configuring build-tsan (preset tsan)"
-    cmake --preset tsan >/dev/null
+    cmake --preset tsan "${preset_launcher[@]}" >/dev/null
   fi
   echo "== building ${tsan_targets[*]} in build-tsan"
   cmake --build build-tsan -j "$jobs" --target "${tsan_targets[@]}"
@@ -101,7 +105,7 @@ case "$mode" in
   asan)
     if [ ! -f build-asan/build.ninja ]; then
       echo "== configuring build-asan (preset asan-ubsan)"
-      cmake --preset asan-ubsan >/dev/null
+      cmake --preset asan-ubsan "${preset_launcher[@]}" >/dev/null
     fi
     echo "== building the sanitize subset in build-asan"
     cmake --build build-asan -j "$jobs" --target dirtflow_sanitize_targets

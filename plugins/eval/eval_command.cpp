@@ -38,6 +38,7 @@
 #include <dirtflow/runner.h>
 
 #include <CLI/CLI.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include <elf.h>
@@ -1178,9 +1179,20 @@ int run_eval(CommandContext& ctx) {
       }
     }
   };
+  const int workers = std::min<int>(jobs, int(scene_units.size()));
+  // OpenCV's thread pool is process-wide and cv::setNumThreads re-creates it (its TBB back end
+  // terminates the global arena). Each runner switches it off while it runs and the last one to
+  // end switches it back on, so with scenes side by side a worker between two scenes (making
+  // the next synthetic scene, scoring the last) could use the pool while the other worker's next
+  // runner tears it down (ThreadSanitizer: oneTBB's arena freed under cv::setNumThreads while
+  // another thread read it). With more than one worker the pool stays off until all have ended;
+  // the runners then leave it alone.
+  const int opencv_threads = cv::getNumThreads();
+  if (workers > 1) cv::setNumThreads(0);
   std::vector<std::thread> pool;
-  for (int i = 0; i < std::min<int>(jobs, int(scene_units.size())); ++i) pool.emplace_back(worker);
+  for (int i = 0; i < workers; ++i) pool.emplace_back(worker);
   for (auto& th : pool) th.join();
+  if (workers > 1) cv::setNumThreads(opencv_threads);
   progress.finish();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -25,10 +25,10 @@ namespace {
 // OpenCV's thread count is process-wide and cv::setNumThreads is not safe to call from two
 // threads at once (its TBB back end re-creates a global arena): several runners may run at
 // the same time (dirtflow eval runs scenes side by side), so the first one to start switches
-// OpenCV's pool off and the last one to end restores what it was, under one lock. A pool that
-// is already off (one thread: a caller that runs several runners switched it off for all of
-// them, as dirtflow eval does) is left alone: switching it back on between two runners would
-// re-create the arena while the caller's other threads may be using it.
+// OpenCV's pool off and the last one to end restores what it was, under one lock. A pool of one
+// thread (a caller that runs several runners set it so for all of them, as dirtflow eval does)
+// is left alone: switching it back on between two runners would re-create the arena while the
+// caller's other threads may be using it.
 class OpenCvThreadsOff {
  public:
   OpenCvThreadsOff() {

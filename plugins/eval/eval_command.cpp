@@ -1185,10 +1185,12 @@ int run_eval(CommandContext& ctx) {
   // end switches it back on, so with scenes side by side a worker between two scenes (making
   // the next synthetic scene, scoring the last) could use the pool while the other worker's next
   // runner tears it down (ThreadSanitizer: oneTBB's arena freed under cv::setNumThreads while
-  // another thread read it). With more than one worker the pool stays off until all have ended;
-  // the runners then leave it alone.
+  // another thread read it). With more than one worker the pool stays at one thread (OpenCV's
+  // loops then run on the calling thread) until all have ended; the runners then leave it alone.
+  // One, not 0: after cv::setNumThreads(0) cv::getNumThreads() still answers the core count, so
+  // a runner could not tell the pool is off.
   const int opencv_threads = cv::getNumThreads();
-  if (workers > 1) cv::setNumThreads(0);
+  if (workers > 1) cv::setNumThreads(1);
   std::vector<std::thread> pool;
   for (int i = 0; i < workers; ++i) pool.emplace_back(worker);
   for (auto& th : pool) th.join();

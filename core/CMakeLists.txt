@@ -28,6 +28,7 @@ set(core_sources
   src/graph_values.cpp
   src/graph_keys.cpp
   src/graph_checks.cpp
+  src/graph_edit.cpp
   src/output_lock.cpp
   src/runner.cpp
   src/frame_tee.cpp)

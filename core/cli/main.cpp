@@ -10,6 +10,7 @@
 // Exit codes: 0 success, 1 runtime failure, 2 usage or configuration error.
 #include <dirtflow/atomic_file.h>
 #include <dirtflow/graph.h>
+#include <dirtflow/graph_edit.h>
 #include <dirtflow/log.h>
 #include <dirtflow/output_lock.h>
 #include <dirtflow/param_table.h>
@@ -134,9 +135,10 @@ GraphConfig load_for_cli(const std::string& graph_file, PluginLoader& loader,
   const std::vector<ParamOverride> overrides = parse_overrides(sets);
   if (input.empty()) return load_graph_file(graph_file, loader, overrides);
   // `--set source.*` are for the reader --input picks, not for the graph's own source.
-  GraphConfig graph = load_graph_file(graph_file, loader, without_source_overrides(overrides));
-  replace_source_for_input(graph, loader.registry(), input, overrides);
-  return graph;
+  GraphEdit edit(load_graph_file(graph_file, loader, without_source_overrides(overrides)),
+                 loader.registry());
+  edit.replace_source_for_input(input, overrides);
+  return edit.finish();
 }
 
 // ---------------------------------------------------------------------------
@@ -240,12 +242,18 @@ int lock_output_folder(const fs::path& out, std::optional<OutputFolderLock>& loc
   }
 }
 
-// Sets an input list entry's extra source parameters the source declares.
-void apply_entry_params(GraphConfig& graph, const InputEntry& entry) {
-  for (const auto& [name, text] : entry.source_params) {
-    for (const auto& spec : graph.source.spec->params)
-      if (spec.name == name) graph.source.params.set(name, parse_param_value(spec, text));
-  }
+// The graph for one input list entry: its path read by the source that accepts it, the
+// command line's `--set source.*` on top, then the entry's own source parameters that this
+// source declares (an index names some for one reader only); validated as a graph file is.
+GraphConfig graph_for_entry(const GraphConfig& base, const Registry& registry,
+                            const InputEntry& entry, const std::vector<ParamOverride>& overrides) {
+  GraphEdit edit(base, registry);
+  edit.replace_source_for_input(entry.path, overrides);
+  const SourceLocation where{"scene '" + entry.name + "' (" + entry.path.string() + ")", 0, 0};
+  for (const auto& [name, text] : entry.source_params)
+    if (find_param(edit.graph().source.spec->params, name))
+      edit.set_param(kSourceNodeName, name, text, where);
+  return edit.finish();
 }
 
 int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
@@ -314,11 +322,9 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
       std::cerr << "dirtflow: scene " << name << " appears " << use << " times; this one (" << entry.path.string()
                 << ") writes to " << (out_root / folder).string() << "\n";
     std::cerr << "dirtflow: scene " << entry.name << " (" << entry.path.string() << ")\n";
-    GraphConfig graph = base;
+    GraphConfig graph;
     try {
-      replace_source_for_input(graph, loader.registry(), entry.path, parse_overrides(cmd.sets));
-      apply_entry_params(graph, entry);
-      validate_graph(graph, loader.registry());  // the entry's parameters, as a graph's would be
+      graph = graph_for_entry(base, loader.registry(), entry, parse_overrides(cmd.sets));
     } catch (const ConfigError& e) {
       print_config_error(e);
       ++failed;

@@ -96,13 +96,27 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
-/// " (did you mean 'x'?)" or "".
-std::string suggestion(const std::string& word, const std::vector<std::string>& candidates) {
+}  // namespace
+
+std::string graph_internal::suggestion(const std::string& word,
+                                       const std::vector<std::string>& candidates) {
   const std::string best = did_you_mean(word, candidates);
   return best.empty() ? std::string() : " (did you mean '" + best + "'?)";
 }
 
-}  // namespace
+std::string graph_internal::unknown_param_message(const std::string& label, const PluginSpec& spec,
+                                                  const std::string& name) {
+  for (const auto& [retired, now] : spec.retired_params)
+    if (retired == name)
+      return label + ": parameter '" + name + "' of plugin '" + spec.name + "' was removed: " + now;
+  std::vector<std::string> known;
+  for (const auto& p : spec.params) known.push_back(p.name);
+  std::string msg = label + ": unknown parameter '" + name + "'";
+  std::string s = suggestion(name, known);
+  if (!s.empty()) return msg + s;
+  if (known.empty()) return msg + "; plugin '" + spec.name + "' has no parameters";
+  return msg + "; plugin '" + spec.name + "' has: " + join(known);
+}
 
 ConfigError::ConfigError(std::vector<Diagnostic> diagnostics)
     : std::runtime_error(join_diagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
@@ -513,30 +527,15 @@ class GraphReader {
       if (n.has_name) names.push_back(n.name);
     return names;
   }
-  const ParamSpec* find_param(const PluginSpec& spec, const std::string& name) {
-    for (const auto& p : spec.params)
-      if (p.name == name) return &p;
-    return nullptr;
-  }
   std::string unknown_param(const RawNode& n, const std::string& name) {
-    for (const auto& [retired, now] : n.spec->retired_params)
-      if (retired == name)
-        return n.label() + ": parameter '" + name + "' of plugin '" + n.plugin +
-               "' was removed: " + now;
-    std::vector<std::string> known;
-    for (const auto& p : n.spec->params) known.push_back(p.name);
-    std::string msg = n.label() + ": unknown parameter '" + name + "'";
-    std::string s = suggestion(name, known);
-    if (!s.empty()) return msg + s;
-    if (known.empty()) return msg + "; plugin '" + n.plugin + "' has no parameters";
-    return msg + "; plugin '" + n.plugin + "' has: " + join(known);
+    return unknown_param_message(n.label(), *n.spec, name);
   }
 
   void read_params_of(RawNode& n) {
     n.values = Params::defaults(n.spec->params);
     if (n.params.IsDefined() && n.params.IsMap()) {
       for (const auto& e : entries(n.params, n.label() + " params")) {
-        const ParamSpec* p = find_param(*n.spec, e.key);
+        const ParamSpec* p = find_param(n.spec->params, e.key);
         if (!p) {
           error(at(e.key_node), unknown_param(n, e.key));
           n.params_ok = false;
@@ -562,7 +561,7 @@ class GraphReader {
       return;
     }
     if (!n->spec) return;  // its unknown plugin is reported already
-    const ParamSpec* p = find_param(*n->spec, o.param);
+    const ParamSpec* p = find_param(n->spec->params, o.param);
     if (!p) {
       error(where, unknown_param(*n, o.param));
       return;
@@ -876,101 +875,6 @@ void validate_graph(GraphConfig& graph, const Registry& registry) {
     check_slots(graph.source, graph.nodes, registry, errors);
   }
   if (!errors.empty()) throw ConfigError(std::move(errors));
-}
-
-void replace_source_for_input(GraphConfig& graph, const Registry& registry, const fs::path& input,
-                              const std::vector<ParamOverride>& overrides) {
-  const SourceLocation where{"--input '" + input.string() + "'", 0, 0};
-  std::vector<std::string> sources;
-  const PluginSpec* chosen = nullptr;
-  for (const PluginSpec* spec : registry.all()) {
-    if (spec->kind != PluginKind::kSource) continue;
-    sources.push_back(spec->name);
-    if (chosen || !spec->accepts_input) continue;
-    try {
-      if (spec->accepts_input(input)) chosen = spec;
-    } catch (const std::exception&) {
-      // A source that cannot even inspect the path does not read it.
-    }
-  }
-  if (!chosen) {
-    // What the path is, so that a typo or a folder of the wrong kind is told from a missing plugin.
-    std::error_code ec;
-    const fs::file_status status = fs::status(input, ec);
-    std::string what;
-    if (!fs::exists(status))
-      what = " (it does not exist)";
-    else if (fs::is_directory(status))
-      what = " (a folder without rgb.txt, so no sequence folder)";
-    throw ConfigError({Diagnostic{where, "no source plugin reads '" + input.string() + "'" + what +
-                                             "; sources: " +
-                                             (sources.empty() ? std::string("none loaded") : join(sources))}});
-  }
-  const ParamSpec* input_spec = nullptr;
-  for (const auto& p : chosen->params)
-    if (p.name == chosen->input_param) input_spec = &p;
-  if (!input_spec || (input_spec->type != ParamType::kString && input_spec->type != ParamType::kEnum)) {
-    throw ConfigError({Diagnostic{where, "source plugin '" + chosen->name + "' accepts '" + input.string() +
-                                             "' but declares no string parameter '" +
-                                             chosen->input_param + "'"}});
-  }
-
-  NodeConfig source;
-  source.name = kSourceNodeName;
-  source.plugin = chosen->name;
-  source.spec = chosen;
-  // The same plugin keeps the graph's settings; another starts from its defaults. Either
-  // way the `--set source.*` overrides go on top.
-  source.params = graph.source.plugin == chosen->name ? graph.source.params : Params::defaults(chosen->params);
-  source.where = where;
-  std::vector<Diagnostic> errors;
-  {
-    // The command line's `--set source.*` are meant for whatever reads the input, so they
-    // follow it (or fail) whichever plugin that is.
-    std::vector<std::string> names;
-    for (const auto& p : chosen->params) names.push_back(p.name);
-    for (const auto& o : overrides) {
-      if (o.node != kSourceNodeName || o.param == chosen->input_param) continue;
-      const SourceLocation at{"--set '" + o.text + "'", 0, 0};
-      const ParamSpec* spec = nullptr;
-      for (const auto& p : chosen->params)
-        if (p.name == o.param) spec = &p;
-      if (!spec) {
-        const std::string near = did_you_mean(o.param, names);
-        errors.push_back({at, "source plugin '" + chosen->name + "' (chosen for --input '" +
-                                  input.string() + "') has no parameter '" + o.param + "'" +
-                                  (near.empty() ? "" : " (did you mean '" + near + "'?)") +
-                                  "; parameters: " + (names.empty() ? "none" : join(names))});
-        continue;
-      }
-      try {
-        source.params.set(spec->name, parse_param_value(*spec, o.value));
-      } catch (const std::invalid_argument& e) {
-        errors.push_back({at, "source '" + chosen->name + "': " + e.what()});
-      }
-    }
-  }
-  source.params.set(chosen->input_param, input.string());
-  if (std::string why = input_spec->check(source.params.at(chosen->input_param)); !why.empty())
-    errors.push_back({where, "source '" + chosen->name + "': parameter '" + chosen->input_param + "': " + why});
-  // Then the graph with this source goes through the checks a graph file gets: the source
-  // plugin's own rules (a bag without a cloud topic), the slots it writes, the run-scoped
-  // values it publishes.
-  GraphConfig with_input = graph;
-  with_input.source = std::move(source);
-  if (errors.empty()) {
-    try {
-      validate_graph(with_input, registry);
-    } catch (const ConfigError& e) {
-      for (Diagnostic d : e.diagnostics()) {
-        if (d.where.file != where.file)  // about another node: say which source made it so
-          d.message += " (with source '" + chosen->name + "' chosen for --input)";
-        errors.push_back(std::move(d));
-      }
-    }
-  }
-  if (!errors.empty()) throw ConfigError(std::move(errors));
-  graph = std::move(with_input);
 }
 
 }  // namespace dirtflow

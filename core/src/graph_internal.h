@@ -17,6 +17,12 @@ namespace dirtflow::graph_internal {
 
 /// The items with `separator` between them ("a, b, c").
 std::string join(const std::vector<std::string>& items, const char* separator = ", ");
+/// " (did you mean 'x'?)" or "".
+std::string suggestion(const std::string& word, const std::vector<std::string>& candidates);
+/// "<label>: unknown parameter 'x' (did you mean 'y'?)" and what the plugin has, or the sentence
+/// saying where a retired parameter's fact lives now. For the reader and for GraphEdit.
+std::string unknown_param_message(const std::string& label, const PluginSpec& spec,
+                                  const std::string& name);
 
 // ---- YAML values (graph_values.cpp) ----
 

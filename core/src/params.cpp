@@ -233,6 +233,12 @@ double Params::get_double(const std::string& name) const {
   throw ParamError("parameter '" + name + "' is not a number");
 }
 
+const ParamSpec* find_param(const ParamSchema& schema, const std::string& name) {
+  for (const ParamSpec& spec : schema)
+    if (spec.name == name) return &spec;
+  return nullptr;
+}
+
 Params Params::defaults(const ParamSchema& schema) {
   Params p;
   for (const auto& spec : schema)

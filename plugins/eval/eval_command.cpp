@@ -1,4 +1,4 @@
-// `dirtflow eval`: the paper's test framework (shared/spec/algorithm.md section 7).
+// `dirtflow eval`: the paper's test framework (docs/algorithm.md section 7).
 //
 //   dirtflow eval [--graph graphs/default.yaml] [--compare g1.yaml g2.yaml ...]
 //                 (--input index|folder|bag ... | --synthetic [--floors a,b] [--groups x,y]
@@ -32,6 +32,7 @@
 // shards without eval_shard.json runs it again.
 #include <dirtflow/frame_tee.h>
 #include <dirtflow/graph.h>
+#include <dirtflow/graph_edit.h>
 #include <dirtflow/log.h>
 #include <dirtflow/output_lock.h>
 #include <dirtflow/plugin_loader.h>
@@ -238,31 +239,14 @@ nlohmann::json build_ids() {
   return ids;
 }
 
-const ParamSpec* find_param(const PluginSpec& spec, const std::string& name) {
-  for (const auto& p : spec.params)
-    if (p.name == name) return &p;
-  return nullptr;
-}
-
-// The graph with its threshold and map replaced by one multi_threshold_map node.
+// The graph with its threshold and map replaced by one multi_threshold_map node, its sinks
+// dropped; validated like a graph file (the new node's parameters and slots, what the kept
+// nodes still need).
 EvalGraph make_eval_graph(GraphConfig graph, const Registry& registry,
                           std::vector<double> thresholds, std::optional<double> fixed_arg) {
-  const PluginSpec* multi = registry.find("multi_threshold_map");
-  if (!multi) throw std::runtime_error("plugin multi_threshold_map not registered");
-  auto find = [&](const std::string& plugin) -> const NodeConfig* {
-    const NodeConfig* found = nullptr;
-    for (const auto& n : graph.nodes)
-      if (n.plugin == plugin) {
-        if (found)
-          throw std::invalid_argument("graph " + graph.name + " has two " + plugin + " nodes (" +
-                                      found->name + ", " + n.name + "); eval needs exactly one");
-        found = &n;
-      }
-    if (!found) throw std::invalid_argument("graph " + graph.name + " has no " + plugin + " node");
-    return found;
-  };
-  const NodeConfig threshold = *find("dirt_threshold");
-  const NodeConfig map = *find("dirt_map");
+  GraphEdit edit(std::move(graph), registry);
+  const NodeConfig threshold = edit.only_node_of_plugin("dirt_threshold");
+  const NodeConfig map = edit.only_node_of_plugin("dirt_map");
   // The fixed T_d: --fixed-threshold, else the graph's own (0.15 in the reference graphs).
   const double fixed = fixed_arg ? *fixed_arg : threshold.params.get_double("dirt_threshold");
   if (std::none_of(thresholds.begin(), thresholds.end(),
@@ -270,13 +254,9 @@ EvalGraph make_eval_graph(GraphConfig graph, const Registry& registry,
     thresholds.push_back(fixed);
   std::sort(thresholds.begin(), thresholds.end());
 
-  NodeConfig node;
-  node.name = map.name;  // keeps the name people know from the graph
-  node.plugin = multi->name;
-  node.spec = multi;
+  NodeConfig node = edit.new_node(map.name, "multi_threshold_map");  // the name people know
   node.where = map.where;
   node.after = threshold.after;
-  node.params = Params::defaults(multi->params);
   node.params.set("dirt_thresholds", thresholds);
   for (const ParamSpec& p : dirt_blob_params()) node.params.set(p.name, threshold.params.at(p.name));
   node.params.set("remove_lines", threshold.params.at("remove_lines"));
@@ -284,95 +264,55 @@ EvalGraph make_eval_graph(GraphConfig graph, const Registry& registry,
     node.params.set(p, map.params.at(p));
   for (const ParamSpec& p : dirt_map_common_params())
     node.params.set(p.name, map.params.at(p.name));
-
-  // Keep every node that is neither the threshold, the map, a sink, nor downstream of them.
-  std::vector<std::string> dropped{threshold.name, map.name};
-  std::vector<NodeConfig> nodes;
-  bool inserted = false;
-  for (const auto& n : graph.nodes) {
-    if (n.name == threshold.name) {
-      nodes.push_back(node);  // topological: its inputs are the threshold's
-      inserted = true;
-      continue;
-    }
-    if (n.name == map.name || n.is_sink) {
-      dropped.push_back(n.name);
-      continue;
-    }
-    const bool downstream = std::any_of(n.after.begin(), n.after.end(), [&](const std::string& a) {
-      return std::find(dropped.begin(), dropped.end(), a) != dropped.end();
-    });
-    if (downstream) {
-      dropped.push_back(n.name);
-      continue;
-    }
-    nodes.push_back(n);
-  }
-  if (!inserted) throw std::logic_error("threshold node vanished");
-  graph.nodes = std::move(nodes);
-  // The rewritten graph is checked as a graph file would be: the new node's parameters and
-  // slots, and what the kept nodes still need.
-  validate_graph(graph, registry);
+  // It reads what the threshold read: it takes the threshold's place, and everything after the
+  // threshold and the map (the map writers, the sinks) goes.
+  edit.remove_sinks();
+  edit.replace_nodes({threshold.name, map.name}, std::move(node));
 
   EvalGraph out;
-  out.eval.graph = graph.name;
+  out.config = edit.finish();
+  out.eval.graph = out.config.name;
   out.eval.dirt_thresholds = thresholds;
   out.eval.params.fixed_dirt_threshold = fixed;
   out.eval.params.cell_threshold =
       std::clamp(int(std::lround(map.params.get_double("dirty_ratio") * 100)), 1, 100);
   out.raster = map.params.get_string("footprint") == "cross" ? stages::LabelRaster::ipa_cross
                                                               : stages::LabelRaster::filled;
-  out.config = std::move(graph);
   return out;
 }
 
-void set_source_param(GraphConfig& graph, const std::string& name, const std::string& text) {
-  const ParamSpec* spec = find_param(*graph.source.spec, name);
-  if (!spec) throw std::invalid_argument("source " + graph.source.plugin + " has no parameter " + name);
-  graph.source.params.set(name, parse_param_value(*spec, text));
-}
-
-void set_node_param(GraphConfig& graph, const std::string& node, const std::string& name,
-                    ParamValue value) {
-  for (auto& n : graph.nodes)
-    if (n.name == node) n.params.set(name, std::move(value));
-}
-
-// The graph for one scene: the source replaced, the index grid as fallback.
+// The graph for one scene: the source replaced, the index grid as fallback; validated as a
+// graph file is.
 GraphConfig graph_for(const EvalGraph& g, const SceneJob& job, const Registry& registry) {
-  GraphConfig graph = g.config;
+  GraphEdit edit(g.config, registry);
+  const SourceLocation where{"scene '" + job.name + "'", 0, 0};
   if (job.synthetic) {
-    if (graph.source.plugin != "synthetic_scene") {
-      const PluginSpec* synth = registry.find("synthetic_scene");
-      if (!synth) throw std::runtime_error("plugin synthetic_scene not loaded");
-      graph.source.plugin = synth->name;
-      graph.source.spec = synth;
-      graph.source.params = Params::defaults(synth->params);
-    }
+    edit.use_source("synthetic_scene", where);
+    auto set_source = [&](const std::string& name, const std::string& text) {
+      edit.set_param(kSourceNodeName, name, text, where);
+    };
     if (job.photo) {
-      set_source_param(graph, "floor", stages::to_string(job.photo->material));
-      set_source_param(graph, "floor_image_path", job.photo->image.string());
-      set_source_param(graph, "floor_image_tile_m", std::to_string(job.photo->width_m));
+      set_source("floor", stages::to_string(job.photo->material));
+      set_source("floor_image_path", job.photo->image.string());
+      set_source("floor_image_tile_m", std::to_string(job.photo->width_m));
     } else {
-      set_source_param(graph, "floor", job.floor);
+      set_source("floor", job.floor);
     }
-    set_source_param(graph, "dirt", job.dirt);
-    set_source_param(graph, "seed", std::to_string(job.seed));
-    if (job.frames > 0) set_source_param(graph, "frame_count", std::to_string(job.frames));
+    set_source("dirt", job.dirt);
+    set_source("seed", std::to_string(job.seed));
+    if (job.frames > 0) set_source("frame_count", std::to_string(job.frames));
   } else {
-    replace_source_for_input(graph, registry, job.path, g.overrides);
+    edit.replace_source_for_input(job.path, g.overrides);
     if (job.entry) {
       const stages::GridSpec grid = stages::grid_for_index_entry(*job.entry);
-      for (auto& n : graph.nodes)
-        if (n.plugin == "multi_threshold_map") {
-          n.params.set("fallback_grid_origin", std::vector<double>{grid.origin.x(), grid.origin.y()});
-          n.params.set("fallback_grid_size", std::vector<std::int64_t>{grid.cols, grid.rows});
-        }
+      for (const std::string& name : edit.nodes_of_plugin("multi_threshold_map")) {
+        edit.set_value(name, "fallback_grid_origin",
+                       std::vector<double>{grid.origin.x(), grid.origin.y()});
+        edit.set_value(name, "fallback_grid_size", std::vector<std::int64_t>{grid.cols, grid.rows});
+      }
     }
   }
-  (void)set_node_param;
-  validate_graph(graph, registry);  // the scene's source and grid, checked as a graph file's
-  return graph;
+  return edit.finish();
 }
 
 std::string join(const std::vector<std::string>& v, const std::string& sep) {
@@ -981,9 +921,9 @@ int run_eval(CommandContext& ctx) {
       const PluginSpec* synth = registry.find("synthetic_scene");
       if (!synth) throw std::invalid_argument("plugin synthetic_scene not loaded");
       std::vector<std::string> floors = split_list(floors_text), groups = split_list(groups_text);
-      auto choices = [&](const std::string& name) { return find_param(*synth, name)->choices; };
+      auto choices = [&](const std::string& name) { return find_param(synth->params, name)->choices; };
       if (groups.empty()) groups = choices("dirt");
-      for (const auto& d : groups) parse_param_value(*find_param(*synth, "dirt"), d);
+      for (const auto& d : groups) parse_param_value(*find_param(synth->params, "dirt"), d);
       // One scene per (floor, group, seed): a procedural floor or a photographic texture.
       std::vector<std::optional<stages::PhotoFloor>> photos;
       std::vector<std::string> floor_names;
@@ -999,7 +939,7 @@ int run_eval(CommandContext& ctx) {
         if (photos.empty()) throw std::invalid_argument("--photo-floors " + photo_set + ": no texture matches");
       } else {
         if (floors.empty()) floors = choices("floor");
-        for (const auto& f : floors) parse_param_value(*find_param(*synth, "floor"), f);
+        for (const auto& f : floors) parse_param_value(*find_param(synth->params, "floor"), f);
         floor_names = floors;
         photos.resize(floors.size());
       }
@@ -1041,26 +981,51 @@ int run_eval(CommandContext& ctx) {
     for (const auto& s : sets) overrides.push_back(parse_override(s));
     std::size_t combos = 1;
     for (const auto& sw : sweeps) combos *= sw.values.size();
+    // Every problem once. An error about a swept value names the --sweep it came from; one
+    // that the variant's values caused elsewhere (a slot no node writes any more) names them.
+    auto report = [&](const ConfigError& e,
+                      const std::vector<std::pair<std::string, std::string>>& swept,
+                      const std::string& values) {
+      for (Diagnostic d : e.diagnostics()) {
+        bool at_sweep = false;
+        for (const auto& [text, arg] : swept)
+          if (d.where.file == "--set '" + text + "'") {
+            d.where.file = "--sweep '" + arg + "' (value " + text.substr(text.find('=') + 1) + ")";
+            at_sweep = true;
+          }
+        if (!at_sweep && !values.empty()) d.message += " (in the variant " + values + ")";
+        if (std::find(diagnostics.begin(), diagnostics.end(), d.str()) == diagnostics.end())
+          diagnostics.push_back(d.str());
+      }
+    };
     for (const auto& file : graph_files) {
       graph_hashes.push_back({{"file", file}, {"hash", file_hash(file)}});
+      // With --input the source is replaced per scene and takes the `source.*` overrides then.
+      std::optional<GraphConfig> loaded;
+      try {
+        loaded = load_graph_file(file, ctx.loader,
+                                 synthetic ? overrides : without_source_overrides(overrides));
+      } catch (const ConfigError& e) {
+        report(e, {}, "");
+        continue;
+      }
       for (std::size_t c = 0; c < combos; ++c) {
         std::vector<ParamOverride> variant = overrides;
         std::vector<std::pair<std::string, std::string>> swept;  // (override text, its --sweep)
         std::string suffix;
+        GraphEdit edit(*loaded, registry);
         for (std::size_t i = 0, rest = c, span = combos; i < sweeps.size(); ++i) {
           span /= sweeps[i].values.size();  // the first sweep varies slowest
           const std::string text = sweeps[i].key + "=" + sweeps[i].values[rest / span];
           rest %= span;
           variant.push_back(parse_override(text));
+          if (synthetic || variant.back().node != kSourceNodeName) edit.apply(variant.back());
           swept.emplace_back(text, sweeps[i].arg);
           suffix += (suffix.empty() ? "" : ",") + text;
         }
         try {
-          // With --input the source is replaced per scene and takes the `source.*` overrides then.
-          EvalGraph g = make_eval_graph(
-              load_graph_file(file, ctx.loader,
-                              synthetic ? variant : without_source_overrides(variant)),
-              registry, thresholds, fixed == -1 ? std::nullopt : std::optional<double>(fixed));
+          EvalGraph g = make_eval_graph(edit.finish(), registry, thresholds,
+                                        fixed == -1 ? std::nullopt : std::optional<double>(fixed));
           if (!suffix.empty()) g.eval.graph += "[" + suffix + "]";
           g.overrides = variant;
           nlohmann::json v{
@@ -1069,15 +1034,7 @@ int run_eval(CommandContext& ctx) {
           variants.push_back(std::move(v));
           graphs.push_back(std::move(g));
         } catch (const ConfigError& e) {
-          for (Diagnostic d : e.diagnostics()) {
-            // An error about a swept value names the --sweep it came from.
-            for (const auto& [text, arg] : swept)
-              if (d.where.file == "--set '" + text + "'")
-                d.where.file =
-                    "--sweep '" + arg + "' (value " + text.substr(text.find('=') + 1) + ")";
-            if (std::find(diagnostics.begin(), diagnostics.end(), d.str()) == diagnostics.end())
-              diagnostics.push_back(d.str());
-          }
+          report(e, swept, suffix);
         }
       }
     }

@@ -78,8 +78,8 @@ int run_synth(CommandContext& ctx) {
   const ParamSchema schema = synth_param_schema();
   Params params = Params::defaults(schema);
   auto set_param = [&](const std::string& name, const std::string& text) {
-    for (const auto& spec : schema)
-      if (spec.name == name) return params.set(name, parse_param_value(spec, text));
+    if (const ParamSpec* spec = find_param(schema, name))
+      return params.set(name, parse_param_value(*spec, text));
     const std::vector<std::string> names = [&] {
       std::vector<std::string> n;
       for (const auto& s : schema) n.push_back(s.name);

@@ -2,6 +2,7 @@
 // text and line:col), overrides, defaults of `after`, --input source replacement,
 // and a valid graph with a fan-out and a join.
 #include <dirtflow/graph.h>
+#include <dirtflow/graph_edit.h>
 #include <dirtflow/plugin_loader.h>
 
 #include <gmock/gmock.h>
@@ -1214,6 +1215,148 @@ TEST_F(GraphTest, ValidateGraphChecksARewrittenGraphLikeAFile) {
   const auto d = validate_node(threshold);
   ASSERT_EQ(d.size(), 1u);
   EXPECT_EQ(d[0].message, "node 't': missing required parameter 'kernel' (int)");
+}
+
+}  // namespace
+}  // namespace dirtflow
+
+namespace dirtflow {
+namespace {
+
+// ---------------------------------------------------------------------------
+// GraphEdit: every rewrite of a loaded graph
+// ---------------------------------------------------------------------------
+
+std::vector<Diagnostic> finish_errors(GraphEdit& edit) {
+  try {
+    edit.finish();
+  } catch (const ConfigError& e) {
+    return e.diagnostics();
+  }
+  ADD_FAILURE() << "the edit was accepted";
+  return {};
+}
+
+// A --set given to a GraphEdit is judged and reported exactly as the same --set given while
+// the file is read.
+TEST_F(GraphTest, GraphEditReportsASetLikeTheReader) {
+  const std::vector<ParamOverride> sets = {
+      parse_override("segmnt.iterations=3"), parse_override("segment.iteratons=3"),
+      parse_override("segment.inlier_distance=5"), parse_override("segment.iterations=many")};
+  const std::vector<Diagnostic> read = errors(yaml(kChain), sets);
+  GraphEdit edit(load(yaml(kChain)), registry_);
+  for (const auto& o : sets) edit.apply(o);
+  const std::vector<Diagnostic> edited = finish_errors(edit);
+  ASSERT_EQ(edited.size(), 4u) << dump(edited);
+  ASSERT_EQ(read.size(), edited.size()) << dump(read) << dump(edited);
+  for (std::size_t i = 0; i < read.size(); ++i) EXPECT_EQ(edited[i].str(), read[i].str());
+  EXPECT_EQ(edited[2].str(),
+            "--set 'segment.inlier_distance=5': error: node 'segment': parameter 'inlier_distance': "
+            "5 is above the maximum 1");
+}
+
+// An edit changes what it names and nothing else: every other value of every node stays.
+TEST_F(GraphTest, GraphEditKeepsEveryOtherParameter) {
+  const GraphConfig before = load(yaml(kChain), {parse_override("segment.iterations=7"),
+                                                 parse_override("segment.mode=exact"),
+                                                 parse_override("source.width=320")});
+  GraphEdit edit(before, registry_);
+  edit.set_param("segment", "inlier_distance", "0.3", {"test", 0, 0});
+  const GraphConfig after = edit.finish();
+  EXPECT_DOUBLE_EQ(node(after, "segment").params.get_double("inlier_distance"), 0.3);
+  std::map<std::string, ParamValue> expected = node(before, "segment").params.values();
+  expected["inlier_distance"] = 0.3;
+  EXPECT_EQ(node(after, "segment").params.values(), expected);
+  EXPECT_EQ(node(after, "segment").params.get_int("iterations"), 7);
+  EXPECT_EQ(node(after, "lines").params.values(), node(before, "lines").params.values());
+  EXPECT_EQ(after.source.params.values(), before.source.params.values());
+  EXPECT_EQ(order(after), order(before));
+}
+
+// A value the schema accepts can still break the graph: finish() runs the slot checks.
+TEST_F(GraphTest, GraphEditValidatesTheWholeGraph) {
+  GraphEdit edit(load(yaml(kChain)), registry_);
+  edit.set_param("lines", "reads", "[no_such_slot]", {"--sweep 'lines.reads'", 0, 0});
+  const std::vector<Diagnostic> d = finish_errors(edit);
+  ASSERT_EQ(d.size(), 1u) << dump(d);
+  EXPECT_THAT(d[0].str(), HasSubstr("test.yaml:4:5: error: node 'lines' reads slot 'no_such_slot' "
+                                    "(cv::Mat) but no upstream node writes it"));
+
+  // A computed value is checked against the schema too, at the node.
+  GraphEdit computed(load(yaml(kChain)), registry_);
+  computed.set_value("segment", "iterations", std::int64_t{0});
+  const std::vector<Diagnostic> c = finish_errors(computed);
+  ASSERT_EQ(c.size(), 1u) << dump(c);
+  EXPECT_EQ(c[0].str(),
+            "test.yaml:3:5: error: node 'segment': parameter 'iterations': 0 is below the minimum 1");
+}
+
+// A source swapped by plugin name runs that plugin's own check when the graph is finished.
+TEST_F(GraphTest, GraphEditRunsTheNewSourcesCheck) {
+  PluginSpec s = source_spec("topic_bag", ".tbag", "path", {{"image", "cv::Mat"}});
+  s.params = {ParamSpec::string("path", ""), ParamSpec::string("topic", "/points")};
+  s.check = [](const Params& p) {
+    return p.get_string("topic").empty() ? std::string("topic must not be empty") : std::string();
+  };
+  registry_.add(std::move(s));
+  GraphEdit edit(load(yaml(kChain)), registry_);
+  edit.use_source("topic_bag", {"scene 'x'", 0, 0});
+  edit.set_param("source", "topic", "\"\"", {"scene 'x'", 0, 0});
+  const std::vector<Diagnostic> d = finish_errors(edit);
+  ASSERT_EQ(d.size(), 1u) << dump(d);
+  EXPECT_THAT(d[0].str(), HasSubstr("error: source: topic must not be empty"));
+
+  GraphEdit not_a_source(load(yaml(kChain)), registry_);
+  not_a_source.use_source("threshold", {"scene 'x'", 0, 0});
+  const std::vector<Diagnostic> n = finish_errors(not_a_source);
+  ASSERT_EQ(n.size(), 1u) << dump(n);
+  EXPECT_EQ(n[0].str(), "scene 'x': error: plugin 'threshold' is a stage, not a source");
+}
+
+// Replacing nodes drops what read their output; the replacement is validated in their place.
+TEST_F(GraphTest, GraphEditReplacesNodesAndTheirDownstream) {
+  const char* graph = R"(
+source: {plugin: synthetic_scene}
+nodes:
+  - {name: segment, plugin: ground_ransac}
+  - {name: lines, plugin: probe, params: {reads: [floor_mask], writes: [line_mask]}}
+  - {name: after_lines, plugin: probe, params: {reads: [line_mask]}}
+  - {name: side, plugin: probe, after: [source], params: {reads: [image]}}
+sinks:
+  - {name: out, plugin: map_writer}
+)";
+  GraphEdit edit(load(yaml(graph)), registry_);
+  NodeConfig replacement = edit.new_node("segment", "probe");
+  replacement.after = {"source"};
+  replacement.params.set("reads", std::vector<std::string>{"image"});
+  replacement.params.set("writes", std::vector<std::string>{"floor_mask"});
+  edit.remove_sinks();
+  edit.replace_nodes({"segment", "lines"}, replacement);
+  const GraphConfig g = edit.finish();
+  EXPECT_EQ(order(g), (std::vector<std::string>{"segment", "side"}));
+  EXPECT_EQ(node(g, "segment").plugin, "probe");
+  ASSERT_EQ(node(g, "segment").slots.writes.size(), 1u);  // the contract for its parameters
+  EXPECT_EQ(node(g, "segment").slots.writes[0].name, "floor_mask");
+
+  // A replacement that reads what nothing upstream of it writes is refused, and the graph
+  // with several nodes of one plugin has no "the" node of that plugin.
+  GraphEdit broken(load(yaml(graph)), registry_);
+  NodeConfig reads_too_early = broken.new_node("segment", "probe");
+  reads_too_early.after = {"source"};
+  reads_too_early.params.set("reads", std::vector<std::string>{"floor_mask"});
+  broken.replace_nodes({"segment"}, reads_too_early);
+  const std::vector<Diagnostic> d = finish_errors(broken);
+  ASSERT_EQ(d.size(), 1u) << dump(d);
+  EXPECT_THAT(d[0].message, HasSubstr("node 'segment' reads slot 'floor_mask' (cv::Mat) but no "
+                                      "upstream node writes it"));
+  try {
+    broken.only_node_of_plugin("probe");
+    ADD_FAILURE() << "picked one of several probes";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("error: graph test has 2 probe nodes (segment, side); this "
+                                    "needs exactly one"));
+  }
+  EXPECT_THROW(broken.new_node("x", "no_such_plugin"), ConfigError);
 }
 
 }  // namespace

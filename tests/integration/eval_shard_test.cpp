@@ -198,6 +198,10 @@ TEST(EvalShardCommand, BadSweepAndShardValuesAreUsageErrors) {
        "--sweep 'lines.thickness_px=7,0' (value 0): error: node 'lines': parameter 'thickness_px': "
        "0 is below the minimum 1"},
       {"--sweep nosuch.x=1", "--sweep 'nosuch.x=1' (value 1): error: unknown node 'nosuch'"},
+      // A value the schema accepts but that leaves the graph invalid: the variant is refused.
+      {"--sweep normalise.input=saliency,no_such_slot",
+       "error: node 'normalise' reads slot 'no_such_slot' (dirtflow::stages::SaliencyOutput) but "
+       "no upstream node writes it (in the variant normalise.input=no_such_slot)"},
       {"--sweep lines.votes=1,1", "--sweep 'lines.votes=1,1': value '1' given twice"},
       {"--sweep lines.votes", "--sweep 'lines.votes': expected node.param=v1,v2,..."},
       {"--sweep lines.votes=3 --set lines.votes=4", "lines.votes is also given by --set"},

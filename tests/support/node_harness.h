@@ -39,9 +39,7 @@ class NodeHarness {
     if (!values.IsMap()) throw std::invalid_argument("parameters must be a YAML map");
     for (const auto& kv : values) {
       const std::string name = kv.first.as<std::string>();
-      const ParamSpec* spec = nullptr;
-      for (const ParamSpec& s : config_.spec->params)
-        if (s.name == name) spec = &s;
+      const ParamSpec* spec = find_param(config_.spec->params, name);
       if (!spec) throw std::invalid_argument("plugin '" + plugin + "' has no parameter '" + name + "'");
       config_.params.set(name, parse_param_value(*spec, YAML::Dump(kv.second)));
     }

@@ -132,23 +132,19 @@ GraphConfig load_graph_string(const std::string& yaml, const std::string& displa
 /// these parameters, stored in `node.slots`. Returns the errors, located at `node.where`.
 std::vector<Diagnostic> validate_node(NodeConfig& node);
 
-/// Validates a graph changed after it was loaded (the source swapped for `--input`, an input
-/// list entry's source parameters, `dirtflow eval`'s variants) with the checks a graph file
-/// gets: validate_node() for the source and every node, then, when they pass, slots and
+/// Validates a graph changed after it was loaded (GraphEdit::finish() calls it for every
+/// rewrite: the source swapped for `--input`, an input list entry's source parameters,
+/// `dirtflow eval`'s variants and scenes) with the checks a graph file gets: validate_node() for the source and every node, then, when they pass, slots and
 /// run-scoped values along the wiring, and the output files. Throws ConfigError listing every
 /// problem. `registry` names, in an error, the plugins that publish a missing run-scoped value.
 void validate_graph(GraphConfig& graph, const Registry& registry);
 
-/// Replaces the source of a validated graph (the command line's `--input`):
-/// finds the first source plugin that accepts `input` and sets its input param.
-/// Throws ConfigError if none does, or if validate_graph() refuses the graph with the new
-/// source: the source plugin's own `check` included (its errors are located at
-/// `--input '<path>'`). A source
-/// of the same plugin keeps the graph's parameters; another starts from its defaults.
-/// Then the `source.*` entries of `overrides` (the command line's --set) are applied
-/// to it: a parameter the chosen plugin does not have is an error at `--set '<text>'`,
-/// never silently dropped. Load such a graph with without_source_overrides(), so that
-/// the graph's own source does not judge parameters meant for the input's reader.
+/// Replaces the source of a validated graph for the command line's `--input` and applies the
+/// `source.*` entries of `overrides` to it: a GraphEdit with that one edit
+/// (GraphEdit::replace_source_for_input, in graph_edit.h, says what it does), then
+/// GraphEdit::finish(). Throws ConfigError and leaves `graph` unchanged when the new graph is
+/// refused. Load such a graph with without_source_overrides(), so that the graph's own source
+/// does not judge parameters meant for the input's reader.
 void replace_source_for_input(GraphConfig& graph, const Registry& registry,
                               const std::filesystem::path& input,
                               const std::vector<ParamOverride>& overrides = {});

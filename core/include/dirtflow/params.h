@@ -62,6 +62,9 @@ struct ParamSpec {
 
 using ParamSchema = std::vector<ParamSpec>;
 
+/// The parameter called `name` in `schema`, or nullptr.
+const ParamSpec* find_param(const ParamSchema& schema, const std::string& name);
+
 /// Thrown by Params getters on a programming error (unknown name, wrong type).
 class ParamError : public std::logic_error {
  public:

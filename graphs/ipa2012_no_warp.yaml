@@ -1,7 +1,7 @@
 # ipa2012_no_warp: the 2012 "old system" of Bormann et al. (ICRA 2013, section on
 # perspective normalisation): saliency runs on the camera image directly, without the
 # bird's-eye warp. The paper shows it is clearly worse; kept as a graph for comparison.
-# Every other node and constant is ipa2013's (shared/spec/algorithm.md); only the warp node
+# Every other node and constant is ipa2013's (docs/algorithm.md); only the warp node
 # is replaced by camera_view, which hands the camera image downstream with a projective
 # pixel <-> floor mapping so that detections and the dirt map still land in the world.
 #

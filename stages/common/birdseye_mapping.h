@@ -3,7 +3,7 @@
 // Written by the warp stage, read by everything downstream that needs to know
 // where a bird's-eye pixel lies (the dirt map, the detection writer, evaluation).
 //
-// Frames (see shared/spec/algorithm.md):
+// Frames (see docs/algorithm.md):
 //   camera C: optical, x right, y down, z forward (m)
 //   plane  P: x_P, y_P span the floor, z_P = floor normal pointing away from the camera
 //             p_C = R * p_P + t

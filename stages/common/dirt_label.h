@@ -1,5 +1,5 @@
 // Ground truth: one dirt item on the floor as the IPA label files describe it
-// (shared/spec/formats.md section 3): a rotated rectangle in world coordinates
+// (docs/formats.md section 3): a rotated rectangle in world coordinates
 // given by its centre, the end of its width half-axis and the end of its height
 // half-axis. Written by label readers and the synthetic scene source, read by
 // evaluation and the map picture.

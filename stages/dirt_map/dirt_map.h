@@ -1,5 +1,5 @@
 // The dirt map: a stateful world grid that accumulates per-frame dirt detections
-// (algorithm.md section 6).
+// (docs/algorithm.md section 6).
 //
 // Two counters per square cell:
 //   detections   +1 per detection per frame for every cell the detection's footprint touches

@@ -1,4 +1,4 @@
-// The IPA cell metric of the 2012 evaluation tool (shared/spec/algorithm.md section 7), its
+// The IPA cell metric of the 2012 evaluation tool (docs/algorithm.md section 7), its
 // strict variant and the operating points read off its recall-precision curve.
 //
 // Per observed cell c (observations(c) > 0; cells never observed are skipped):

@@ -1,4 +1,4 @@
-// Object-level evaluation (shared/spec/algorithm.md section 7, last paragraph): did the dirt
+// Object-level evaluation (docs/algorithm.md section 7, last paragraph): did the dirt
 // map find each labelled item, and how many dirty regions are about nothing?
 //
 // Given the dirty cells of a map (dirty_cells() at the map's T_c), its observation counts and

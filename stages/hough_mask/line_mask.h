@@ -1,4 +1,4 @@
-// Line removal for the dirt threshold (algorithm.md section 5).
+// Line removal for the dirt threshold (docs/algorithm.md section 5).
 //
 // Transitions between bright and dark floor surfaces (tile grooves, carpet borders, skirting)
 // give strong spectral-residual responses along straight lines. This stage finds straight

@@ -1,4 +1,4 @@
-// ROS 1 bags (the IPA dirt database, shared/spec/formats.md section 2), read through BagFile
+// ROS 1 bags (the IPA dirt database, docs/formats.md section 2), read through BagFile
 // (bag_file.h: the container, every length and offset checked) and written through Debian's
 // rosbag_storage, without a ROS master. No ROS header is included here; the implementation
 // (ros_bag.cpp) is the only ROS translation unit.

@@ -1,4 +1,4 @@
-// ROS 1 bag files (format 2.0, shared/spec/formats.md section 2) read as a container: the
+// ROS 1 bag files (format 2.0, docs/formats.md section 2) read as a container: the
 // connections, the index of every message (time, chunk, offset) and each message's serialized
 // bytes. BagReader (bag.h) reads through it; BagWriter writes with rosbag_storage.
 //

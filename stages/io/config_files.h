@@ -1,4 +1,4 @@
-// The small YAML files of a sequence folder (shared/spec/formats.md sections 1 and 4).
+// The small YAML files of a sequence folder (docs/formats.md sections 1 and 4).
 //
 // camera.yaml: width, height, fx, fy, cx, cy, depth_scale; every key required, a
 // missing or malformed one is an InputError naming the file, line and key.

@@ -1,4 +1,4 @@
-// The 2012 IPA database index (dirt_database.txt, shared/spec/formats.md section 5):
+// The 2012 IPA database index (dirt_database.txt, docs/formats.md section 5):
 //   line 1: folder holding <scene>.bag and <scene>.xml (relative: to the index's folder)
 //   line 2: number of scenes
 //   then "scene ox oy" per scene (grid offset in metres); the scene may be a sequence

@@ -1,4 +1,4 @@
-// Per-frame detections as JSON Lines (shared/spec/formats.md section 6), one object
+// Per-frame detections as JSON Lines (docs/formats.md section 6), one object
 // per frame:
 //   {"frame": 12, "timestamp": 1305031102.175304, "detections": [
 //     {"centre": [x, y, z], "corners": [[x, y, z] x4], "area_m2": a, "score": s,

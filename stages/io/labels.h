@@ -1,4 +1,4 @@
-// Ground-truth labels: the IPA label file (shared/spec/formats.md section 3) and their
+// Ground-truth labels: the IPA label file (docs/formats.md section 3) and their
 // rasterisation into an evaluation grid.
 //
 // read_labels: every <taggedRectangle .../> of every <image> block, read leniently

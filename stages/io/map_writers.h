@@ -1,4 +1,4 @@
-// Dirt map outputs (shared/spec/formats.md section 6).
+// Dirt map outputs (docs/formats.md section 6).
 //
 // write_map_server: ROS map_server format, loadable by map_server / RViz / nav stacks:
 //   <base>.pgm (P5, 8-bit: 0 = dirty, 254 = clean, 205 = never observed) and <base>.yaml

@@ -1,5 +1,5 @@
 // sensor_msgs/PointCloud2 -> OrganizedCloud: the cloud layout the bag reader and the ROS topic
-// source accept (shared/spec/formats.md section 2): organised (height > 1), float32 x, y, z
+// source accept (docs/formats.md section 2): organised (height > 1), float32 x, y, z
 // and rgb or rgba (float32 or uint32 holding 0x00RRGGBB) inside point_step, little-endian, data
 // at least row_step x height bytes. Points with a non-finite coordinate become NaN in all three.
 //

@@ -1,4 +1,4 @@
-// TUM RGB-D sequence folders (shared/spec/formats.md section 1): reader and writer.
+// TUM RGB-D sequence folders (docs/formats.md section 1): reader and writer.
 //
 // Reader: rgb.txt, depth.txt, groundtruth.txt and camera.yaml are required;
 // labels.xml and scene.yaml are optional (labels_path_for / read_scene_yaml).

@@ -1,4 +1,4 @@
-// Normalisation of the saliency against artificial dirt (algorithm.md section 4).
+// Normalisation of the saliency against artificial dirt (docs/algorithm.md section 4).
 //
 // What it does
 //   The spectral residual amplifies noise on a clean floor, so its raw output cannot be

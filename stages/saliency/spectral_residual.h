@@ -1,4 +1,4 @@
-// Spectral residual saliency of the bird's-eye floor image (algorithm.md section 3;
+// Spectral residual saliency of the bird's-eye floor image (docs/algorithm.md section 3;
 // Hou & Zhang, CVPR 2007, applied per colour channel as in Bormann et al., ICRA 2013).
 //
 // What it does

@@ -1,4 +1,4 @@
-// Ground plane segmentation (algorithm.md section 1).
+// Ground plane segmentation (docs/algorithm.md section 1).
 //
 // Finds the floor in an organised RGB-D cloud: a RANSAC plane fit (PCL SACSegmentation,
 // plane model) on the valid points, accepted only if it is large enough, horizontal in the

@@ -1,4 +1,4 @@
-// Dirt thresholding: normalised saliency -> dirt blobs (algorithm.md section 5).
+// Dirt thresholding: normalised saliency -> dirt blobs (docs/algorithm.md section 5).
 //
 // The binary map D_s > T_d (restricted to an optional valid mask) is split into contours;
 // each contour becomes a rotated rectangle (cv::minAreaRect) in bird's-eye pixels with its

@@ -1,4 +1,4 @@
-// Perspective normalisation: the bird's-eye warp (algorithm.md section 2).
+// Perspective normalisation: the bird's-eye warp (docs/algorithm.md section 2).
 //
 // Re-renders the floor as seen by a virtual camera looking straight down along the floor
 // normal, at a fixed `pixels_per_metre`, so that dirt has the same size everywhere and parallel

@@ -1,4 +1,4 @@
-// The 2012 "no warp" view (algorithm.md section 2, last bullet): the camera image itself,
+// The 2012 "no warp" view (docs/algorithm.md section 2, last bullet): the camera image itself,
 // handed downstream as a BirdseyeView so that saliency, normalisation, line removal,
 // thresholding and the dirt map run on it unchanged.
 //

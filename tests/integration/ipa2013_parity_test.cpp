@@ -1,5 +1,5 @@
 // graphs/ipa2013.yaml's saliency and normalisation against an independent re-computation of
-// the reference arithmetic (shared spec, algorithm.md sections 3-4), written here from the
+// the reference arithmetic (shared spec, docs/algorithm.md sections 3-4), written here from the
 // spec's steps in double precision and sharing no code with the stages: on 640x480 bird's-eye
 // frames of synthetic scenes, warped by the real segmentation and warp stages.
 #include <gtest/gtest.h>

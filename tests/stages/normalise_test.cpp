@@ -1,4 +1,4 @@
-// Tests of the artificial-dirt normalisation stage (algorithm.md section 4).
+// Tests of the artificial-dirt normalisation stage (docs/algorithm.md section 4).
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>

@@ -1,4 +1,4 @@
-// Tests of the spectral residual saliency stage (algorithm.md section 3).
+// Tests of the spectral residual saliency stage (docs/algorithm.md section 3).
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>

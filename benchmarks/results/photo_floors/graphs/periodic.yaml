@@ -1,6 +1,6 @@
 # Candidate: the default graph of before with periodic texture suppression after the local normalisation.
 # default: dirtflow's best graph. It starts from ipa2013 (the reference
-# behaviour) with the fixes shared/spec/algorithm.md points at; the values are
+# behaviour) with the fixes docs/algorithm.md points at; the values are
 # chosen by measurement (`dirtflow eval`, see README "Accuracy") and each change
 # from the reference says why.
 #

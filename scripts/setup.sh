@@ -30,6 +30,8 @@ packages=(
   libvisualization-msgs-dev libstd-srvs-dev libdiagnostic-msgs-dev libgeometry-msgs-dev
   libmessage-filters-dev libcv-bridge-dev ros-geometry-msgs ros-std-msgs python3-genmsg python3-gencpp
   python3-matplotlib unzip
+  # the C++ formatting check (tests/format, scripts/format.sh)
+  clang-format
   # a single-node Slurm for scripts/eval_slurm.sh's test (tests/integration/eval_slurm_test.sh)
   slurm-wlm munge
 )

@@ -44,6 +44,7 @@ add_subdirectory(plugins)  # test plugin libraries, used by the engine tests
 add_subdirectory(install)  # `cmake --install` and a plugin built against the installed package
 add_subdirectory(core)
 add_subdirectory(docs)     # the READMEs' parameter tables against the plugins' declarations
+add_subdirectory(format)   # the C++ files against .clang-format (scripts/format.sh --check)
 
 # The ROS 1 node over a real roscore (only when the ROS plugin is built).
 add_subdirectory(ros)

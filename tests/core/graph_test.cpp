@@ -1279,16 +1279,19 @@ TEST_F(GraphTest, GraphEditValidatesTheWholeGraph) {
   edit.set_param("lines", "reads", "[no_such_slot]", {"--sweep 'lines.reads'", 0, 0});
   const std::vector<Diagnostic> d = finish_errors(edit);
   ASSERT_EQ(d.size(), 1u) << dump(d);
-  EXPECT_THAT(d[0].str(), HasSubstr("test.yaml:4:5: error: node 'lines' reads slot 'no_such_slot' "
-                                    "(cv::Mat) but no upstream node writes it"));
+  EXPECT_THAT(d[0].str(), HasSubstr("error: node 'lines' reads slot 'no_such_slot' (cv::Mat) but "
+                                    "no upstream node writes it"));
+  EXPECT_EQ(d[0].where.file, "test.yaml");  // at the node in the file
+  EXPECT_EQ(d[0].where.line, 4);
 
   // A computed value is checked against the schema too, at the node.
   GraphEdit computed(load(yaml(kChain)), registry_);
   computed.set_value("segment", "iterations", std::int64_t{0});
   const std::vector<Diagnostic> c = finish_errors(computed);
   ASSERT_EQ(c.size(), 1u) << dump(c);
-  EXPECT_EQ(c[0].str(),
-            "test.yaml:3:5: error: node 'segment': parameter 'iterations': 0 is below the minimum 1");
+  EXPECT_THAT(c[0].str(), HasSubstr("error: node 'segment': parameter 'iterations': 0 is below "
+                                    "the minimum 1"));
+  EXPECT_EQ(c[0].where.line, 3);
 }
 
 // A source swapped by plugin name runs that plugin's own check when the graph is finished.

@@ -200,7 +200,7 @@ TEST(EvalShardCommand, BadSweepAndShardValuesAreUsageErrors) {
       {"--sweep nosuch.x=1", "--sweep 'nosuch.x=1' (value 1): error: unknown node 'nosuch'"},
       // A value the schema accepts but that leaves the graph invalid: the variant is refused.
       {"--sweep normalise.input=saliency,no_such_slot",
-       "error: node 'normalise' reads slot 'no_such_slot' (dirtflow::stages::SaliencyOutput) but "
+       "error: node 'normalise' reads slot 'no_such_slot' (dirtflow::slots::SaliencyOutput) but "
        "no upstream node writes it (in the variant normalise.input=no_such_slot)"},
       {"--sweep lines.votes=1,1", "--sweep 'lines.votes=1,1': value '1' given twice"},
       {"--sweep lines.votes", "--sweep 'lines.votes': expected node.param=v1,v2,..."},

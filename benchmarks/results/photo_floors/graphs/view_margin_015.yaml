@@ -1,5 +1,5 @@
 # default: dirtflow's best graph. It starts from ipa2013 (the reference
-# behaviour) with the fixes shared/spec/algorithm.md points at; the values are
+# behaviour) with the fixes docs/algorithm.md points at; the values are
 # chosen by measurement (`dirtflow eval`, see README "Accuracy") and each change
 # from the reference says why.
 #

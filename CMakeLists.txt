@@ -34,8 +34,8 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 set(DIRTFLOW_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/plugins)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
-# -DDIRTFLOW_WERROR=ON makes a new warning fail the build instead of scrolling by (meant for CI;
-# scripts/setup.sh does not turn it on yet). A local build keeps warnings as warnings.
+# -DDIRTFLOW_WERROR=ON makes a new warning fail the build instead of scrolling by. CI turns it on
+# (.ci/run sets DIRTFLOW_WERROR=ON for scripts/setup.sh); a local build keeps warnings as warnings.
 option(DIRTFLOW_WERROR "Treat compiler warnings as errors" OFF)
 if(DIRTFLOW_WERROR)
   add_compile_options(-Werror)

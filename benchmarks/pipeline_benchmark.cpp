@@ -66,8 +66,9 @@ class MemorySource : public Source {
     if (rate_hz_ > 0) {
       using Clock = std::chrono::steady_clock;
       if (next_ == 0) start_ = Clock::now();
-      std::this_thread::sleep_until(start_ + std::chrono::duration_cast<Clock::duration>(
-                                                 std::chrono::duration<double>(double(next_) / rate_hz_)));
+      std::this_thread::sleep_until(start_ +
+                                    std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(double(next_) / rate_hz_)));
     }
     const Recorded& r = recorded_frames()[next_ % recorded_frames().size()];
     frame.timestamp = double(next_++) / 30.0;
@@ -212,7 +213,10 @@ void BM_Pipeline_Default_EngineOverhead(benchmark::State& state) {
   state.counters["overhead_pct"] = 100.0 * (graph_s - loop_s) / loop_s;
 }
 BENCHMARK(BM_Pipeline_Default_EngineOverhead)->Unit(benchmark::kMillisecond)->Iterations(6);
-BENCHMARK(BM_Pipeline_Default_PlainLoop)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_Pipeline_Default_PlainLoop)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
 void BM_Pipeline_Ipa2013(benchmark::State& state) { run_graph(state, "ipa2013"); }
 // Sensor rate (30 Hz): what matters is the latency, not the throughput.
 void BM_Pipeline_Default_30Hz(benchmark::State& state) { run_graph(state, "default", 30.0); }

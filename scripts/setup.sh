@@ -7,7 +7,8 @@
 #   scripts/setup.sh textures  # only fetch the photographic floor textures into data/textures
 #
 # Idempotent: installed packages are not reinstalled, the build is incremental.
-# Environment: BUILD_DIR (default build), JOBS (default: all cores), CTEST_ARGS.
+# Environment: BUILD_DIR (default build), JOBS (default: all cores), CTEST_ARGS,
+# DIRTFLOW_WERROR=ON (compiler warnings are errors; CI sets it).
 set -euo pipefail
 
 mode=${1:-demo}
@@ -90,7 +91,9 @@ fetch_textures
 
 # ---- 3. Build -------------------------------------------------------------------
 echo "== building in $build_dir with $jobs jobs"
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+# DIRTFLOW_WERROR=ON (CI sets it) makes every compiler warning an error.
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DDIRTFLOW_WERROR="${DIRTFLOW_WERROR:-OFF}" >/dev/null
 cmake --build "$build_dir" -j "$jobs"
 
 # ---- 4. Run -----------------------------------------------------------------------

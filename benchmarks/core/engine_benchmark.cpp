@@ -24,15 +24,16 @@ Registry& registry() {
   static Registry r;
   static bool loaded = [] {
     PluginLoader loader(r);
-    loader.load_library(std::filesystem::path(DIRTFLOW_TEST_PLUGIN_DIR) / "libdirtflow_test_nodes.so");
+    loader.load_library(std::filesystem::path(DIRTFLOW_TEST_PLUGIN_DIR) /
+                        "libdirtflow_test_nodes.so");
     return true;
   }();
   (void)loaded;
   return r;
 }
 
-NodeConfig make_node(const std::string& name, const std::string& plugin, std::vector<std::string> after,
-                     const std::string& writes) {
+NodeConfig make_node(const std::string& name, const std::string& plugin,
+                     std::vector<std::string> after, const std::string& writes) {
   NodeConfig n;
   n.name = name;
   n.plugin = plugin;
@@ -103,7 +104,8 @@ void BM_Engine_PlainLoop(benchmark::State& state) {
   const GraphConfig g = chain(nodes, false);
   RunContext run;
   std::vector<std::unique_ptr<Node>> objects;
-  for (const auto& n : g.nodes) objects.push_back(n.spec->create_node(NodeContext{n.name, n.params, nullptr, run}));
+  for (const auto& n : g.nodes)
+    objects.push_back(n.spec->create_node(NodeContext{n.name, n.params, nullptr, run}));
   std::uint64_t frames = 0;
   for (auto _ : state) {
     for (int f = 0; f < kFramesPerRun; ++f) {
@@ -121,7 +123,12 @@ void BM_Engine_PlainLoop(benchmark::State& state) {
   state.counters["s_per_hop"] = benchmark::Counter(
       double(frames) * nodes, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_Engine_PlainLoop)->ArgNames({"nodes"})->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Engine_PlainLoop)
+    ->ArgNames({"nodes"})
+    ->Arg(1)
+    ->Arg(8)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // Both variants in one iteration, so machine noise hits them alike: the engine's
 // cost per node hop, and per frame as a share of a 30 ms frame budget.
@@ -131,7 +138,8 @@ void BM_Engine_Overhead(benchmark::State& state) {
   const GraphConfig g = chain(nodes, false);
   RunContext run;
   std::vector<std::unique_ptr<Node>> objects;
-  for (const auto& n : g.nodes) objects.push_back(n.spec->create_node(NodeContext{n.name, n.params, nullptr, run}));
+  for (const auto& n : g.nodes)
+    objects.push_back(n.spec->create_node(NodeContext{n.name, n.params, nullptr, run}));
   double graph_s = 0, loop_s = 0;
   std::uint64_t frames = 0;
   for (auto _ : state) {

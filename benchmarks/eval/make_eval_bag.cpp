@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
     stages::SynthWorkspace ws;
     for (int i = 0; i < scene.frame_count(); ++i) {
       scene.render(i, f, ws);
-      writer.write_tf("/tf", f.timestamp, {{"map", "cam3d_link", f.timestamp, f.world_from_camera}});
+      writer.write_tf("/tf", f.timestamp,
+                      {{"map", "cam3d_link", f.timestamp, f.world_from_camera}});
       writer.write_cloud("/cam3d/rgb/points", f.timestamp, f.cloud, "cam3d_link");
     }
     // tf past the last cloud, so that the last cloud's pose is known to be complete.

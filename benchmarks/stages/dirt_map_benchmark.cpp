@@ -43,8 +43,9 @@ static void BM_DirtMap_AddFrame(benchmark::State& state) {
     for (int i = 0; i < n; ++i) {
       const double cx = x - 0.8 + 0.1 * i, cy = y - 0.3 + 0.05 * i;
       dets[i].centre = {cx, cy, 0};
-      dets[i].corners = {Eigen::Vector3d(cx - 0.015, cy - 0.01, 0), Eigen::Vector3d(cx + 0.015, cy - 0.01, 0),
-                         Eigen::Vector3d(cx + 0.015, cy + 0.01, 0), Eigen::Vector3d(cx - 0.015, cy + 0.01, 0)};
+      dets[i].corners = {
+          Eigen::Vector3d(cx - 0.015, cy - 0.01, 0), Eigen::Vector3d(cx + 0.015, cy - 0.01, 0),
+          Eigen::Vector3d(cx + 0.015, cy + 0.01, 0), Eigen::Vector3d(cx - 0.015, cy + 0.01, 0)};
     }
     const auto up = map.add_frame(dets, looking_down(x, y), valid, pts);
     if (!up.ok) {
@@ -53,7 +54,8 @@ static void BM_DirtMap_AddFrame(benchmark::State& state) {
     }
     ++frame;
   }
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DirtMap_AddFrame)
     ->ArgNames({"detections", "reference"})

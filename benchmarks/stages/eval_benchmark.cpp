@@ -21,7 +21,8 @@ struct Grids {
       det.at<int>(rng.uniform(0, cells), rng.uniform(0, cells)) = rng.uniform(1, 20);
     for (int i = 0; i < 20; ++i) {
       ds::DirtLabel l;
-      const double x = rng.uniform(0.2, cells * 0.05 - 0.2), y = rng.uniform(0.2, cells * 0.05 - 0.2);
+      const double x = rng.uniform(0.2, cells * 0.05 - 0.2),
+                   y = rng.uniform(0.2, cells * 0.05 - 0.2);
       l.centre = {x, y, 0};
       l.width_end = {x + 0.03, y, 0};
       l.height_end = {x, y + 0.02, 0};
@@ -39,9 +40,14 @@ void BM_Eval_CellCurve(benchmark::State& state) {
     auto curve = ds::cell_curve(g.det, g.obs, g.gt);
     benchmark::DoNotOptimize(curve.counts.data());
   }
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_Eval_CellCurve)->ArgNames({"cells"})->Args({200})->Args({400})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Eval_CellCurve)
+    ->ArgNames({"cells"})
+    ->Args({200})
+    ->Args({400})
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_Eval_ObjectMetric(benchmark::State& state) {
   const Grids g(int(state.range(0)));
@@ -49,8 +55,13 @@ void BM_Eval_ObjectMetric(benchmark::State& state) {
     auto r = ds::object_metric(g.dirty, g.obs, g.labels, g.grid);
     benchmark::DoNotOptimize(r.counts.found);
   }
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_Eval_ObjectMetric)->ArgNames({"cells"})->Args({200})->Args({400})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Eval_ObjectMetric)
+    ->ArgNames({"cells"})
+    ->Args({200})
+    ->Args({400})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -12,9 +12,9 @@ static cv::Mat plank_floor() {
   for (int y = 0; y < img.rows; ++y)
     for (int x = 0; x < img.cols; ++x) {
       const double v = ((y / 60) % 2 ? 95.0 : 140.0) + rng.gaussian(6.0);
-      img.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(0.55 * v),
-                                          cv::saturate_cast<uchar>(0.8 * v),
-                                          cv::saturate_cast<uchar>(1.05 * v));
+      img.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(cv::saturate_cast<uchar>(0.55 * v), cv::saturate_cast<uchar>(0.8 * v),
+                    cv::saturate_cast<uchar>(1.05 * v));
     }
   return img;
 }
@@ -30,7 +30,8 @@ static void BM_FloorModel_Process(benchmark::State& state) {
     cv::Mat e = model.process(img, valid, frame++);
     benchmark::DoNotOptimize(e.data);
   }
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_FloorModel_Process)->Unit(benchmark::kMillisecond);
 
@@ -54,7 +55,8 @@ static void BM_FloorModel_Fit(benchmark::State& state) {
   cv::Mat samples(params.memory_samples, 3, CV_64F);
   cv::RNG rng(2);
   for (int r = 0; r < samples.rows; ++r)
-    for (int c = 0; c < 3; ++c) samples.at<double>(r, c) = (r % 2 ? 90.0 : 140.0) + rng.gaussian(6.0);
+    for (int c = 0; c < 3; ++c)
+      samples.at<double>(r, c) = (r % 2 ? 90.0 : 140.0) + rng.gaussian(6.0);
   for (auto _ : state) {
     const ds::FloorMixture m = ds::fit_floor_mixture(samples, params, 1);
     benchmark::DoNotOptimize(m.components.data());

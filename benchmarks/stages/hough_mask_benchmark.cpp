@@ -60,7 +60,8 @@ static void BM_HoughMask_DetectAndPaint(benchmark::State& state) {
     benchmark::DoNotOptimize(sal.data);
   }
   state.counters["lines"] = static_cast<double>(lines);
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_HoughMask_DetectAndPaint)
     ->ArgNames({"width", "height"})
@@ -80,7 +81,8 @@ static void BM_HoughMask_Default(benchmark::State& state) {
     benchmark::DoNotOptimize(sal.data);
   }
   state.counters["lines"] = static_cast<double>(lines);
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_HoughMask_Default)
     ->ArgNames({"speckled", "min_alignment_percent"})

@@ -4,8 +4,8 @@
 #include "io/sequence_folder.h"
 
 #include <benchmark/benchmark.h>
-#include <opencv2/core.hpp>
 #include <unistd.h>
+#include <opencv2/core.hpp>
 
 #include <filesystem>
 #include <memory>
@@ -26,12 +26,14 @@ void make_frame(int w, int h, int seed, cv::Mat& colour, cv::Mat& depth) {
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
       const double z = 1.2 + 2.5 * (h - v) / h;  // nearer at the bottom of the image
-      depth.at<uint16_t>(v, u) = rng.uniform(0, 50) == 0 ? 0 : static_cast<uint16_t>(z * 5000 + rng.uniform(-20, 20));
+      depth.at<uint16_t>(v, u) =
+          rng.uniform(0, 50) == 0 ? 0 : static_cast<uint16_t>(z * 5000 + rng.uniform(-20, 20));
     }
 }
 
 fs::path bench_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("dirtflow_io_bench_" + name + "_" + std::to_string(::getpid()));
+  const fs::path p =
+      fs::temp_directory_path() / ("dirtflow_io_bench_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -65,10 +67,14 @@ void BM_Io_SequenceFolderRead(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(sample.cloud.points.data);
   }
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
   fs::remove_all(dir);
 }
-BENCHMARK(BM_Io_SequenceFolderRead)->ArgNames({"width", "height"})->Args({640, 480})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Io_SequenceFolderRead)
+    ->ArgNames({"width", "height"})
+    ->Args({640, 480})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_Io_BackprojectDepth(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
@@ -79,9 +85,13 @@ void BM_Io_BackprojectDepth(benchmark::State& state) {
     backproject_depth(depth, k, 5000.0, points);
     benchmark::DoNotOptimize(points.data);
   }
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_Io_BackprojectDepth)->ArgNames({"width", "height"})->Args({640, 480})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Io_BackprojectDepth)
+    ->ArgNames({"width", "height"})
+    ->Args({640, 480})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_Io_BagRead(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
@@ -97,7 +107,9 @@ void BM_Io_BagRead(benchmark::State& state) {
       const double t = 10.0 + i / 30.0;
       Pose p = Pose::Identity();
       p.translation().x() = 0.01 * i;
-      writer.write_tf("/tf", t, {{"/map", "base_link", t, p}, {"base_link", "cam3d_link", t, Pose::Identity()}});
+      writer.write_tf(
+          "/tf", t,
+          {{"/map", "base_link", t, p}, {"base_link", "cam3d_link", t, Pose::Identity()}});
       if (i % 10 == 5) {
         make_frame(w, h, i, colour, depth);
         OrganizedCloud cloud;
@@ -125,7 +137,8 @@ void BM_Io_BagRead(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(sample.cloud.points.data);
   }
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
   state.SetLabel(to_string(compression));
   fs::remove_all(dir);
 }

@@ -44,7 +44,8 @@ static void BM_Mosaic_Add(benchmark::State& state) {
       return;
     }
   }
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Mosaic_Add)->ArgNames({"average"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
@@ -56,9 +57,11 @@ static void BM_Mosaic_RenderPicture(benchmark::State& state) {
   ds::FloorMosaic mosaic(p);
   cv::Mat img(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
   mosaic.add(img, {}, looking_down(5, 5));
-  ds::MapLayers layers{ten_metres(), cv::Mat::ones(200, 200, CV_32S), cv::Mat::zeros(200, 200, CV_8U)};
+  ds::MapLayers layers{ten_metres(), cv::Mat::ones(200, 200, CV_32S),
+                       cv::Mat::zeros(200, 200, CV_8U)};
   layers.dirty(cv::Rect(90, 90, 10, 5)).setTo(255);
   for (auto _ : state) benchmark::DoNotOptimize(ds::render_map_picture(&mosaic, layers, {}).data);
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Mosaic_RenderPicture)->Unit(benchmark::kMillisecond);

@@ -54,7 +54,8 @@ void BM_PeriodicTexture(benchmark::State& state) {
       benchmark::DoNotOptimize(p.data());
     }
     if (part == 1 || part == 2) {
-      cv::Mat out = ds::suppress_periodic_texture(evidence, valid, periods, kPixelsPerMetre, params, ws);
+      cv::Mat out =
+          ds::suppress_periodic_texture(evidence, valid, periods, kPixelsPerMetre, params, ws);
       benchmark::DoNotOptimize(out.data);
     }
   }
@@ -65,6 +66,4 @@ void BM_PeriodicTexture(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_PeriodicTexture)
-    ->ArgsProduct({{1, 0}, {0, 1, 2}})
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PeriodicTexture)->ArgsProduct({{1, 0}, {0, 1, 2}})->Unit(benchmark::kMillisecond);

@@ -41,7 +41,8 @@ void BM_Synth_RenderFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(frame.depth.data);
     k = (k + 1) % scene->frame_count();
   }
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
   state.SetLabel(scene->scene_name());
 }
 BENCHMARK(BM_Synth_RenderFrame)
@@ -62,7 +63,8 @@ void BM_Synth_BuildScene(benchmark::State& state) {
     SyntheticScene scene(p);
     benchmark::DoNotOptimize(scene.labels().data());
   }
-  state.counters["scenes_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["scenes_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Synth_BuildScene)
     ->ArgNames({"width", "height", "floor"})

@@ -25,7 +25,8 @@ static void BM_Threshold_FindBlobs(benchmark::State& state) {
     benchmark::DoNotOptimize(blobs.data());
   }
   state.counters["blobs"] = static_cast<double>(found);
-  state.counters["frames_per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Threshold_FindBlobs)
     ->ArgNames({"width", "height", "blobs"})

@@ -43,7 +43,8 @@ void BM_Warp_CameraView(benchmark::State& state) {
   const std::optional<dirtflow::CameraIntrinsics> k =
       state.range(2) ? std::optional<dirtflow::CameraIntrinsics>(dirtflow::CameraIntrinsics{})
                      : std::nullopt;
-  if (in.scene.cloud.points.cols != state.range(0) || in.scene.cloud.points.rows != state.range(1)) {
+  if (in.scene.cloud.points.cols != state.range(0) ||
+      in.scene.cloud.points.rows != state.range(1)) {
     state.SkipWithError("only the 640x480 render is available");
     return;
   }
@@ -55,7 +56,8 @@ void BM_Warp_CameraView(benchmark::State& state) {
     return;
   }
   for (auto _ : state) {
-    ds::BirdseyeView view = ds::camera_view(in.scene.cloud, in.mask, in.plane, k, in.pose, params, ws);
+    ds::BirdseyeView view =
+        ds::camera_view(in.scene.cloud, in.mask, in.plane, k, in.pose, params, ws);
     benchmark::DoNotOptimize(view.image.data);
   }
   state.counters["frames_per_s"] =
@@ -78,7 +80,8 @@ void BM_Warp_BirdseyeReferenceForComparison(benchmark::State& state) {
     return;
   }
   for (auto _ : state) {
-    ds::BirdseyeView view = ds::warp_to_birdseye(in.scene.cloud, in.mask, in.plane, k, in.pose, params, ws);
+    ds::BirdseyeView view =
+        ds::warp_to_birdseye(in.scene.cloud, in.mask, in.plane, k, in.pose, params, ws);
     benchmark::DoNotOptimize(view.image.data);
   }
   state.counters["frames_per_s"] =

@@ -17,8 +17,8 @@
 #include <dirtflow/plugin_loader.h>
 #include <dirtflow/runner.h>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <unistd.h>
 
@@ -29,10 +29,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <map>
-#include <limits>
-#include <optional>
 #include <iostream>
+#include <limits>
+#include <map>
+#include <optional>
 #include <thread>
 
 namespace {
@@ -110,7 +110,11 @@ class ProgressLine {
     const double fps = p.elapsed_seconds > 0 ? double(p.frames_done) / p.elapsed_seconds : 0;
     char line[160];
     if (p.frames_total && *p.frames_total > 0) {
-      const double left = fps > 0 ? double(*p.frames_total - std::min<std::uint64_t>(p.frames_done, *p.frames_total)) / fps : 0;
+      const double left =
+          fps > 0
+              ? double(*p.frames_total - std::min<std::uint64_t>(p.frames_done, *p.frames_total)) /
+                    fps
+              : 0;
       std::snprintf(line, sizeof line, "\r%llu/%zu frames | %.1f frames/s | ETA %.0f s   ",
                     (unsigned long long)p.frames_done, *p.frames_total, fps, left);
     } else {
@@ -257,7 +261,8 @@ GraphConfig graph_for_entry(const GraphConfig& base, const Registry& registry,
 }
 
 int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
-  const InputListSpec* list = cmd.input.empty() ? nullptr : loader.registry().input_list_for(cmd.input);
+  const InputListSpec* list =
+      cmd.input.empty() ? nullptr : loader.registry().input_list_for(cmd.input);
   if (!list) {
     GraphConfig graph;
     try {
@@ -289,17 +294,20 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
     return kUsageError;
   }
   if (entries.empty()) {  // "0 of 0 scenes ran without error" would read as success
-    std::cerr << "dirtflow: --input '" << cmd.input << "': the list names no scenes; nothing was run\n";
+    std::cerr << "dirtflow: --input '" << cmd.input
+              << "': the list names no scenes; nothing was run\n";
     return kUsageError;
   }
   GraphConfig base;
   try {
-    base = load_graph_file(cmd.graph_file, loader, without_source_overrides(parse_overrides(cmd.sets)));
+    base = load_graph_file(cmd.graph_file, loader,
+                           without_source_overrides(parse_overrides(cmd.sets)));
   } catch (const ConfigError& e) {
     print_config_error(e);
     return kUsageError;
   }
-  const fs::path out_root = cmd.out_dir.empty() ? fs::path("out") / base.name : fs::path(cmd.out_dir);
+  const fs::path out_root =
+      cmd.out_dir.empty() ? fs::path("out") / base.name : fs::path(cmd.out_dir);
   std::optional<OutputFolderLock> lock;
   if (const int code = lock_output_folder(out_root, lock); code != kOk) return code;
   int failed = 0;
@@ -319,8 +327,8 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
     const int use = ++folder_uses[name];
     const std::string folder = use == 1 ? name : name + "-" + std::to_string(use);
     if (use > 1)
-      std::cerr << "dirtflow: scene " << name << " appears " << use << " times; this one (" << entry.path.string()
-                << ") writes to " << (out_root / folder).string() << "\n";
+      std::cerr << "dirtflow: scene " << name << " appears " << use << " times; this one ("
+                << entry.path.string() << ") writes to " << (out_root / folder).string() << "\n";
     std::cerr << "dirtflow: scene " << entry.name << " (" << entry.path.string() << ")\n";
     GraphConfig graph;
     try {
@@ -334,7 +342,8 @@ int cmd_run(const RunCommand& cmd, PluginLoader& loader) {
       ++failed;
       continue;
     }
-    const std::string stats = cmd.stats_file.empty() ? "" : (out_root / folder / "stats.json").string();
+    const std::string stats =
+        cmd.stats_file.empty() ? "" : (out_root / folder / "stats.json").string();
     if (run_graph(graph, cmd, out_root / folder, stats) != kOk) ++failed;
   }
   std::cerr << "dirtflow: " << entries.size() - failed << " of " << entries.size()
@@ -358,7 +367,8 @@ int cmd_validate(const std::string& graph_file, const std::vector<std::string>& 
 
 int cmd_plugins(PluginLoader& loader) {
   std::cout << "plugin libraries:\n";
-  for (const auto& [name, file] : loader.libraries()) std::cout << "  " << name << "  " << file.string() << "\n";
+  for (const auto& [name, file] : loader.libraries())
+    std::cout << "  " << name << "  " << file.string() << "\n";
   std::cout << "\nplugins:\n";
   for (const PluginSpec* s : loader.registry().all()) {
     char line[256];
@@ -418,7 +428,8 @@ int cmd_describe(const std::string& name, bool markdown, PluginLoader& loader) {
   for (const auto& p : s->params) {
     std::cout << "  " << p.name << ": " << p.type_description();
     if (!p.unit.empty()) std::cout << " [" << p.unit << "]";
-    std::cout << ", default " << (p.default_value ? format_value(*p.default_value) : "(required)") << "\n";
+    std::cout << ", default " << (p.default_value ? format_value(*p.default_value) : "(required)")
+              << "\n";
     if (!p.description.empty()) std::cout << "      " << p.description << "\n";
   }
   if (s->params.empty()) std::cout << "  (none)\n";
@@ -441,7 +452,8 @@ int cmd_describe(const std::string& name, bool markdown, PluginLoader& loader) {
     for (const auto& u : *uses) std::cout << "  " << u.name << " (" << u.type << ")\n";
   }
   if (s->contract) std::cout << "  (slots depend on the parameters; shown for the defaults)\n";
-  if (!s->example.empty()) std::cout << "\nexample:\n" << s->example << (s->example.back() == '\n' ? "" : "\n");
+  if (!s->example.empty())
+    std::cout << "\nexample:\n" << s->example << (s->example.back() == '\n' ? "" : "\n");
   return kOk;
 }
 
@@ -497,15 +509,17 @@ int main(int argc, char** argv) {
       ->check(non_empty("--out"));
   run->add_option("--set", rc.sets, "override a parameter: node.param=value (repeatable)");
   // The same ranges as the graph file's `threads` and `max_in_flight`.
-  run->add_option("--threads,-j", rc.threads, "worker threads (default: the graph's, else all cores)")
+  run->add_option("--threads,-j", rc.threads,
+                  "worker threads (default: the graph's, else all cores)")
       ->check(CLI::Range(1, kMaxThreads));
   run->add_option("--max-in-flight", rc.max_in_flight, "frames in the pipeline at once")
       ->check(CLI::Range(1, kMaxInFlight));
   run->add_option("--max-frames", rc.max_frames, "stop after this many frames")
       ->check(CLI::Range(1LL, std::numeric_limits<long long>::max()));
   run->add_flag("--fail-fast", rc.fail_fast, "stop at the first failed frame");
-  run->add_option("--stats", rc.stats_file,
-                  "write run statistics as JSON to this file (per scene for an index: <out>/<scene>/stats.json)");
+  run->add_option(
+      "--stats", rc.stats_file,
+      "write run statistics as JSON to this file (per scene for an index: <out>/<scene>/stats.json)");
   run->add_flag("--quiet,-q", rc.quiet, "no table, no progress");
 
   auto* validate = app.add_subcommand("validate", "check a graph file and report every error");
@@ -566,7 +580,8 @@ int main(int argc, char** argv) {
       if (std::find(built_in.begin(), built_in.end(), word) == built_in.end()) {
         apply_front_options();  // then hand over to a plugin's command
         if (const CommandSpec* cmd = registry.find_command(word)) {
-          CommandContext ctx{std::vector<std::string>(argv + first + 1, argv + argc), loader, "dirtflow"};
+          CommandContext ctx{std::vector<std::string>(argv + first + 1, argv + argc), loader,
+                             "dirtflow"};
           try {
             return cmd->run(ctx);
           } catch (const ConfigError& e) {
@@ -596,7 +611,8 @@ int main(int argc, char** argv) {
       if (loader.libraries().empty()) load_plugins(loader, common);
       if (!registry.commands().empty()) {
         std::cout << "\nPlugin commands (dirtflow <command> --help):\n";
-        for (const CommandSpec* c : registry.commands()) std::cout << "  " << c->name << "  " << c->summary << "\n";
+        for (const CommandSpec* c : registry.commands())
+          std::cout << "  " << c->name << "  " << c->summary << "\n";
       }
     }
     return code == 0 ? kOk : kUsageError;

@@ -44,7 +44,9 @@ AtomicFileStream::AtomicFileStream(const fs::path& path) : path_(path) {
 AtomicFileStream::~AtomicFileStream() { discard(); }
 
 AtomicFileStream::AtomicFileStream(AtomicFileStream&& o) noexcept
-    : path_(std::move(o.path_)), tmp_path_(std::move(o.tmp_path_)), file_(std::exchange(o.file_, nullptr)) {}
+    : path_(std::move(o.path_)),
+      tmp_path_(std::move(o.tmp_path_)),
+      file_(std::exchange(o.file_, nullptr)) {}
 
 AtomicFileStream& AtomicFileStream::operator=(AtomicFileStream&& o) noexcept {
   if (this != &o) {

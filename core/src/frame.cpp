@@ -4,9 +4,12 @@ namespace dirtflow {
 
 const char* to_string(FrameStatus status) {
   switch (status) {
-    case FrameStatus::kOk: return "ok";
-    case FrameStatus::kSkipped: return "skipped";
-    case FrameStatus::kFailed: return "failed";
+    case FrameStatus::kOk:
+      return "ok";
+    case FrameStatus::kSkipped:
+      return "skipped";
+    case FrameStatus::kFailed:
+      return "failed";
   }
   return "?";
 }

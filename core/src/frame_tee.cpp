@@ -34,7 +34,9 @@ class FrameTee::ConsumerSource : public Source {
 };
 
 FrameTee::FrameTee(std::size_t consumers, std::size_t window)
-    : window_(std::max<std::size_t>(1, window)), position_(consumers, 0), attached_(consumers, true) {}
+    : window_(std::max<std::size_t>(1, window)),
+      position_(consumers, 0),
+      attached_(consumers, true) {}
 
 FrameTee::~FrameTee() = default;
 
@@ -136,8 +138,9 @@ bool FrameTee::next(std::size_t consumer, const std::shared_ptr<Source>& own, Fr
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (error.empty() && more && !read.slots().names().empty())
-        error = "the source wrote frame slots, which a FrameTee does not carry (read each run's "
-                "frames separately)";
+        error =
+            "the source wrote frame slots, which a FrameTee does not carry (read each run's "
+            "frames separately)";
       lock.lock();
       reading_ = false;
       stats_.read_seconds += seconds;

@@ -155,7 +155,8 @@ ParamOverride parse_override(const std::string& text) {
   const std::size_t eq = text.find('=');
   const std::size_t dot = text.find('.');
   if (eq == std::string::npos) return fail("expected node.param=value (no '=')");
-  if (dot == std::string::npos || dot > eq) return fail("expected node.param=value (no '.' before '=')");
+  if (dot == std::string::npos || dot > eq)
+    return fail("expected node.param=value (no '.' before '=')");
   ParamOverride o;
   o.node = text.substr(0, dot);
   o.param = text.substr(dot + 1, eq - dot - 1);
@@ -232,14 +233,14 @@ class GraphReader {
         overrides_(overrides) {}
 
   GraphConfig read(const std::string& text) {
-    YAML::Node root = parse(text);                    // passes 1 and 2
-    read_schema(root);                                // pass 3
-    resolve_plugins();                                // pass 4
-    read_params();                                    // pass 5
-    check_output_files();                             // pass 5, continued
-    wire();                                           // pass 6
+    YAML::Node root = parse(text);  // passes 1 and 2
+    read_schema(root);              // pass 3
+    resolve_plugins();              // pass 4
+    read_params();                  // pass 5
+    check_output_files();           // pass 5, continued
+    wire();                         // pass 6
     GraphConfig graph = build();
-    if (wiring_complete_ && contracts_complete_) {    // pass 7
+    if (wiring_complete_ && contracts_complete_) {  // pass 7
       check_slots(graph.source, graph.nodes, registry_, diagnostics_);
     }
     if (!diagnostics_.empty()) throw ConfigError(diagnostics_);
@@ -260,8 +261,8 @@ class GraphReader {
   // ---- passes 1 and 2 ----
   YAML::Node parse(const std::string& text) {
     try {
-      find_duplicate_keys(text,
-                          [&](const YAML::Mark& m, std::string msg) { error(at(m), std::move(msg)); });
+      find_duplicate_keys(
+          text, [&](const YAML::Mark& m, std::string msg) { error(at(m), std::move(msg)); });
       return YAML::Load(text);
     } catch (const NestingTooDeep& e) {
       diagnostics_.clear();
@@ -317,13 +318,14 @@ class GraphReader {
       fail();
     }
     if (!root.IsMap()) {
-      error(at(root), "a graph must be a map with keys (name, source, nodes, ...), got " +
-                          describe(root));
+      error(at(root),
+            "a graph must be a map with keys (name, source, nodes, ...), got " + describe(root));
       fail();
     }
     const auto top = entries(root, "graph");
-    check_keys(top, {"name", "description", "threads", "max_in_flight", "plugin_path", "source",
-                     "nodes", "sinks"},
+    check_keys(top,
+               {"name", "description", "threads", "max_in_flight", "plugin_path", "source", "nodes",
+                "sinks"},
                "graph");
     if (const Entry* e = find(top, "name")) {
       if (auto s = string_value(*e, "")) name_ = *s;
@@ -365,7 +367,8 @@ class GraphReader {
       const Entry* e = find(top, key);
       if (!e || e->value.IsNull()) continue;
       if (!e->value.IsSequence()) {
-        error(at(e->value), std::string("'") + key + "' must be a list of nodes, got " + describe(e->value));
+        error(at(e->value),
+              std::string("'") + key + "' must be a list of nodes, got " + describe(e->value));
         wiring_complete_ = false;
         continue;
       }
@@ -386,7 +389,8 @@ class GraphReader {
     } else if (e.value.IsSequence()) {
       for (std::size_t i = 0; i < e.value.size(); ++i) items.push_back(e.value[i]);
     } else {
-      error(at(e.value), "'plugin_path' must be a folder or a list of folders, got " + describe(e.value));
+      error(at(e.value),
+            "'plugin_path' must be a folder or a list of folders, got " + describe(e.value));
       return;
     }
     for (const auto& item : items) {
@@ -414,9 +418,10 @@ class GraphReader {
   void read_node(const YAML::Node& map, RawNode& n) {
     n.where = at(map);
     if (!map.IsMap()) {
-      error(at(map), n.list_label() + " must be a map (" +
-                         (n.role == Role::kSource ? "plugin, params" : "name, plugin, params, after") +
-                         "), got " + describe(map));
+      error(at(map),
+            n.list_label() + " must be a map (" +
+                (n.role == Role::kSource ? "plugin, params" : "name, plugin, params, after") +
+                "), got " + describe(map));
       wiring_complete_ = false;
       return;
     }
@@ -453,7 +458,8 @@ class GraphReader {
       if (e->value.IsMap())
         n.params = e->value;
       else if (!e->value.IsNull())
-        error(at(e->value), context + ": 'params' must be a map of parameter names to values, got " +
+        error(at(e->value), context +
+                                ": 'params' must be a map of parameter names to values, got " +
                                 describe(e->value));
     }
     if (const Entry* e = find(es, "after")) {
@@ -469,7 +475,8 @@ class GraphReader {
           wiring_complete_ = false;
         }
       } else {
-        error(at(e->value), context + ": 'after' must be a node name or a list of node names, got " +
+        error(at(e->value), context +
+                                ": 'after' must be a node name or a list of node names, got " +
                                 describe(e->value));
         wiring_complete_ = false;
       }
@@ -501,11 +508,11 @@ class GraphReader {
     }
     const PluginKind kind = n.spec->kind;
     if (n.role == Role::kSource && kind != PluginKind::kSource) {
-      error(n.plugin_where, "source: plugin '" + n.plugin + "' is a " + to_string(kind) +
-                                ", not a source");
+      error(n.plugin_where,
+            "source: plugin '" + n.plugin + "' is a " + to_string(kind) + ", not a source");
     } else if (n.role != Role::kSource && kind == PluginKind::kSource) {
-      error(n.plugin_where, n.label() + ": plugin '" + n.plugin +
-                                "' is a source; a graph has one, under 'source'");
+      error(n.plugin_where,
+            n.label() + ": plugin '" + n.plugin + "' is a source; a graph has one, under 'source'");
     }
   }
   void resolve_plugins() {
@@ -557,7 +564,8 @@ class GraphReader {
     RawNode* n = node_named(o.node);
     if (!n) {
       const auto names = all_names();
-      error(where, "unknown node '" + o.node + "'" + suggestion(o.node, names) + "; nodes: " + join(names));
+      error(where, "unknown node '" + o.node + "'" + suggestion(o.node, names) +
+                       "; nodes: " + join(names));
       return;
     }
     if (!n->spec) return;  // its unknown plugin is reported already
@@ -618,13 +626,14 @@ class GraphReader {
     for (const auto& n : nodes_) {
       if (!n.has_name) continue;
       if (n.name == kSourceNodeName) {
-        error(n.name_where, n.list_label() + ": the name 'source' is reserved for the graph's source");
+        error(n.name_where,
+              n.list_label() + ": the name 'source' is reserved for the graph's source");
         wiring_complete_ = false;
         continue;
       }
       if (!is_snake_case(n.name))
-        error(n.name_where, n.list_label() + ": node name '" + n.name +
-                                "' must be snake_case ([a-z][a-z0-9_]*)");
+        error(n.name_where,
+              n.list_label() + ": node name '" + n.name + "' must be snake_case ([a-z][a-z0-9_]*)");
       auto [it, inserted] = first.emplace(n.name, &n);
       if (!inserted) {
         error(n.name_where, "duplicate node name '" + n.name + "' (first used at line " +
@@ -656,7 +665,8 @@ class GraphReader {
       if (n.role == Role::kNode) followed.insert(n.after.begin(), n.after.end());
     std::vector<std::string> terminals;
     for (const auto& n : nodes_)
-      if (n.role == Role::kNode && n.has_name && !followed.count(n.name)) terminals.push_back(n.name);
+      if (n.role == Role::kNode && n.has_name && !followed.count(n.name))
+        terminals.push_back(n.name);
     if (terminals.empty()) terminals.push_back(kSourceNodeName);
     for (auto& n : nodes_) {
       if (n.role != Role::kSink) continue;
@@ -679,8 +689,8 @@ class GraphReader {
         std::vector<std::string> others;
         for (const auto& s : names)
           if (!n.has_name || s != n.name) others.push_back(s);
-        error(where, n.label() + ": 'after' names unknown node '" + up + "'" + suggestion(up, others) +
-                         "; nodes: " + join(others));
+        error(where, n.label() + ": 'after' names unknown node '" + up + "'" +
+                         suggestion(up, others) + "; nodes: " + join(others));
         wiring_complete_ = false;
       } else if (std::find(n.after.begin(), n.after.end(), up) == n.after.end()) {
         n.after.push_back(up);
@@ -712,7 +722,8 @@ class GraphReader {
           std::vector<int> cycle(from, stack.end());
           if (reported.insert(std::set<int>(cycle.begin(), cycle.end())).second) {
             std::string path = nodes_[j].name;
-            for (auto it = cycle.rbegin(); it != cycle.rend(); ++it) path += " -> " + nodes_[*it].name;
+            for (auto it = cycle.rbegin(); it != cycle.rend(); ++it)
+              path += " -> " + nodes_[*it].name;
             error(nodes_[j].where, "cycle: " + path);
           }
           wiring_complete_ = false;
@@ -823,7 +834,8 @@ GraphConfig load_graph_file(const fs::path& file, PluginLoader& loader,
   if (!in) throw ConfigError({Diagnostic{{file.string(), 0, 0}, "cannot open the graph file"}});
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw ConfigError({Diagnostic{{file.string(), 0, 0}, "cannot read the graph file"}});
+  if (in.bad())
+    throw ConfigError({Diagnostic{{file.string(), 0, 0}, "cannot read the graph file"}});
   GraphReader reader(file.string(), fs::absolute(file).parent_path(), loader, overrides);
   GraphConfig graph = reader.read(text.str());
   graph.file = file;

@@ -80,7 +80,8 @@ std::string scene_making_equal(const std::string& pattern, const std::string& na
   return scene.find_first_of("/<>") == std::string::npos ? scene : "";
 }
 
-std::string clash_message(const OutputWriter& n, const OutputWriter& other, const std::string& name) {
+std::string clash_message(const OutputWriter& n, const OutputWriter& other,
+                          const std::string& name) {
   return n.label + " and " + other.label + " (line " + std::to_string(other.where.line) +
          ") both write '" + name + "' into the output folder";
 }
@@ -111,7 +112,8 @@ void check_output_files(const std::vector<OutputWriter>& writers, std::vector<Di
       if (key.empty() || !own.insert(key).second) continue;
       const auto [first, inserted] = owner.emplace(key, &n);
       if (!inserted) {
-        out.push_back({n.where, clash_message(n, *first->second, name) + "; give one of them another " +
+        out.push_back({n.where, clash_message(n, *first->second, name) +
+                                    "; give one of them another " +
                                     (name.back() == '/' ? "folder" : "file") + " name"});
         continue;
       }
@@ -129,7 +131,8 @@ void check_output_files(const std::vector<OutputWriter>& writers, std::vector<Di
         }
         if (scene.empty()) continue;
         out.push_back({n.where, clash_message(n, *other, fixed) + " when the scene is named '" +
-                                    scene + "'; give both writers a fixed scene name, or another name"});
+                                    scene +
+                                    "'; give both writers a fixed scene name, or another name"});
       }
     }
   }
@@ -245,18 +248,21 @@ void check_slots(const NodeConfig& source, const std::vector<NodeConfig>& nodes,
         if (!unresolved.count({b.name, s.name})) b_reads.insert(s.name);
       for (const auto& s : a_writes) {
         if (b_writes.count(s))
-          out.push_back({b.where, "nodes '" + a.name + "' and '" + b.name + "' both write slot '" + s +
+          out.push_back({b.where, "nodes '" + a.name + "' and '" + b.name + "' both write slot '" +
+                                      s +
                                       "' and may run at the same time (neither is upstream of the "
                                       "other)"});
         if (b_reads.count(s))
           out.push_back({b.where, "node '" + a.name + "' writes slot '" + s + "' while node '" +
-                                      b.name + "' may read it at the same time (neither is upstream "
+                                      b.name +
+                                      "' may read it at the same time (neither is upstream "
                                       "of the other)"});
       }
       for (const auto& s : b_writes) {
         if (a_reads.count(s))
           out.push_back({b.where, "node '" + b.name + "' writes slot '" + s + "' while node '" +
-                                      a.name + "' may read it at the same time (neither is upstream "
+                                      a.name +
+                                      "' may read it at the same time (neither is upstream "
                                       "of the other)"});
       }
     }

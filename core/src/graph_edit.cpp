@@ -60,9 +60,9 @@ const NodeConfig& GraphEdit::only_node_of_plugin(const std::string& plugin) cons
   if (names.empty())
     throw ConfigError({{where, "graph " + graph_.name + " has no " + plugin + " node"}});
   if (names.size() > 1)
-    throw ConfigError({{where, "graph " + graph_.name + " has " + std::to_string(names.size()) +
-                                   " " + plugin + " nodes (" + join(names) +
-                                   "); this needs exactly one"}});
+    throw ConfigError(
+        {{where, "graph " + graph_.name + " has " + std::to_string(names.size()) + " " + plugin +
+                     " nodes (" + join(names) + "); this needs exactly one"}});
   return *find_node(names.front());
 }
 
@@ -86,8 +86,9 @@ void GraphEdit::set_param(const std::string& node, const std::string& param,
   }
   const ParamSpec* spec = n->spec ? find_param(n->spec->params, param) : nullptr;
   if (!spec) {
-    errors_.push_back({where, n->spec ? unknown_param_message(label_of(*n), *n->spec, param)
-                                      : label_of(*n) + ": plugin '" + n->plugin + "' is not loaded"});
+    errors_.push_back({where, n->spec
+                                  ? unknown_param_message(label_of(*n), *n->spec, param)
+                                  : label_of(*n) + ": plugin '" + n->plugin + "' is not loaded"});
     return;
   }
   try {
@@ -110,8 +111,9 @@ void GraphEdit::set_value(const std::string& node, const std::string& param, Par
   }
   const ParamSpec* spec = n->spec ? find_param(n->spec->params, param) : nullptr;
   if (!spec) {
-    errors_.push_back({n->where, n->spec ? unknown_param_message(label_of(*n), *n->spec, param)
-                                         : label_of(*n) + ": plugin '" + n->plugin + "' is not loaded"});
+    errors_.push_back(
+        {n->where, n->spec ? unknown_param_message(label_of(*n), *n->spec, param)
+                           : label_of(*n) + ": plugin '" + n->plugin + "' is not loaded"});
     return;
   }
   set_checked(*n, *spec, std::move(value), n->where);
@@ -120,9 +122,9 @@ void GraphEdit::set_value(const std::string& node, const std::string& param, Par
 void GraphEdit::use_source(const std::string& plugin, const SourceLocation& where) {
   const PluginSpec* spec = registry_.find(plugin);
   if (!spec || spec->kind != PluginKind::kSource) {
-    errors_.push_back({where, spec ? "plugin '" + plugin + "' is a " + to_string(spec->kind) +
-                                         ", not a source"
-                                   : "source plugin '" + plugin + "' is not loaded"});
+    errors_.push_back(
+        {where, spec ? "plugin '" + plugin + "' is a " + to_string(spec->kind) + ", not a source"
+                     : "source plugin '" + plugin + "' is not loaded"});
     return;
   }
   if (graph_.source.plugin == spec->name) return;
@@ -202,8 +204,8 @@ void GraphEdit::replace_source_for_input(const fs::path& input,
   }
   source.params.set(chosen->input_param, input.string());
   if (std::string why = input_spec->check(source.params.at(chosen->input_param)); !why.empty())
-    errors.push_back({where, "source '" + chosen->name + "': parameter '" + chosen->input_param +
-                                 "': " + why});
+    errors.push_back(
+        {where, "source '" + chosen->name + "': parameter '" + chosen->input_param + "': " + why});
   errors_.insert(errors_.end(), errors.begin(), errors.end());
   if (!errors.empty()) return;
   // The rest (the plugin's own rules, such as a bag without a cloud topic; the slots it writes;
@@ -220,8 +222,8 @@ NodeConfig GraphEdit::new_node(const std::string& name, const std::string& plugi
     throw ConfigError({{where, "graph " + graph_.name + ": plugin '" + plugin +
                                    "' is not loaded; available: " + join(registry_.names())}});
   if (spec->kind == PluginKind::kSource)
-    throw ConfigError({{where, "graph " + graph_.name + ": plugin '" + plugin +
-                                   "' is a source, not a node"}});
+    throw ConfigError(
+        {{where, "graph " + graph_.name + ": plugin '" + plugin + "' is a source, not a node"}});
   NodeConfig node;
   node.name = name;
   node.plugin = spec->name;

@@ -53,7 +53,8 @@ NumberRead<double> read_number(const YAML::Node& n) {
     s.erase(0, 1);
   }
   if (s == ".inf" || s == ".Inf" || s == ".INF")
-    return {negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity()};
+    return {negative ? -std::numeric_limits<double>::infinity()
+                     : std::numeric_limits<double>::infinity()};
   if (s == ".nan" || s == ".NaN" || s == ".NAN") return {std::numeric_limits<double>::quiet_NaN()};
   // Only digits, '.', exponent: from_chars alone would also take "inf" and "nan".
   if (s.empty() || s.find_first_not_of("0123456789.eE+-") != std::string::npos ||
@@ -93,24 +94,34 @@ Converted convert_param(const YAML::Node& v, const ParamSpec& spec) {
   ParamValue value;
   switch (spec.type) {
     case ParamType::kBool:
-      if (auto b = parse_bool(v)) value = *b;
-      else return fail("expected true or false, got " + describe(v));
+      if (auto b = parse_bool(v))
+        value = *b;
+      else
+        return fail("expected true or false, got " + describe(v));
       break;
     case ParamType::kInt:
-      if (auto i = parse_int(v)) value = *i;
-      else return fail(not_an_integer(v));
+      if (auto i = parse_int(v))
+        value = *i;
+      else
+        return fail(not_an_integer(v));
       break;
     case ParamType::kDouble:
-      if (auto d = parse_number(v)) value = *d;
-      else return fail(not_a_number(v));
+      if (auto d = parse_number(v))
+        value = *d;
+      else
+        return fail(not_a_number(v));
       break;
     case ParamType::kString:
-      if (v.IsScalar()) value = v.Scalar();
-      else return fail("expected a string, got " + describe(v));
+      if (v.IsScalar())
+        value = v.Scalar();
+      else
+        return fail("expected a string, got " + describe(v));
       break;
     case ParamType::kEnum:
-      if (v.IsScalar()) value = v.Scalar();
-      else return fail("expected one of " + spec.type_description() + ", got " + describe(v));
+      if (v.IsScalar())
+        value = v.Scalar();
+      else
+        return fail("expected one of " + spec.type_description() + ", got " + describe(v));
       break;
     case ParamType::kDoubleList:
     case ParamType::kIntList:
@@ -118,7 +129,8 @@ Converted convert_param(const YAML::Node& v, const ParamSpec& spec) {
       const char* what = spec.type == ParamType::kDoubleList ? "numbers"
                          : spec.type == ParamType::kIntList  ? "integers"
                                                              : "strings";
-      if (!v.IsSequence()) return fail(std::string("expected a list of ") + what + ", got " + describe(v));
+      if (!v.IsSequence())
+        return fail(std::string("expected a list of ") + what + ", got " + describe(v));
       std::vector<double> doubles;
       std::vector<std::int64_t> ints;
       std::vector<std::string> strings;
@@ -126,19 +138,28 @@ Converted convert_param(const YAML::Node& v, const ParamSpec& spec) {
         const YAML::Node e = v[i];
         const std::string at = "element " + std::to_string(i + 1) + ": ";
         if (spec.type == ParamType::kDoubleList) {
-          if (auto d = parse_number(e)) doubles.push_back(*d);
-          else return fail(at + not_a_number(e));
+          if (auto d = parse_number(e))
+            doubles.push_back(*d);
+          else
+            return fail(at + not_a_number(e));
         } else if (spec.type == ParamType::kIntList) {
-          if (auto n = parse_int(e)) ints.push_back(*n);
-          else return fail(at + not_an_integer(e));
+          if (auto n = parse_int(e))
+            ints.push_back(*n);
+          else
+            return fail(at + not_an_integer(e));
         } else {
-          if (e.IsScalar()) strings.push_back(e.Scalar());
-          else return fail(at + "expected a string, got " + describe(e));
+          if (e.IsScalar())
+            strings.push_back(e.Scalar());
+          else
+            return fail(at + "expected a string, got " + describe(e));
         }
       }
-      if (spec.type == ParamType::kDoubleList) value = std::move(doubles);
-      else if (spec.type == ParamType::kIntList) value = std::move(ints);
-      else value = std::move(strings);
+      if (spec.type == ParamType::kDoubleList)
+        value = std::move(doubles);
+      else if (spec.type == ParamType::kIntList)
+        value = std::move(ints);
+      else
+        value = std::move(strings);
       break;
     }
   }

@@ -27,9 +27,10 @@ void init_logging_from_env() {
   spdlog::set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
   if (const char* env = std::getenv("DIRTFLOW_LOG_LEVEL"))
     if (!set_log_level(env))
-      spdlog::warn("DIRTFLOW_LOG_LEVEL='{}' is not a log level (trace, debug, info, warn, error, "
-                   "off); keeping '{}'",
-                   env, spdlog::level::to_string_view(spdlog::get_level()));
+      spdlog::warn(
+          "DIRTFLOW_LOG_LEVEL='{}' is not a log level (trace, debug, info, warn, error, "
+          "off); keeping '{}'",
+          env, spdlog::level::to_string_view(spdlog::get_level()));
 }
 
 std::shared_ptr<spdlog::logger> node_logger(const std::string& name) {

@@ -76,7 +76,8 @@ OutputFolderLock::OutputFolderLock(const fs::path& folder) {
   std::error_code ec;
   fs::create_directories(folder, ec);
   if (ec)
-    throw std::runtime_error("cannot create output folder '" + folder.string() + "': " + ec.message());
+    throw std::runtime_error("cannot create output folder '" + folder.string() +
+                             "': " + ec.message());
   const fs::path file = folder / kFileName;
   // O_CLOEXEC: a program the run starts (eval's plot script) must not inherit the lock and
   // keep holding it after dirtflow has exited.

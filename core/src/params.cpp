@@ -7,14 +7,22 @@ namespace dirtflow {
 
 const char* to_string(ParamType type) {
   switch (type) {
-    case ParamType::kBool: return "bool";
-    case ParamType::kInt: return "int";
-    case ParamType::kDouble: return "double";
-    case ParamType::kString: return "string";
-    case ParamType::kEnum: return "enum";
-    case ParamType::kDoubleList: return "list of double";
-    case ParamType::kIntList: return "list of int";
-    case ParamType::kStringList: return "list of string";
+    case ParamType::kBool:
+      return "bool";
+    case ParamType::kInt:
+      return "int";
+    case ParamType::kDouble:
+      return "double";
+    case ParamType::kString:
+      return "string";
+    case ParamType::kEnum:
+      return "enum";
+    case ParamType::kDoubleList:
+      return "list of double";
+    case ParamType::kIntList:
+      return "list of int";
+    case ParamType::kStringList:
+      return "list of string";
   }
   return "?";
 }

@@ -15,9 +15,12 @@ std::vector<std::string> Source::report() const { return {}; }
 
 const char* to_string(PluginKind kind) {
   switch (kind) {
-    case PluginKind::kSource: return "source";
-    case PluginKind::kStage: return "stage";
-    case PluginKind::kSink: return "sink";
+    case PluginKind::kSource:
+      return "source";
+    case PluginKind::kStage:
+      return "stage";
+    case PluginKind::kSink:
+      return "sink";
   }
   return "?";
 }
@@ -29,8 +32,8 @@ namespace {
 bool is_snake_case(const std::string& s) {
   if (s.empty() || !std::islower(static_cast<unsigned char>(s[0]))) return false;
   return std::all_of(s.begin(), s.end(), [](char c) {
-    return std::islower(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) ||
-           c == '_';
+    return std::islower(static_cast<unsigned char>(c)) ||
+           std::isdigit(static_cast<unsigned char>(c)) || c == '_';
   });
 }
 }  // namespace
@@ -49,13 +52,15 @@ void Registry::add(PluginSpec spec) {
   for (std::size_t i = 0; i < spec.params.size(); ++i) {
     const ParamSpec& p = spec.params[i];
     if (!is_snake_case(p.name))
-      throw PluginError("plugin '" + spec.name + "': parameter name '" + p.name + "' is not snake_case");
+      throw PluginError("plugin '" + spec.name + "': parameter name '" + p.name +
+                        "' is not snake_case");
     for (std::size_t j = 0; j < i; ++j)
       if (spec.params[j].name == p.name)
         throw PluginError("plugin '" + spec.name + "': parameter '" + p.name + "' declared twice");
     if (p.default_value) {
       if (auto err = p.check(*p.default_value); !err.empty())
-        throw PluginError("plugin '" + spec.name + "': default of parameter '" + p.name + "': " + err);
+        throw PluginError("plugin '" + spec.name + "': default of parameter '" + p.name +
+                          "': " + err);
     }
   }
   if (spec.library.empty()) spec.library = current_library_;
@@ -80,12 +85,14 @@ void Registry::truncate(std::size_t count) {
   // Commands and input lists of a library whose register function threw go with it.
   input_lists_.erase(std::remove_if(input_lists_.begin(), input_lists_.end(),
                                     [&](const auto& l) {
-                                      return !current_library_.empty() && l->library == current_library_;
+                                      return !current_library_.empty() &&
+                                             l->library == current_library_;
                                     }),
                      input_lists_.end());
   commands_.erase(std::remove_if(commands_.begin(), commands_.end(),
                                  [&](const auto& c) {
-                                   return !current_library_.empty() && c->library == current_library_;
+                                   return !current_library_.empty() &&
+                                          c->library == current_library_;
                                  }),
                   commands_.end());
 }
@@ -109,7 +116,8 @@ void Registry::add_input_list(InputListSpec spec) {
     throw PluginError("input list '" + spec.name + "' needs accepts and expand functions");
   for (const auto& l : input_lists_)
     if (l->name == spec.name)
-      throw PluginError("duplicate input list '" + spec.name + "': already registered by " + l->library);
+      throw PluginError("duplicate input list '" + spec.name + "': already registered by " +
+                        l->library);
   if (spec.library.empty()) spec.library = current_library_;
   input_lists_.push_back(std::make_unique<InputListSpec>(std::move(spec)));
 }

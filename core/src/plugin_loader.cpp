@@ -84,8 +84,8 @@ void PluginLoader::load_library(const fs::path& file) {
     throw PluginError(where + ": descriptor has no name or no register function");
   for (const auto& [other, other_file] : libraries_) {
     if (other == name) {
-      throw PluginError(where + ": duplicate plugin library name '" + name + "', already loaded from " +
-                        other_file.string());
+      throw PluginError(where + ": duplicate plugin library name '" + name +
+                        "', already loaded from " + other_file.string());
     }
   }
 
@@ -100,7 +100,8 @@ void PluginLoader::load_library(const fs::path& file) {
   } catch (...) {
     registry_.truncate(before);
     registry_.set_current_library({});
-    throw PluginError(where + ": plugin library '" + name + "' failed to register (unknown exception)");
+    throw PluginError(where + ": plugin library '" + name +
+                      "' failed to register (unknown exception)");
   }
   registry_.set_current_library({});
   libraries_.emplace_back(name, file);

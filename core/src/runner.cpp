@@ -5,8 +5,8 @@
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
 #include <oneapi/tbb/task_arena.h>
-#include <opencv2/core/utility.hpp>
 #include <spdlog/spdlog.h>
+#include <opencv2/core/utility.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -175,7 +175,9 @@ void GraphRunner::Impl::create_nodes() {
 void GraphRunner::Impl::exit_frame(const FramePtr& frame, Clock::time_point start) {
   end_to_end.add(seconds_since(frame->created_at));
   switch (frame->status()) {
-    case FrameStatus::kOk: ++done; break;
+    case FrameStatus::kOk:
+      ++done;
+      break;
     case FrameStatus::kSkipped:
       ++skipped;
       ++skip_reasons[frame->status_node() + ": " + frame->status_reason()];
@@ -256,9 +258,11 @@ void GraphRunner::Impl::run_flow_graph(int threads, int max_in_flight, Clock::ti
     FrameSender* acc = inputs.front();
     for (std::size_t i = 1; i < inputs.size(); ++i) {
       auto join = std::make_unique<Join2>(
-          g, [](const FramePtr& f) { return f->index; }, [](const FramePtr& f) { return f->index; });
+          g, [](const FramePtr& f) { return f->index; },
+          [](const FramePtr& f) { return f->index; });
       auto merge = std::make_unique<flow::function_node<std::tuple<FramePtr, FramePtr>, FramePtr>>(
-          g, flow::unlimited, [](const std::tuple<FramePtr, FramePtr>& t) { return std::get<0>(t); });
+          g, flow::unlimited,
+          [](const std::tuple<FramePtr, FramePtr>& t) { return std::get<0>(t); });
       flow::make_edge(*acc, flow::input_port<0>(*join));
       flow::make_edge(*inputs[i], flow::input_port<1>(*join));
       flow::make_edge(*join, *merge);
@@ -278,11 +282,11 @@ void GraphRunner::Impl::run_flow_graph(int threads, int max_in_flight, Clock::ti
     const NodeConfig& cfg = *rt->config;
     const bool stateful = cfg.spec->stateful;
     NodeRuntime* r = rt.get();
-    auto fn = std::make_unique<FrameNode>(g, stateful ? flow::serial : flow::unlimited,
-                                          [r](FramePtr f) {
-                                            r->process(*f);
-                                            return f;
-                                          });
+    auto fn =
+        std::make_unique<FrameNode>(g, stateful ? flow::serial : flow::unlimited, [r](FramePtr f) {
+          r->process(*f);
+          return f;
+        });
     std::vector<FrameSender*> ups;
     for (const auto& up : cfg.after) ups.push_back(outputs.at(up));
     if (ups.empty()) ups.push_back(&entry);
@@ -341,10 +345,12 @@ void GraphRunner::request_stop() { impl_->context.stop_requested = true; }
 RunStats GraphRunner::run() {
   Impl& m = *impl_;
   const GraphConfig& graph = m.graph;
-  const int threads = m.options.threads > 0   ? m.options.threads
-                      : graph.threads > 0     ? graph.threads
-                                              : std::clamp(int(std::thread::hardware_concurrency()), 1, kMaxThreads);
-  const int max_in_flight = m.options.max_in_flight > 0 ? m.options.max_in_flight : graph.max_in_flight;
+  const int threads = m.options.threads > 0 ? m.options.threads
+                      : graph.threads > 0
+                          ? graph.threads
+                          : std::clamp(int(std::thread::hardware_concurrency()), 1, kMaxThreads);
+  const int max_in_flight =
+      m.options.max_in_flight > 0 ? m.options.max_in_flight : graph.max_in_flight;
   if (max_in_flight < 1 || max_in_flight > kMaxInFlight)
     throw RunError("max_in_flight must be in [1, " + std::to_string(kMaxInFlight) + "], got " +
                    std::to_string(max_in_flight));
@@ -384,8 +390,8 @@ RunStats GraphRunner::run() {
   // broke down (source error, stop, abort) before any frame got through has nothing to write:
   // its sinks would replace the outputs of an earlier run in the same folder with empty ones.
   std::vector<std::string> finish_errors;
-  const bool broke_down = !m.source_error.empty() || !m.abort_reason.empty() ||
-                          m.context.stop_requested;
+  const bool broke_down =
+      !m.source_error.empty() || !m.abort_reason.empty() || m.context.stop_requested;
   const bool nothing_to_write = broke_down && m.done == 0;
   if (nothing_to_write)
     finish_errors.push_back(
@@ -437,7 +443,8 @@ RunStats GraphRunner::run() {
   if (!m.source_error.empty())
     stats.errors.push_back("source '" + graph.source.plugin + "' failed after " +
                            std::to_string(m.frames_in.load()) + " frames: " + m.source_error);
-  if (!m.callback_error.empty()) stats.errors.push_back("frame callback failed: " + m.callback_error);
+  if (!m.callback_error.empty())
+    stats.errors.push_back("frame callback failed: " + m.callback_error);
   for (auto& e : finish_errors) stats.errors.push_back(std::move(e));
   return stats;
 }

@@ -77,7 +77,7 @@ std::string ms(double seconds) {
 }
 
 nlohmann::json latency_json(const LatencySummary& l) {
-  return {{"count", l.count},       {"mean_ms", l.mean * 1e3}, {"p50_ms", l.p50 * 1e3},
+  return {{"count", l.count},      {"mean_ms", l.mean * 1e3}, {"p50_ms", l.p50 * 1e3},
           {"p95_ms", l.p95 * 1e3}, {"p99_ms", l.p99 * 1e3},   {"max_ms", l.max * 1e3}};
 }
 
@@ -86,15 +86,16 @@ nlohmann::json latency_json(const LatencySummary& l) {
 std::string RunStats::table() const {
   std::ostringstream out;
   char line[256];
-  std::snprintf(line, sizeof line, "%-20s %-26s %7s %7s %7s %9s %9s %9s %9s %9s\n", "node", "plugin",
-                "frames", "skipped", "failed", "mean ms", "p50 ms", "p95 ms", "p99 ms", "busy s");
+  std::snprintf(line, sizeof line, "%-20s %-26s %7s %7s %7s %9s %9s %9s %9s %9s\n", "node",
+                "plugin", "frames", "skipped", "failed", "mean ms", "p50 ms", "p95 ms", "p99 ms",
+                "busy s");
   out << line;
   for (const auto& n : nodes) {
     std::snprintf(line, sizeof line, "%-20s %-26s %7llu %7llu %7llu %9s %9s %9s %9s %9.3f\n",
                   n.name.c_str(), n.plugin.c_str(), (unsigned long long)n.frames,
-                  (unsigned long long)n.skipped, (unsigned long long)n.failed, ms(n.latency.mean).c_str(),
-                  ms(n.latency.p50).c_str(), ms(n.latency.p95).c_str(), ms(n.latency.p99).c_str(),
-                  n.busy_seconds);
+                  (unsigned long long)n.skipped, (unsigned long long)n.failed,
+                  ms(n.latency.mean).c_str(), ms(n.latency.p50).c_str(), ms(n.latency.p95).c_str(),
+                  ms(n.latency.p99).c_str(), n.busy_seconds);
     out << line;
   }
   std::snprintf(line, sizeof line,
@@ -105,7 +106,8 @@ std::string RunStats::table() const {
                 frames_per_second, wall_seconds, threads, max_in_flight,
                 (unsigned long long)max_frames_in_flight);
   out << line;
-  std::snprintf(line, sizeof line, "end-to-end latency: mean %s ms, p50 %s ms, p95 %s ms, p99 %s ms\n",
+  std::snprintf(line, sizeof line,
+                "end-to-end latency: mean %s ms, p50 %s ms, p95 %s ms, p99 %s ms\n",
                 ms(end_to_end.mean).c_str(), ms(end_to_end.p50).c_str(), ms(end_to_end.p95).c_str(),
                 ms(end_to_end.p99).c_str());
   out << line;
@@ -123,7 +125,9 @@ std::string RunStats::json() const {
   j["graph"] = graph;
   j["threads"] = threads;
   j["max_in_flight"] = max_in_flight;
-  j["frames"] = {{"in", frames_in}, {"done", frames_done}, {"skipped", frames_skipped},
+  j["frames"] = {{"in", frames_in},
+                 {"done", frames_done},
+                 {"skipped", frames_skipped},
                  {"failed", frames_failed}};
   j["max_frames_in_flight"] = max_frames_in_flight;
   j["wall_seconds"] = wall_seconds;

@@ -8,8 +8,8 @@
 
 namespace dirtflow::plugins {
 
-/// min_area_px, include_holes, pixel_area_rect and the visible-contrast test, bound to the fields of `S` (a
-/// DirtThresholdParams or a struct derived from it).
+/// min_area_px, include_holes, pixel_area_rect and the visible-contrast test, bound to the fields
+/// of `S` (a DirtThresholdParams or a struct derived from it).
 template <class S>
 void add_dirt_blob_params(ParamTable<S>& t) {
   t.real("min_area_px", &S::min_area_px)
@@ -21,8 +21,9 @@ void add_dirt_blob_params(ParamTable<S>& t) {
       .doc("rectangles cover whole pixels (reference: through pixel centres)");
   t.real("min_contrast_sigma", &S::min_contrast_sigma)
       .range(0, 100)
-      .doc("visible-contrast test: a blob's most different pixels must differ in Lab colour from "
-           "the floor ring around it by this many of the ring's standard deviations; 0 = off");
+      .doc(
+          "visible-contrast test: a blob's most different pixels must differ in Lab colour from "
+          "the floor ring around it by this many of the ring's standard deviations; 0 = off");
   t.integer("contrast_gap_px", &S::contrast_gap_px)
       .range(0, 100)
       .unit_of("px")
@@ -36,8 +37,9 @@ void add_dirt_blob_params(ParamTable<S>& t) {
       .doc("visible-contrast test: the blob's most different pixels that are averaged");
   t.real("contrast_min_std", &S::contrast_min_std)
       .range(1e-3, 100)
-      .doc("visible-contrast test: smallest floor standard deviation per Lab channel (8-bit "
-           "units), so a flat floor's noise is not a contrast");
+      .doc(
+          "visible-contrast test: smallest floor standard deviation per Lab channel (8-bit "
+          "units), so a flat floor's noise is not a contrast");
 }
 
 /// The schema of those parameters alone (a rewrite that copies them from one node to another).

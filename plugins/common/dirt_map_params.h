@@ -10,8 +10,8 @@
 namespace dirtflow::plugins {
 
 /// cell, grow_to_fit, grow_margin, max_extent, footprint, observations, min_observations,
-/// detections_need_observation, view_margin, bound to the fields of `S` (a DirtMapParams or a struct
-/// derived from it).
+/// detections_need_observation, view_margin, bound to the fields of `S` (a DirtMapParams or a
+/// struct derived from it).
 template <class S>
 void add_dirt_map_common_params(ParamTable<S>& t) {
   t.real("cell", &S::cell).range(0.005, 10).unit_of("m").doc("cell edge (reference 0.05)");
@@ -32,16 +32,19 @@ void add_dirt_map_common_params(ParamTable<S>& t) {
   t.integer("min_observations", &S::min_observations)
       .range(1, 1000000)
       .unit_of("frames")
-      .doc("cells observed fewer times stay undecided (not dirty, reported as unobserved); 1 = "
-           "reference");
+      .doc(
+          "cells observed fewer times stay undecided (not dirty, reported as unobserved); 1 = "
+          "reference");
   t.boolean("detections_need_observation", &S::detections_need_observation)
-      .doc("a detection counts only in cells observed in the same frame (detections <= "
-           "observations)");
+      .doc(
+          "a detection counts only in cells observed in the same frame (detections <= "
+          "observations)");
   t.real("view_margin", &S::view_margin)
       .range(0, 1)
       .unit_of("m")
-      .doc("band along each frame's view edge that neither observes nor detects (visible_view); "
-           "0 = off");
+      .doc(
+          "band along each frame's view edge that neither observes nor detects (visible_view); "
+          "0 = off");
 }
 
 /// The schema of those parameters alone (a rewrite that copies them from one node to another).

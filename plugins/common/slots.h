@@ -26,10 +26,10 @@
 #include <vector>
 
 #include "common/dirt_label.h"
-#include "io/config_files.h"
-#include "saliency/saliency_settings.h"
 #include "common/grid_spec.h"
 #include "common/world_detection.h"
+#include "io/config_files.h"
+#include "saliency/saliency_settings.h"
 
 namespace dirtflow::stages {
 struct FloorSegmentation;
@@ -48,8 +48,8 @@ struct SaliencyOutput {
   cv::Mat map;          ///< D: CV_32F, bird's-eye size, zero outside `restriction`
   cv::Mat restriction;  ///< CV_8U 0/255: where the map is defined (eroded floor, no border)
   stages::SaliencySettings settings;  ///< the implementation and parameters that made `map`
-  double max_expected_response = 0;  ///< M for this implementation's raw scale
-  std::string variant;               ///< "reference", "paper", "phase_only", "opencv"
+  double max_expected_response = 0;   ///< M for this implementation's raw scale
+  std::string variant;                ///< "reference", "paper", "phase_only", "opencv"
 };
 
 // ---- per frame ----

@@ -100,7 +100,9 @@ const ParamTable<FrameDebugParams>& param_table() {
     ParamTable<S> t;
     t.string("folder", &S::folder).doc("sub-folder of the output folder");
     t.integer("every", &S::every).range(1, 1000000).doc("every n-th frame");
-    t.strings("evidence", &S::evidence).doc("further evidence slots (CV_32F, D_s units) drawn beside D_s, e.g. [saliency_evidence, colour_evidence]");
+    t.strings("evidence", &S::evidence)
+        .doc(
+            "further evidence slots (CV_32F, D_s units) drawn beside D_s, e.g. [saliency_evidence, colour_evidence]");
     return t;
   }();
   return table;
@@ -142,7 +144,8 @@ class FrameDebugWriter : public Node {
     std::vector<cv::Mat> panels{left, heat_map(saliency, view.valid_mask, threshold_)};
     if (!params_.evidence.empty()) caption(panels.back(), slots::kDirtSaliency.name);
     for (const std::string& name : params_.evidence) {
-      panels.push_back(heat_map(frame.get(Slot<cv::Mat>{name.c_str()}), view.valid_mask, threshold_));
+      panels.push_back(
+          heat_map(frame.get(Slot<cv::Mat>{name.c_str()}), view.valid_mask, threshold_));
       caption(panels.back(), name);
     }
     cv::Mat panel;

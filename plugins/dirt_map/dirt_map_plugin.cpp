@@ -54,7 +54,8 @@ const ParamTable<DirtMapNodeParams>& param_table() {
 
 class DirtMapNode : public Node {
  public:
-  explicit DirtMapNode(const NodeContext& ctx) : name_(ctx.node_name), run_(ctx.run), log_(ctx.log) {
+  explicit DirtMapNode(const NodeContext& ctx)
+      : name_(ctx.node_name), run_(ctx.run), log_(ctx.log) {
     const DirtMapNodeParams node_params = param_table().read(ctx.params);
     DirtMapParams params = node_params;
     const auto& size = node_params.grid_size;
@@ -90,7 +91,8 @@ class DirtMapNode : public Node {
     stages::DirtMapUpdate update;
     if (reference_rule_) {
       const auto& floor = frame.get(slots::kFloor);
-      update = map_->add_frame(detections, view.mapping, view.valid_mask, frame.cloud.points, floor.floor_mask);
+      update = map_->add_frame(detections, view.mapping, view.valid_mask, frame.cloud.points,
+                               floor.floor_mask);
     } else {
       update = map_->add_frame(detections, view.mapping, view.valid_mask);
     }
@@ -118,7 +120,8 @@ void register_plugins(Registry& registry) {
   spec.name = "dirt_map";
   spec.kind = PluginKind::kStage;
   spec.stateful = true;
-  spec.description = "World grid of detection and observation counters; dirty where their ratio >= T_c.";
+  spec.description =
+      "World grid of detection and observation counters; dirty where their ratio >= T_c.";
   spec.params = param_table().schema();
   spec.contract = [](const Params& p) {
     SlotContract c;

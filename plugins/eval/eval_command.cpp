@@ -12,11 +12,12 @@
 // node configured from their parameters and the T_d list, sinks are dropped, and the graph
 // runs once per scene (in parallel, --jobs scenes at a time). The variants of a scene whose
 // sources are the same run side by side on one read of it (FrameTee: each frame read and
-// decoded once, at most kReadOnceWindow frames held), unless --separate-reads. The fixed T_d is each graph's
-// own dirt_threshold unless --fixed-threshold names one (it is added to the sweep). Per scene and
-// T_d the metrics of stages/eval; outputs in --out: curves.csv, objects.csv, scenes.csv, items.csv,
-// eval.json, summary.md, <graph>/<scene>/*.map (the 2012 files), <graph>/<scene>/map.png,
-// and the plots (plots/*.png, drawn by plot_eval.py with python3-matplotlib).
+// decoded once, at most kReadOnceWindow frames held), unless --separate-reads. The fixed T_d is
+// each graph's own dirt_threshold unless --fixed-threshold names one (it is added to the sweep).
+// Per scene and T_d the metrics of stages/eval; outputs in --out: curves.csv, objects.csv,
+// scenes.csv, items.csv, eval.json, summary.md, <graph>/<scene>/*.map (the 2012 files),
+// <graph>/<scene>/map.png, and the plots (plots/*.png, drawn by plot_eval.py with
+// python3-matplotlib).
 //
 // --sweep makes graph variants without editing a graph file: every combination of the values
 // of every --sweep (crossed, the first one slowest), each loaded and validated like a --set,
@@ -94,11 +95,11 @@ struct SceneJob {
   bool synthetic = false;
   std::string floor, dirt;
   long long seed = 1;
-  long long frames = 0;  ///< 0 = the source's default
+  long long frames = 0;                     ///< 0 = the source's default
   std::optional<stages::PhotoFloor> photo;  ///< synthetic on a photographic floor texture
-  fs::path path;                          ///< input
+  fs::path path;                            ///< input
   std::optional<stages::IndexEntry> entry;  ///< from an index
-  std::string problem;                    ///< known before running (missing scene)
+  std::string problem;                      ///< known before running (missing scene)
 };
 
 struct EvalGraph {
@@ -127,7 +128,8 @@ std::vector<std::string> split_list(const std::string& s) {
 std::vector<double> parse_thresholds(const std::string& text) {
   std::vector<double> out;
   // split_list drops empty items; a list with one ("0.1,,0.2") is a typo, not two thresholds.
-  if (text.find(",,") != std::string::npos || (!text.empty() && (text.front() == ',' || text.back() == ',')))
+  if (text.find(",,") != std::string::npos ||
+      (!text.empty() && (text.front() == ',' || text.back() == ',')))
     throw std::invalid_argument("--thresholds: empty entry in '" + text + "'");
   for (const auto& s : split_list(text)) {
     std::size_t used = 0;
@@ -258,7 +260,8 @@ EvalGraph make_eval_graph(GraphConfig graph, const Registry& registry,
   node.where = map.where;
   node.after = threshold.after;
   node.params.set("dirt_thresholds", thresholds);
-  for (const ParamSpec& p : dirt_blob_params()) node.params.set(p.name, threshold.params.at(p.name));
+  for (const ParamSpec& p : dirt_blob_params())
+    node.params.set(p.name, threshold.params.at(p.name));
   node.params.set("remove_lines", threshold.params.at("remove_lines"));
   for (const char* p : {"grid_origin", "grid_size", "dirty_ratio"})
     node.params.set(p, map.params.at(p));
@@ -277,7 +280,7 @@ EvalGraph make_eval_graph(GraphConfig graph, const Registry& registry,
   out.eval.params.cell_threshold =
       std::clamp(int(std::lround(map.params.get_double("dirty_ratio") * 100)), 1, 100);
   out.raster = map.params.get_string("footprint") == "cross" ? stages::LabelRaster::ipa_cross
-                                                              : stages::LabelRaster::filled;
+                                                             : stages::LabelRaster::filled;
   return out;
 }
 
@@ -384,8 +387,8 @@ stages::SceneEval scene_start(const SceneJob& job) {
 // Evaluates one finished run of one graph on one scene and writes its files; never throws
 // (problems go into the result).
 stages::SceneEval evaluate_run(stages::SceneEval scene, const EvalGraph& g, const SceneJob& job,
-                               GraphRunner& runner, const RunStats& stats,
-                               const fs::path& dir, bool write_maps, bool write_picture) {
+                               GraphRunner& runner, const RunStats& stats, const fs::path& dir,
+                               bool write_maps, bool write_picture) {
   try {
     scene.frames_in = stats.frames_in;
     for (const auto& e : stats.errors) scene.notes.push_back(e);
@@ -428,7 +431,8 @@ stages::SceneEval evaluate_run(stages::SceneEval scene, const EvalGraph& g, cons
     std::vector<stages::ThresholdGrids> grids;
     for (std::size_t i = 0; i < (*maps)->maps.size(); ++i) {
       const auto& m = *(*maps)->maps[i];
-      grids.push_back({(*maps)->dirt_thresholds[i], m.grid(), m.detections(), m.decided_observations()});
+      grids.push_back(
+          {(*maps)->dirt_thresholds[i], m.grid(), m.detections(), m.decided_observations()});
     }
     scene = stages::evaluate_scene(scene, grids, labels, g.raster, g.eval.params);
     if (write_maps) {
@@ -449,8 +453,8 @@ stages::SceneEval evaluate_run(stages::SceneEval scene, const EvalGraph& g, cons
       layers.observations = grids[f].observations;
       layers.dirty = stages::dirty_cells(grids[f].detections, grids[f].observations,
                                          g.eval.params.cell_threshold);
-      const cv::Mat picture = stages::render_map_picture(
-          mosaic && *mosaic ? mosaic->get() : nullptr, layers, labels);
+      const cv::Mat picture =
+          stages::render_map_picture(mosaic && *mosaic ? mosaic->get() : nullptr, layers, labels);
       std::vector<uchar> png;
       cv::imencode(".png", picture, png);
       stages::write_file_atomically(dir / "map.png", std::string(png.begin(), png.end()));
@@ -602,16 +606,18 @@ std::vector<SceneJob> input_jobs(const std::vector<std::string>& inputs) {
         job.path = e.path;
         job.entry = e;
         if (!fs::exists(e.path))
-          job.problem = p.string() + ":" + std::to_string(e.line) + ": scene " + e.name +
-                        ": " + e.path.string() + " does not exist";
+          job.problem = p.string() + ":" + std::to_string(e.line) + ": scene " + e.name + ": " +
+                        e.path.string() + " does not exist";
         jobs.push_back(std::move(job));
       }
       continue;
     }
     SceneJob job;
     job.path = p;
-    job.name = (fs::is_directory(p) ? p.filename().empty() ? p.parent_path().filename() : p.filename()
-                                    : p.stem()).string();
+    job.name =
+        (fs::is_directory(p) ? p.filename().empty() ? p.parent_path().filename() : p.filename()
+                             : p.stem())
+            .string();
     if (!fs::exists(p)) job.problem = p.string() + " does not exist";
     jobs.push_back(std::move(job));
   }
@@ -731,8 +737,8 @@ std::string incomplete_shard_message(const fs::path& file) {
                         "fixed:";
   for (const auto& t : shard.tasks)
     if (!t.result.counted)
-      message += "\n    " + shard.graphs.at(t.graph).name + " " + shard.scenes.at(t.scene) +
-                 ": " + t.result.problem;
+      message += "\n    " + shard.graphs.at(t.graph).name + " " + shard.scenes.at(t.scene) + ": " +
+                 t.result.problem;
   return message;
 }
 
@@ -820,12 +826,16 @@ int run_merge(CommandContext& ctx) {
 }
 
 int run_eval(CommandContext& ctx) {
-  CLI::App app{"Evaluates dirt detection graphs against ground truth (the paper's test framework)."};
+  CLI::App app{
+      "Evaluates dirt detection graphs against ground truth (the paper's test framework)."};
   app.name(ctx.program + " eval");
-  std::string graph_file = "graphs/default.yaml", out, thresholds_text = "0.10,0.15,0.20,0.25,0.30,0.35,0.40,0.45,0.50";
+  std::string graph_file = "graphs/default.yaml", out,
+              thresholds_text = "0.10,0.15,0.20,0.25,0.30,0.35,0.40,0.45,0.50";
   std::string floors_text, groups_text, seeds_text = "1", log_level = "warn";
-  std::string photo_set, catalogue = std::string(DIRTFLOW_SOURCE_DIR) + "/stages/synth/photo_floors.yaml";
-  std::string textures = std::getenv("DIRTFLOW_TEXTURES") ? std::getenv("DIRTFLOW_TEXTURES") : "data/textures";
+  std::string photo_set,
+      catalogue = std::string(DIRTFLOW_SOURCE_DIR) + "/stages/synth/photo_floors.yaml";
+  std::string textures =
+      std::getenv("DIRTFLOW_TEXTURES") ? std::getenv("DIRTFLOW_TEXTURES") : "data/textures";
   std::vector<std::string> compare, inputs, sets, sweep_args;
   std::string shard_text;
   bool synthetic = false, no_plots = false, no_maps = false, no_pictures = false;
@@ -834,7 +844,8 @@ int run_eval(CommandContext& ctx) {
   long long frames = 0;
   int jobs = 0, threads = 0;
   app.add_option("--graph,-g", graph_file, "graph to evaluate")->capture_default_str();
-  app.add_option("--compare", compare, "several graphs, evaluated on the same scenes and drawn together");
+  app.add_option("--compare", compare,
+                 "several graphs, evaluated on the same scenes and drawn together");
   app.add_option("--input,-i", inputs, "database index (.txt), sequence folders or bags");
   app.add_flag("--synthetic", synthetic, "built-in synthetic scenes (rendered in memory)");
   app.add_option("--floors", floors_text, "synthetic: comma-separated floors (default all)");
@@ -842,16 +853,21 @@ int run_eval(CommandContext& ctx) {
   app.add_option("--frames", frames, "synthetic: frames per scene (default: the source's)")
       ->check(CLI::PositiveNumber);
   app.add_option("--seeds", seeds_text, "synthetic: comma-separated seeds")->capture_default_str();
-  app.add_option("--photo-floors", photo_set,
-                 "synthetic: photographic floor textures of this set (tune, test or all) instead of "
-                 "the procedural floors; --floors then filters their kinds (wood, tile, ...)");
-  app.add_option("--catalogue", catalogue, "synthetic: the photo floor catalogue")->capture_default_str();
-  app.add_option("--textures", textures,
-                 "synthetic: folder of the texture images (scripts/setup.sh textures; env DIRTFLOW_TEXTURES)")
+  app.add_option(
+      "--photo-floors", photo_set,
+      "synthetic: photographic floor textures of this set (tune, test or all) instead of "
+      "the procedural floors; --floors then filters their kinds (wood, tile, ...)");
+  app.add_option("--catalogue", catalogue, "synthetic: the photo floor catalogue")
+      ->capture_default_str();
+  app.add_option(
+         "--textures", textures,
+         "synthetic: folder of the texture images (scripts/setup.sh textures; env DIRTFLOW_TEXTURES)")
       ->capture_default_str();
   app.add_option("--out,-o", out, "output folder")->required();
-  app.add_option("--thresholds", thresholds_text, "dirt thresholds T_d to sweep")->capture_default_str();
-  app.add_option("--fixed-threshold", fixed, "the fixed T_d of the summary (default: each graph's own dirt_threshold)");
+  app.add_option("--thresholds", thresholds_text, "dirt thresholds T_d to sweep")
+      ->capture_default_str();
+  app.add_option("--fixed-threshold", fixed,
+                 "the fixed T_d of the summary (default: each graph's own dirt_threshold)");
   app.add_option("--jobs,-j", jobs, "scenes at a time (default: cores, 1 thread each)")
       ->check(CLI::Range(1, kMaxThreads));
   app.add_option("--threads", threads, "threads per scene run (default: cores / --jobs)")
@@ -921,22 +937,28 @@ int run_eval(CommandContext& ctx) {
       const PluginSpec* synth = registry.find("synthetic_scene");
       if (!synth) throw std::invalid_argument("plugin synthetic_scene not loaded");
       std::vector<std::string> floors = split_list(floors_text), groups = split_list(groups_text);
-      auto choices = [&](const std::string& name) { return find_param(synth->params, name)->choices; };
+      auto choices = [&](const std::string& name) {
+        return find_param(synth->params, name)->choices;
+      };
       if (groups.empty()) groups = choices("dirt");
       for (const auto& d : groups) parse_param_value(*find_param(synth->params, "dirt"), d);
       // One scene per (floor, group, seed): a procedural floor or a photographic texture.
       std::vector<std::optional<stages::PhotoFloor>> photos;
       std::vector<std::string> floor_names;
       if (!photo_set.empty()) {
-        for (auto& f : stages::photo_floor_set(stages::load_photo_floors(catalogue, textures), photo_set)) {
-          if (!floors.empty() && std::find(floors.begin(), floors.end(), f.kind) == floors.end()) continue;
+        for (auto& f :
+             stages::photo_floor_set(stages::load_photo_floors(catalogue, textures), photo_set)) {
+          if (!floors.empty() && std::find(floors.begin(), floors.end(), f.kind) == floors.end())
+            continue;
           if (!fs::is_regular_file(f.image))
-            throw std::invalid_argument("photo floor '" + f.name + "': no image " + f.image.string() +
+            throw std::invalid_argument("photo floor '" + f.name + "': no image " +
+                                        f.image.string() +
                                         " (run scripts/setup.sh textures, or give --textures)");
           floor_names.push_back(f.kind);
           photos.push_back(std::move(f));
         }
-        if (photos.empty()) throw std::invalid_argument("--photo-floors " + photo_set + ": no texture matches");
+        if (photos.empty())
+          throw std::invalid_argument("--photo-floors " + photo_set + ": no texture matches");
       } else {
         if (floors.empty()) floors = choices("floor");
         for (const auto& f : floors) parse_param_value(*find_param(synth->params, "floor"), f);
@@ -972,7 +994,8 @@ int run_eval(CommandContext& ctx) {
   }
 
   // Graphs: every file, and per file every combination of the --sweep values.
-  std::vector<std::string> graph_files = compare.empty() ? std::vector<std::string>{graph_file} : compare;
+  std::vector<std::string> graph_files =
+      compare.empty() ? std::vector<std::string>{graph_file} : compare;
   std::vector<ParamOverride> overrides;
   std::vector<EvalGraph> graphs;
   nlohmann::json variants = nlohmann::json::array(), graph_hashes = nlohmann::json::array();
@@ -1051,7 +1074,8 @@ int run_eval(CommandContext& ctx) {
   }
   for (std::size_t i = 0; i < graphs.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
-      if (graphs[i].eval.graph == graphs[j].eval.graph) graphs[i].eval.graph += "_" + std::to_string(i);
+      if (graphs[i].eval.graph == graphs[j].eval.graph)
+        graphs[i].eval.graph += "_" + std::to_string(i);
 
   // The study's identity: what the results depend on, compared by the merge.
   nlohmann::json study;
@@ -1210,7 +1234,8 @@ int run_eval(CommandContext& ctx) {
 void register_eval_command(Registry& registry) {
   CommandSpec cmd;
   cmd.name = "eval";
-  cmd.summary = "evaluate graphs against ground truth: IPA cell metric, strict, objects; curves, plots";
+  cmd.summary =
+      "evaluate graphs against ground truth: IPA cell metric, strict, objects; curves, plots";
   cmd.run = run_eval;
   registry.add_command(std::move(cmd));
 }

@@ -15,8 +15,8 @@ namespace dirtflow::plugins {
 struct MultiThresholdMaps {
   std::vector<double> dirt_thresholds;
   std::vector<std::shared_ptr<const stages::DirtMap>> maps;  ///< one per T_d, same order
-  std::uint64_t frames_seen = 0;    ///< frames that reached the node
-  std::uint64_t frames_mapped = 0;  ///< frames the maps accepted
+  std::uint64_t frames_seen = 0;                             ///< frames that reached the node
+  std::uint64_t frames_mapped = 0;                           ///< frames the maps accepted
   std::vector<std::string> skip_reasons;  ///< first few reasons a frame was not mapped
 };
 

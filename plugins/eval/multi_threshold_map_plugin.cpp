@@ -59,8 +59,9 @@ const ParamTable<MultiThresholdMapParams>& param_table() {
     t.integers("grid_size", &S::grid_size)
         .size(2)
         .range(0, 100000)
-        .doc("[cols, rows] of a fixed grid; [0, 0] = the scene's grid, else the fallback, else "
-             "grow");
+        .doc(
+            "[cols, rows] of a fixed grid; [0, 0] = the scene's grid, else the fallback, else "
+            "grow");
     t.reals("fallback_grid_origin", &S::fallback_grid_origin)
         .size(2)
         .unit_of("m")
@@ -90,8 +91,8 @@ class MultiThresholdMapNode : public Node {
     require_valid(threshold_.validate(), name_);
 
     DirtMapParams params = p;
-    auto fixed_grid = [&](const std::vector<double>& o, const std::vector<std::int64_t>& s)
-        -> std::optional<stages::GridSpec> {
+    auto fixed_grid = [&](const std::vector<double>& o,
+                          const std::vector<std::int64_t>& s) -> std::optional<stages::GridSpec> {
       if (s[0] <= 0 || s[1] <= 0) return std::nullopt;
       return stages::GridSpec{Eigen::Vector2d(o[0], o[1]), int(s[0]), int(s[1]), params.cell};
     };
@@ -125,16 +126,17 @@ class MultiThresholdMapNode : public Node {
     for (std::size_t i = 0; i < maps_.size(); ++i) {
       stages::DirtThresholdParams tp = threshold_;
       tp.dirt_threshold = result_->dirt_thresholds[i];
-      const auto blobs = stages::find_dirt_blobs(saliency, view.valid_mask, tp, workspace_, view.image);
+      const auto blobs =
+          stages::find_dirt_blobs(saliency, view.valid_mask, tp, workspace_, view.image);
       const auto detections = stages::to_world(blobs, view.mapping);
-      const auto update =
-          floor ? maps_[i]->add_frame(detections, view.mapping, view.valid_mask,
-                                      frame.cloud.points, floor->floor_mask)
-                : maps_[i]->add_frame(detections, view.mapping, view.valid_mask);
+      const auto update = floor ? maps_[i]->add_frame(detections, view.mapping, view.valid_mask,
+                                                      frame.cloud.points, floor->floor_mask)
+                                : maps_[i]->add_frame(detections, view.mapping, view.valid_mask);
       if (!update.ok) {
         // Same view for every T_d: the first map refusing the frame means all do.
         if (result_->skip_reasons.size() < 5)
-          result_->skip_reasons.push_back("frame " + std::to_string(frame.index) + ": " + update.reason);
+          result_->skip_reasons.push_back("frame " + std::to_string(frame.index) + ": " +
+                                          update.reason);
         return frame.skip(name_, update.reason);
       }
     }
@@ -190,7 +192,9 @@ void register_multi_threshold_map(Registry& registry) {
       "  plugin: multi_threshold_map\n"
       "  after: [normalise, lines]\n"
       "  params: {dirt_thresholds: [0.1, 0.15, 0.2], min_area_px: 4, footprint: filled}\n";
-  spec.create_node = [](const NodeContext& ctx) { return std::make_unique<MultiThresholdMapNode>(ctx); };
+  spec.create_node = [](const NodeContext& ctx) {
+    return std::make_unique<MultiThresholdMapNode>(ctx);
+  };
   registry.add(std::move(spec));
 }
 

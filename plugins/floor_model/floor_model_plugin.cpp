@@ -43,8 +43,9 @@ const ParamTable<FloorModelNodeParams>& model_table() {
     t.integer("em_iterations", &S::em_iterations).range(1, 1000).doc("EM iterations per fit");
     t.real("trim_fraction", &S::trim_fraction)
         .range(0, 0.49)
-        .doc("least probable share of the samples left out of the refit (dirt seen while "
-             "learning)");
+        .doc(
+            "least probable share of the samples left out of the refit (dirt seen while "
+            "learning)");
     t.real("min_sigma", &S::min_sigma)
         .range(0.01, 100)
         .doc("smallest standard deviation of a component (8-bit Lab units)");
@@ -83,8 +84,9 @@ const ParamTable<FusionNodeParams>& fusion_table() {
     t.reals("weights", &S::weights).at_least(0).doc("one weight per input; empty = equal");
     t.enumeration("mode", &S::mode, {"mean", "geometric_mean", "min", "max", "gated"},
                   stages::parse_fusion_mode)
-        .doc("mean: weighted sum; geometric_mean: all must agree; min: AND; max: OR; gated: the "
-             "first input, weakened to gate_floor where the others see nothing");
+        .doc(
+            "mean: weighted sum; geometric_mean: all must agree; min: AND; max: OR; gated: the "
+            "first input, weakened to gate_floor where the others see nothing");
     t.include(&S::gate, gate);
     t.string("output", &S::output).doc("slot of the fused map");
     return t;
@@ -110,8 +112,7 @@ class FloorModelNode : public Node {
 
 class FusionNode : public Node {
  public:
-  explicit FusionNode(const NodeContext& ctx)
-      : params_(fusion_table().read(ctx.params)) {}
+  explicit FusionNode(const NodeContext& ctx) : params_(fusion_table().read(ctx.params)) {}
 
   void process(Frame& frame) override {
     std::vector<cv::Mat> maps;
@@ -189,4 +190,5 @@ void register_plugins(Registry& registry) {
 }  // namespace
 }  // namespace dirtflow::plugins
 
-DIRTFLOW_PLUGIN("floor_model", "Floor appearance model and evidence fusion", dirtflow::plugins::register_plugins)
+DIRTFLOW_PLUGIN("floor_model", "Floor appearance model and evidence fusion",
+                dirtflow::plugins::register_plugins)

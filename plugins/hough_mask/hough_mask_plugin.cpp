@@ -42,9 +42,10 @@ const ParamTable<stages::LineMaskParams>& param_table() {
         .doc("width of the band removed along each segment");
     t.real("min_alignment", &S::min_alignment)
         .range(0, 1)
-        .doc("keep a segment only if this fraction of its pixels has an edge whose gradient "
-             "is perpendicular to it (0 = keep all, the reference; drops lines chained from "
-             "busy texture)");
+        .doc(
+            "keep a segment only if this fraction of its pixels has an edge whose gradient "
+            "is perpendicular to it (0 = keep all, the reference; drops lines chained from "
+            "busy texture)");
     t.real("alignment_tolerance_deg", &S::alignment_tolerance_deg)
         .range(0.1, 90)
         .unit_of("deg")
@@ -76,7 +77,8 @@ class HoughLineMaskNode : public Node {
 void register_plugins(Registry& registry) {
   PluginSpec spec;
   spec.name = "hough_line_mask";
-  spec.description = "Canny + probabilistic Hough line segments, painted as a mask of removed pixels.";
+  spec.description =
+      "Canny + probabilistic Hough line segments, painted as a mask of removed pixels.";
   spec.params = param_table().schema();
   spec.check = check_with([](const Params& p) { return param_table().read(p); });
   spec.slots.reads = {SlotUse::of(slots::kBirdseye)};
@@ -87,7 +89,9 @@ void register_plugins(Registry& registry) {
       "  after: [warp]\n"
       "  params: {canny_low: 90, canny_high: 170, votes: 80, min_length_px: 30, max_gap_px: 10,\n"
       "           thickness_px: 13}\n";
-  spec.create_node = [](const NodeContext& ctx) { return std::make_unique<HoughLineMaskNode>(ctx); };
+  spec.create_node = [](const NodeContext& ctx) {
+    return std::make_unique<HoughLineMaskNode>(ctx);
+  };
   registry.add(std::move(spec));
 }
 

@@ -93,14 +93,18 @@ const ParamTable<MapWriterParams>& map_writer_table() {
     t.string("basename", &S::basename).doc("file name (without extension) of the map_server files");
     t.include(&S::map_server_options, map_server);
     t.boolean("text_maps", &S::text_maps)
-        .doc("write the 2012 .map grids: <scene>-dt<T_d>-pv.map, -no.map, and -gt.map when "
-             "labels are known");
-    t.string("scene", &S::scene).doc("scene name in the .map names; empty = the source's scene name");
+        .doc(
+            "write the 2012 .map grids: <scene>-dt<T_d>-pv.map, -no.map, and -gt.map when "
+            "labels are known");
+    t.string("scene", &S::scene)
+        .doc("scene name in the .map names; empty = the source's scene name");
     t.enumeration("label_raster", &S::label_raster, {"filled", "ipa_cross"},
                   stages::parse_label_raster)
-        .doc("ground-truth cells of a label: its filled rectangle, or the 2012 tool's '+' of its "
-             "axes");
-    t.boolean("picture", &S::picture).doc("write the map picture (floor mosaic, dirty cells, labels)");
+        .doc(
+            "ground-truth cells of a label: its filled rectangle, or the 2012 tool's '+' of its "
+            "axes");
+    t.boolean("picture", &S::picture)
+        .doc("write the map picture (floor mosaic, dirty cells, labels)");
     t.string("picture_file", &S::picture_file).doc("file name of the picture (.png or .jpg)");
     t.include(&S::picture_options, picture);
     return t;
@@ -111,7 +115,10 @@ const ParamTable<MapWriterParams>& map_writer_table() {
 class MapWriterNode : public Node {
  public:
   explicit MapWriterNode(const NodeContext& ctx)
-      : name_(ctx.node_name), run_(ctx.run), log_(ctx.log), p_(map_writer_table().read(ctx.params)) {}
+      : name_(ctx.node_name),
+        run_(ctx.run),
+        log_(ctx.log),
+        p_(map_writer_table().read(ctx.params)) {}
 
   void process(Frame&) override {}
 
@@ -151,8 +158,9 @@ class MapWriterNode : public Node {
       written.push_back(names.detections);
       written.push_back(names.observations);
       if (scene && scene->has_labels) {
-        stages::write_map_text(out / names.ground_truth,
-                               stages::rasterise_labels(scene->labels, map.grid(), p_.label_raster));
+        stages::write_map_text(
+            out / names.ground_truth,
+            stages::rasterise_labels(scene->labels, map.grid(), p_.label_raster));
         written.push_back(names.ground_truth);
       }
     }
@@ -253,7 +261,8 @@ void register_map_writer(Registry& registry) {
   spec.contract = [](const Params& p) {
     SlotContract c;
     c.finish_reads = {SlotUse::of(slots::kDirtMap)};
-    if (map_writer_table().read(p).text_maps) c.finish_reads.push_back(SlotUse::of(slots::kDirtThreshold));
+    if (map_writer_table().read(p).text_maps)
+      c.finish_reads.push_back(SlotUse::of(slots::kDirtThreshold));
     return c;
   };
   spec.retired_params = {

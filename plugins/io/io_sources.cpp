@@ -54,12 +54,14 @@ template <class S>
 void add_source_params(ParamTable<S>& t) {
   t.string("path", &S::path).doc("the recording to read (set by --input); required");
   t.string("labels", &S::labels)
-      .doc("ground-truth label file; empty = labels.xml in the folder / <scene>.xml beside the "
-           "bag");
+      .doc(
+          "ground-truth label file; empty = labels.xml in the folder / <scene>.xml beside the "
+          "bag");
   t.reals("grid_offset", &S::grid_offset)
       .unit_of("m")
-      .doc("[x, y]: centre of the 2012 tool's evaluation grid when scene.yaml names none; [] = "
-           "none");
+      .doc(
+          "[x, y]: centre of the 2012 tool's evaluation grid when scene.yaml names none; [] = "
+          "none");
   t.real("grid_size_m", &S::grid_size_m)
       .range(0.1, 1000)
       .unit_of("m")
@@ -131,8 +133,7 @@ slots::Scene scene_for(const fs::path& path, const SourceParams& p) {
     entry.name = scene.info.name;
     entry.path = path;
     entry.offset = {offset[0], offset[1]};
-    scene.info.grid =
-        stages::grid_for_index_entry(entry, p.grid_size_m, p.cell);
+    scene.info.grid = stages::grid_for_index_entry(entry, p.grid_size_m, p.cell);
   }
   const fs::path labels = p.labels.empty() ? stages::labels_path_for(path) : fs::path(p.labels);
   std::error_code ec;

@@ -31,9 +31,10 @@ const ParamTable<NormaliseNodeParams>& param_table() {
         .doc("slot of the normalised map (dirt_saliency, or an evidence slot for evidence_fusion)");
     t.enumeration("mode", &S::mode, {"reference", "paper", "local"},
                   stages::parse_normalisation_mode)
-        .doc("reference: (D - min D_a) min(1, max D_a / M) / (max D_a - min D_a), unclamped; "
-             "paper: min(s (D - min D), r), eq. 15-17; "
-             "local: sigmas above the ring of floor around each pixel (no dots)");
+        .doc(
+            "reference: (D - min D_a) min(1, max D_a / M) / (max D_a - min D_a), unclamped; "
+            "paper: min(s (D - min D), r), eq. 15-17; "
+            "local: sigmas above the ring of floor around each pixel (no dots)");
     t.real("max_expected_response", &S::max_expected_response)
         .range(0, 1e15)
         .doc("M in the saliency's raw units; 0 = the saliency plugin's value for its variant");
@@ -45,12 +46,14 @@ const ParamTable<NormaliseNodeParams>& param_table() {
         .doc("scale the radius by width/640");
     t.enumeration("dot_shape", &S::dot_shape, {"disc", "square", "ellipse"},
                   stages::parse_dot_shape)
-        .doc("disc (filled), square (the paper's 7x7) or ellipse (the reference's r x r outline, "
-             "r px thick)");
+        .doc(
+            "disc (filled), square (the paper's 7x7) or ellipse (the reference's r x r outline, "
+            "r px thick)");
     t.enumeration("dot_placement", &S::dot_placement, {"move_onto_floor", "fixed_in_mask"},
                   stages::parse_dot_placement)
-        .doc("move_onto_floor: dots off the restricted floor move onto it; fixed_in_mask: never "
-             "moved, drawn into the floor mask too (reference)");
+        .doc(
+            "move_onto_floor: dots off the restricted floor move onto it; fixed_in_mask: never "
+            "moved, drawn into the floor mask too (reference)");
     t.real("local_window_px", &S::local_window_px)
         .range(3, 10000)
         .unit_of("px")
@@ -58,8 +61,9 @@ const ParamTable<NormaliseNodeParams>& param_table() {
     t.real("local_guard_px", &S::local_guard_px)
         .range(0, 10000)
         .unit_of("px")
-        .doc("local mode: inner side of that ring (left out: the item itself), per 640 px of "
-             "width");
+        .doc(
+            "local mode: inner side of that ring (left out: the item itself), per 640 px of "
+            "width");
     t.real("local_sigma_scale", &S::local_sigma_scale)
         .range(1e-6, 10)
         .doc("local mode: D_s per standard deviation of the ring (0.04: T_d 0.15 = 3.75 sigma)");
@@ -113,7 +117,8 @@ class NormaliseNode : public Node {
 void register_plugins(Registry& registry) {
   PluginSpec spec;
   spec.name = "artificial_dirt_normalise";
-  spec.description = "Normalises saliency against the response to artificial dirt dots (paper eq. 15-17).";
+  spec.description =
+      "Normalises saliency against the response to artificial dirt dots (paper eq. 15-17).";
   spec.params = param_table().schema();
   spec.check = check_with([](const Params& p) { return param_table().read(p); });
   spec.contract = [](const Params& p) {
@@ -135,4 +140,5 @@ void register_plugins(Registry& registry) {
 }  // namespace
 }  // namespace dirtflow::plugins
 
-DIRTFLOW_PLUGIN("normalise", "Normalisation against artificial dirt", dirtflow::plugins::register_plugins)
+DIRTFLOW_PLUGIN("normalise", "Normalisation against artificial dirt",
+                dirtflow::plugins::register_plugins)

@@ -575,8 +575,8 @@ int RosNode::run() {
   for (const char* name : {"tf_timeout", "sync_slop"})
     graph.source.params.set(name, private_param(pnh, name, defaults.get_double(name)));
   for (const char* name : {"receive_queue", "waiting_frames"})
-    graph.source.params.set(
-        name, std::int64_t{private_param(pnh, name, int(defaults.get_int(name)))});
+    graph.source.params.set(name,
+                            std::int64_t{private_param(pnh, name, int(defaults.get_int(name)))});
   // The private parameters bypass the graph file's checks: the same ranges, the same message.
   for (const ParamSpec& spec : source->params)
     if (const std::string why = spec.check(graph.source.params.at(spec.name)); !why.empty()) {

@@ -122,8 +122,9 @@ const ParamTable<RosTopicParams>& param_table() {
     t.integer("waiting_frames", &S::waiting_frames)
         .range(1, 64)
         .unit_of("frames")
-        .doc("posed frames that wait for the graph when max_in_flight are in it; a frame "
-             "that finds them all taken is dropped (dropped_busy)");
+        .doc(
+            "posed frames that wait for the graph when max_in_flight are in it; a frame "
+            "that finds them all taken is dropped (dropped_busy)");
     return t;
   }();
   return table;

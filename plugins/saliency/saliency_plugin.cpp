@@ -55,8 +55,9 @@ const ParamTable<SpectralResidualNodeParams>& spectral_table() {
         .doc("slot of the map (another name lets a graph run several scales side by side)");
     t.enumeration("variant", &S::variant, {"reference", "paper", "phase_only"},
                   stages::parse_saliency_variant)
-        .doc("reference: |Re| unscaled, not squared, channel mean; paper: sum of |d|^2; "
-             "phase_only: PFT (no residual)");
+        .doc(
+            "reference: |Re| unscaled, not squared, channel mean; paper: sum of |d|^2; "
+            "phase_only: PFT (no residual)");
     t.real("image_size_ratio", &S::image_size_ratio)
         .range(0.01, 1)
         .doc("downscale before the DFT (reference 0.25: 640x480 -> 160x120)");
@@ -74,12 +75,14 @@ const ParamTable<SpectralResidualNodeParams>& spectral_table() {
         .doc("log(A + eps) guard for zero amplitudes; 0 = none (reference; log 0 = -88, finite)");
     t.real("max_expected_response", &S::max_expected_response)
         .range(0, 1e15)
-        .doc("M: the largest artificial-dirt response expected, in this variant's raw units; "
-             "0 = the variant's measured default (reference 1500)");
+        .doc(
+            "M: the largest artificial-dirt response expected, in this variant's raw units; "
+            "0 = the variant's measured default (reference 1500)");
     t.real("edge_padding", &S::edge_padding)
         .range(0, 0.5)
-        .doc("mirror the small image by this fraction of its size before the DFT, so the jump "
-             "between opposite edges is no saliency; 0 = none (reference)");
+        .doc(
+            "mirror the small image by this fraction of its size before the DFT, so the jump "
+            "between opposite edges is no saliency; 0 = none (reference)");
     add_mask_params(t);
     return t;
   }();
@@ -125,7 +128,8 @@ class SpectralResidualNode : public Node {
     slots::SaliencyOutput out;
     // Fresh matrices: they travel on with the frame.
     stages::compute_raw_saliency(view.image, params_, ws, out.map);
-    stages::compute_restriction_mask(view.image.size(), view.valid_mask, params_, ws, out.restriction);
+    stages::compute_restriction_mask(view.image.size(), view.valid_mask, params_, ws,
+                                     out.restriction);
     stages::apply_restriction_mask(out.map, out.restriction);
     out.settings = static_cast<const SpectralResidualParams&>(params_);
     out.max_expected_response = max_response_;
@@ -153,8 +157,9 @@ class OpenCvSaliencyNode : public Node {
     auto& ws = workspaces_.local();
     slots::SaliencyOutput out;
     stages::compute_opencv_raw_saliency(view.image, params_, ws, out.map);
-    stages::compute_restriction_mask(view.image.size(), view.valid_mask, params_.restriction_params(),
-                                     ws.mask_workspace, out.restriction);
+    stages::compute_restriction_mask(view.image.size(), view.valid_mask,
+                                     params_.restriction_params(), ws.mask_workspace,
+                                     out.restriction);
     stages::apply_restriction_mask(out.map, out.restriction);
     out.settings = static_cast<const stages::OpenCvSpectralResidualParams&>(params_);
     out.max_expected_response = params_.max_expected_response;
@@ -171,7 +176,8 @@ class OpenCvSaliencyNode : public Node {
 void register_plugins(Registry& registry) {
   PluginSpec sr;
   sr.name = "spectral_residual_saliency";
-  sr.description = "Spectral residual saliency per colour channel (Hou & Zhang 2007), floor-restricted.";
+  sr.description =
+      "Spectral residual saliency per colour channel (Hou & Zhang 2007), floor-restricted.";
   sr.params = spectral_table().schema();
   sr.check = check_with([](const Params& p) { return spectral_table().read(p); });
   sr.contract = [](const Params& p) {
@@ -185,12 +191,15 @@ void register_plugins(Registry& registry) {
       "- name: saliency\n"
       "  plugin: spectral_residual_saliency\n"
       "  params: {variant: reference, image_size_ratio: 0.25, blur_iterations: 3}\n";
-  sr.create_node = [](const NodeContext& ctx) { return std::make_unique<SpectralResidualNode>(ctx); };
+  sr.create_node = [](const NodeContext& ctx) {
+    return std::make_unique<SpectralResidualNode>(ctx);
+  };
   registry.add(std::move(sr));
 
   PluginSpec cv;
   cv.name = "opencv_saliency";
-  cv.description = "OpenCV contrib's StaticSaliencySpectralResidual (grey, 64x64), floor-restricted.";
+  cv.description =
+      "OpenCV contrib's StaticSaliencySpectralResidual (grey, 64x64), floor-restricted.";
   cv.params = opencv_table().schema();
   cv.check = check_with([](const Params& p) { return opencv_table().read(p); });
   cv.slots.reads = {SlotUse::of(slots::kBirdseye)};

@@ -57,11 +57,14 @@ int run_synth(CommandContext& ctx) {
   bool all = false;
   app.add_option("--out,-o", out, "output folder (one scene), or parent folder (--all)");
   app.add_option("--floor", floor, "carpet, corridor, kitchen, linoleum, office");
-  app.add_option("--dirt", dirt, "clean, food, fuzz, leaves, office, paper1, paper2, paper3, stones, streetdirt");
+  app.add_option("--dirt", dirt,
+                 "clean, food, fuzz, leaves, office, paper1, paper2, paper3, stones, streetdirt");
   app.add_option("--seed", seed, "scene seed");
   app.add_option("--frames", frames, "frames per scene")->check(CLI::PositiveNumber);
-  app.add_option("--set", sets, "any scene parameter: name=value (see `dirtflow describe synthetic_scene`)");
-  app.add_flag("--all", all, "every floor x dirt group, as <out>/<floor>-<dirt>/, plus dirt_database.txt");
+  app.add_option("--set", sets,
+                 "any scene parameter: name=value (see `dirtflow describe synthetic_scene`)");
+  app.add_flag("--all", all,
+               "every floor x dirt group, as <out>/<floor>-<dirt>/, plus dirt_database.txt");
   app.add_option("--preview", preview, "write a contact sheet PNG (sample frames per floor type)");
   std::vector<std::string> args(ctx.args.rbegin(), ctx.args.rend());  // CLI11 takes them reversed
   try {
@@ -96,7 +99,8 @@ int run_synth(CommandContext& ctx) {
     if (frames >= 0) set_param("frame_count", std::to_string(frames));
     for (const auto& s : sets) {
       const auto eq = s.find('=');
-      if (eq == std::string::npos) throw std::invalid_argument("--set '" + s + "': expected name=value");
+      if (eq == std::string::npos)
+        throw std::invalid_argument("--set '" + s + "': expected name=value");
       set_param(s.substr(0, eq), s.substr(eq + 1));
     }
     synth_params_from(params);  // the combination
@@ -117,7 +121,8 @@ int run_synth(CommandContext& ctx) {
 
   if (!all) {
     write_scene_folder(base, out);
-    std::cout << "scene " << base.scene_name() << ": " << base.frame_count << " frames in " << out << "\n";
+    std::cout << "scene " << base.scene_name() << ": " << base.frame_count << " frames in " << out
+              << "\n";
     return 0;
   }
   // Every floor x dirt group, and an index in the 2012 tool's format.
@@ -148,7 +153,8 @@ int run_synth(CommandContext& ctx) {
 void register_synth_command(Registry& registry) {
   CommandSpec cmd;
   cmd.name = "synth";
-  cmd.summary = "write synthetic dirty-floor scenes as sequence folders, or a contact sheet (--preview)";
+  cmd.summary =
+      "write synthetic dirty-floor scenes as sequence folders, or a contact sheet (--preview)";
   cmd.run = run_synth;
   registry.add_command(std::move(cmd));
 }

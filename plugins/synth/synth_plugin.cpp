@@ -39,7 +39,9 @@ class SyntheticSource : public Source {
     frame.intrinsics = scene_.intrinsics();
     return true;
   }
-  std::optional<std::size_t> size_hint() const override { return std::size_t(scene_.frame_count()); }
+  std::optional<std::size_t> size_hint() const override {
+    return std::size_t(scene_.frame_count());
+  }
 
  private:
   stages::SyntheticScene scene_;
@@ -67,7 +69,9 @@ void register_plugins(Registry& registry) {
       "  plugin: synthetic_scene\n"
       "  params: {floor: kitchen, dirt: paper2, seed: 7, frame_count: 150}\n";
   spec.slots.scene_provides = {SlotUse::of(slots::kScene)};
-  spec.create_source = [](const NodeContext& ctx) { return std::make_unique<SyntheticSource>(ctx); };
+  spec.create_source = [](const NodeContext& ctx) {
+    return std::make_unique<SyntheticSource>(ctx);
+  };
   registry.add(std::move(spec));
 
   register_synth_command(registry);

@@ -58,7 +58,8 @@ class ThinStructureNode : public Node {
   void process(Frame& frame) override {
     const auto& view = frame.get(slots::kBirdseye);
     cv::Mat evidence;
-    stages::thin_structure_evidence(view.image, view.valid_mask, params_, workspaces_.local(), evidence);
+    stages::thin_structure_evidence(view.image, view.valid_mask, params_, workspaces_.local(),
+                                    evidence);
     frame.set(Slot<cv::Mat>{params_.output.c_str()}, std::move(evidence));
   }
 
@@ -88,11 +89,14 @@ void register_plugins(Registry& registry) {
       "  plugin: thin_structure_evidence\n"
       "  after: [warp]\n"
       "  params: {output: thin_evidence, scale_px: 0.7, window_px: 61}\n";
-  spec.create_node = [](const NodeContext& ctx) { return std::make_unique<ThinStructureNode>(ctx); };
+  spec.create_node = [](const NodeContext& ctx) {
+    return std::make_unique<ThinStructureNode>(ctx);
+  };
   registry.add(std::move(spec));
 }
 
 }  // namespace
 }  // namespace dirtflow::plugins
 
-DIRTFLOW_PLUGIN("thin_structure", "Thin and tiny item evidence", dirtflow::plugins::register_plugins)
+DIRTFLOW_PLUGIN("thin_structure", "Thin and tiny item evidence",
+                dirtflow::plugins::register_plugins)

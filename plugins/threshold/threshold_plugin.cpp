@@ -50,7 +50,8 @@ class DirtThresholdNode : public Node {
       saliency = saliency.clone();
       saliency.setTo(0.0f, frame.get(slots::kLineMask));
     }
-    auto blobs = stages::find_dirt_blobs(saliency, view.valid_mask, params_, workspaces_.local(), view.image);
+    auto blobs = stages::find_dirt_blobs(saliency, view.valid_mask, params_, workspaces_.local(),
+                                         view.image);
     frame.set(slots::kDetections, stages::to_world(blobs, view.mapping));
     frame.set(slots::kDirtBlobs, std::move(blobs));
   }

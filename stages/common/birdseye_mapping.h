@@ -30,9 +30,9 @@ namespace dirtflow::stages {
 struct BirdseyeMapping {
   Eigen::Matrix3d plane_rotation = Eigen::Matrix3d::Identity();  ///< R: columns x_P, y_P, z_P in C
   Eigen::Vector3d plane_origin = Eigen::Vector3d::Zero();  ///< t: a point on the floor, in C (m)
-  Eigen::Vector2d view_centre = Eigen::Vector2d::Zero();   ///< m_P: plane xy at the image centre (m)
-  double pixels_per_metre = 300.0;                         ///< rho (px/m)
-  cv::Size size{640, 480};                                 ///< bird's-eye image size (px)
+  Eigen::Vector2d view_centre = Eigen::Vector2d::Zero();  ///< m_P: plane xy at the image centre (m)
+  double pixels_per_metre = 300.0;                        ///< rho (px/m)
+  cv::Size size{640, 480};                                ///< bird's-eye image size (px)
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();  ///< T_WC
   /// Homography: this view's image pixel -> pixel of the affine bird's-eye frame B above.
   /// Identity (the default) = the image is B itself (the bird's-eye warp).

@@ -11,10 +11,11 @@
 namespace dirtflow::stages {
 
 struct GridSpec {
-  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< world x, y of the corner of cell (0, 0) (m)
-  int cols = 0;                                      ///< cells along world x
-  int rows = 0;                                      ///< cells along world y
-  double cell = 0.05;                                ///< cell edge (m)
+  Eigen::Vector2d origin =
+      Eigen::Vector2d::Zero();  ///< world x, y of the corner of cell (0, 0) (m)
+  int cols = 0;                 ///< cells along world x
+  int rows = 0;                 ///< cells along world y
+  double cell = 0.05;           ///< cell edge (m)
 
   bool empty() const { return cols <= 0 || rows <= 0; }
   bool contains(int col, int row) const { return col >= 0 && row >= 0 && col < cols && row < rows; }

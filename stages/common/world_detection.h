@@ -14,7 +14,7 @@ struct WorldDetection {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< world (m)
   std::array<Eigen::Vector3d, 4> corners{};          ///< rotated rectangle corners, world (m)
   double area_m2 = 0.0;                              ///< blob area on the floor (m^2)
-  double score = 0.0;  ///< peak normalised saliency inside the blob, [0, 1]
+  double score = 0.0;       ///< peak normalised saliency inside the blob, [0, 1]
   double mean_score = 0.0;  ///< mean normalised saliency inside the blob, [0, 1]
 };
 

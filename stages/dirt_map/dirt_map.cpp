@@ -144,9 +144,11 @@ std::vector<Eigen::Vector2i> DirtMap::footprint_cells(const WorldDetection& d) c
   }
   const double cs = grid_.cell;
   const int c0 = std::max(0, static_cast<int>(std::floor((minx - grid_.origin.x()) / cs)));
-  const int c1 = std::min(grid_.cols - 1, static_cast<int>(std::floor((maxx - grid_.origin.x()) / cs)));
+  const int c1 =
+      std::min(grid_.cols - 1, static_cast<int>(std::floor((maxx - grid_.origin.x()) / cs)));
   const int r0 = std::max(0, static_cast<int>(std::floor((miny - grid_.origin.y()) / cs)));
-  const int r1 = std::min(grid_.rows - 1, static_cast<int>(std::floor((maxy - grid_.origin.y()) / cs)));
+  const int r1 =
+      std::min(grid_.rows - 1, static_cast<int>(std::floor((maxy - grid_.origin.y()) / cs)));
   // Edge normals of the rectangle (two distinct directions).
   std::array<Eigen::Vector2d, 2> axes;
   for (int k = 0; k < 2; ++k) {
@@ -279,7 +281,8 @@ DirtMapUpdate DirtMap::add_frame(const WorldDetections& detections, const Birdse
   } else {
     if (floor_points.empty()) return fail("the floor_inliers rule needs the floor points");
     if (floor_points.type() != CV_32FC3) return fail("floor points must be CV_32FC3");
-    if (!floor_mask.empty() && (floor_mask.type() != CV_8UC1 || floor_mask.size() != floor_points.size()))
+    if (!floor_mask.empty() &&
+        (floor_mask.type() != CV_8UC1 || floor_mask.size() != floor_points.size()))
       return fail("floor mask must be CV_8UC1 of the floor points' size");
   }
   // Floor plane in the world; cells are dropped vertically onto it.
@@ -342,7 +345,8 @@ DirtMapUpdate DirtMap::add_frame(const WorldDetections& detections, const Birdse
   const int margin_px = static_cast<int>(std::lround(params_.view_margin * m.pixels_per_metre));
   const cv::Mat* observed_view = &valid;
   if (visible_rule && margin_px > 0) {
-    const cv::Mat square = cv::getStructuringElement(cv::MORPH_RECT, {2 * margin_px + 1, 2 * margin_px + 1});
+    const cv::Mat square =
+        cv::getStructuringElement(cv::MORPH_RECT, {2 * margin_px + 1, 2 * margin_px + 1});
     cv::erode(valid, view_core_, square, {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
     observed_view = &view_core_;
   }
@@ -358,13 +362,16 @@ DirtMapUpdate DirtMap::add_frame(const WorldDetections& detections, const Birdse
     const Eigen::Vector2d dr = to_px(o.x(), o.y() + grid_.cell) - p00;
     const double cs = grid_.cell;
     const int c0 = std::max(0, static_cast<int>(std::floor((minx - grid_.origin.x()) / cs)));
-    const int c1 = std::min(grid_.cols - 1, static_cast<int>(std::floor((maxx - grid_.origin.x()) / cs)));
+    const int c1 =
+        std::min(grid_.cols - 1, static_cast<int>(std::floor((maxx - grid_.origin.x()) / cs)));
     const int r0 = std::max(0, static_cast<int>(std::floor((miny - grid_.origin.y()) / cs)));
-    const int r1 = std::min(grid_.rows - 1, static_cast<int>(std::floor((maxy - grid_.origin.y()) / cs)));
+    const int r1 =
+        std::min(grid_.rows - 1, static_cast<int>(std::floor((maxy - grid_.origin.y()) / cs)));
     for (int row = r0; row <= r1; ++row) {
       for (int col = c0; col <= c1; ++col) {
         const Eigen::Vector2d px = p00 + col * dc + row * dr;
-        const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
+        const int u = static_cast<int>(std::lround(px.x())),
+                  v = static_cast<int>(std::lround(px.y()));
         if (u < 0 || v < 0 || u >= valid.cols || v >= valid.rows) continue;
         if (observed_view->at<std::uint8_t>(v, u)) observe(col, row);
       }
@@ -422,8 +429,9 @@ cv::Mat DirtMap::ratio() const {
   for (int row = 0; row < r.rows; ++row)
     for (int col = 0; col < r.cols; ++col) {
       const int o = observations_.at<int>(row, col);
-      r.at<float>(row, col) = o > 0 && o >= params_.min_observations ? static_cast<float>(detections_.at<int>(row, col)) / o
-                                    : std::numeric_limits<float>::quiet_NaN();
+      r.at<float>(row, col) = o > 0 && o >= params_.min_observations
+                                  ? static_cast<float>(detections_.at<int>(row, col)) / o
+                                  : std::numeric_limits<float>::quiet_NaN();
     }
   return r;
 }

@@ -77,18 +77,18 @@ std::optional<ObservationRule> parse_observation_rule(std::string_view s);
 std::string to_string(ObservationRule r);
 
 struct DirtMapParams {
-  GridSpec grid;                  ///< initial/fixed grid; may be empty when grow_to_fit
-  bool grow_to_fit = true;        ///< grow the grid to cover what each frame sees
-  double cell = 0.05;             ///< cell edge when the grid starts empty (m; reference 0.05)
-  double grow_margin_m = 1.0;     ///< extra extent added on a growing side (m)
-  double max_extent_m = 200.0;    ///< refuse to grow beyond this per axis (m)
-  Footprint footprint = Footprint::filled;  ///< reference: cross
+  GridSpec grid;                ///< initial/fixed grid; may be empty when grow_to_fit
+  bool grow_to_fit = true;      ///< grow the grid to cover what each frame sees
+  double cell = 0.05;           ///< cell edge when the grid starts empty (m; reference 0.05)
+  double grow_margin_m = 1.0;   ///< extra extent added on a growing side (m)
+  double max_extent_m = 200.0;  ///< refuse to grow beyond this per axis (m)
+  Footprint footprint = Footprint::filled;                       ///< reference: cross
   ObservationRule observations = ObservationRule::visible_view;  ///< reference: floor_inliers
-  double dirty_ratio = 0.25;      ///< T_c: dirty when detections/observations >= it ([0, 1])
-  int min_observations = 1;       ///< cells observed fewer times stay undecided (frames, >= 1)
+  double dirty_ratio = 0.25;  ///< T_c: dirty when detections/observations >= it ([0, 1])
+  int min_observations = 1;   ///< cells observed fewer times stay undecided (frames, >= 1)
   bool detections_need_observation = false;  ///< count detections only in cells seen this frame
-  double view_margin = 0.0;       ///< band along the view's edge not observed (m; visible_view)
-  int history_frames = 0;         ///< sliding window length (frames, 0 = off, max 64)
+  double view_margin = 0.0;  ///< band along the view's edge not observed (m; visible_view)
+  int history_frames = 0;    ///< sliding window length (frames, 0 = off, max 64)
   double history_dirty_fraction = 0.25;  ///< dirty when > this fraction of the window ([0, 1])
 
   std::string validate() const;

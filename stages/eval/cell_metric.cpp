@@ -13,7 +13,8 @@ namespace {
 cv::Mat as_counts(const cv::Mat& m, const char* what) {
   if (m.empty()) throw std::invalid_argument(std::string("cell metric: empty ") + what + " grid");
   if (m.channels() != 1)
-    throw std::invalid_argument(std::string("cell metric: ") + what + " grid must have one channel");
+    throw std::invalid_argument(std::string("cell metric: ") + what +
+                                " grid must have one channel");
   cv::Mat d;
   m.convertTo(d, CV_64F);
   for (int r = 0; r < d.rows; ++r) {

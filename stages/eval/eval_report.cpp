@@ -56,8 +56,8 @@ SceneEval evaluate_scene(SceneEval scene, const std::vector<ThresholdGrids>& map
     t.ipa = cell_curve(m.detections, m.observations, gt, {params.tolerance_cells});
     t.strict = cell_curve(m.detections, m.observations, gt, {0});
     const cv::Mat dirty = dirty_cells(m.detections, m.observations, params.cell_threshold);
-    t.objects = object_metric(dirty, m.observations, labels, m.grid, raster,
-                              {params.tolerance_cells});
+    t.objects =
+        object_metric(dirty, m.observations, labels, m.grid, raster, {params.tolerance_cells});
     if (!noted_outside && t.objects.counts.outside_grid > 0) {
       std::string names;
       for (const auto& item : t.objects.items)
@@ -159,11 +159,10 @@ std::string objects_csv(const std::vector<GraphEval>& graphs) {
       for (std::size_t i = 0; i < g.dirt_thresholds.size(); ++i) {
         const ObjectCounts& k = grp.objects[i];
         o << csv_field(g.graph) << ',' << grp.kind << ',' << csv_field(grp.key) << ','
-          << format_double(g.dirt_thresholds[i]) << ',' << g.params.cell_threshold << ','
-          << k.items << ',' << k.found << ',' << fmt(k.found_fraction(), 4) << ','
-          << k.false_alarms << ',' << fmt(k.false_alarms_per_m2(), 4) << ',' << k.dirty_regions
-          << ',' << fmt(k.observed_m2, 3) << ',' << k.not_observed << ',' << k.outside_grid
-          << '\n';
+          << format_double(g.dirt_thresholds[i]) << ',' << g.params.cell_threshold << ',' << k.items
+          << ',' << k.found << ',' << fmt(k.found_fraction(), 4) << ',' << k.false_alarms << ','
+          << fmt(k.false_alarms_per_m2(), 4) << ',' << k.dirty_regions << ','
+          << fmt(k.observed_m2, 3) << ',' << k.not_observed << ',' << k.outside_grid << '\n';
       }
   return o.str();
 }
@@ -214,8 +213,8 @@ std::string items_csv(const std::vector<GraphEval>& graphs) {
 namespace {
 
 nlohmann::json counts_json(const CellCounts& k) {
-  return {{"tp", k.tp}, {"fp", k.fp}, {"tn", k.tn}, {"fn", k.fn},
-          {"recall", k.recall()}, {"precision", k.precision()}};
+  return {{"tp", k.tp}, {"fp", k.fp},           {"tn", k.tn},
+          {"fn", k.fn}, {"recall", k.recall()}, {"precision", k.precision()}};
 }
 nlohmann::json curve_json(const CellCurve& c) {
   nlohmann::json a = nlohmann::json::array();
@@ -235,8 +234,10 @@ nlohmann::json objects_json(const ObjectCounts& k) {
 }
 nlohmann::json point_json(const std::optional<CurvePoint>& p) {
   if (!p) return nullptr;
-  return {{"cell_threshold", p->cell_threshold}, {"recall", p->recall},
-          {"precision", p->precision}, {"f1", p->f1}};
+  return {{"cell_threshold", p->cell_threshold},
+          {"recall", p->recall},
+          {"precision", p->precision},
+          {"f1", p->f1}};
 }
 
 }  // namespace
@@ -261,12 +262,15 @@ std::string eval_json(const std::vector<GraphEval>& graphs) {
       j["missed_at_fixed_threshold"] = grp.missed;
       const std::size_t best = closest_to_corner(grp.ipa);
       j["best_dirt_threshold"] = g.dirt_thresholds[best];
-      j["fixed"] = {{"ipa_at_operating", point_json(curve_point(grp.ipa[fixed], g.params.cell_threshold))},
-                    {"ipa_precision_at_recall", point_json(precision_at_recall(grp.ipa[fixed], g.params.target_recall))},
-                    {"ipa_best_f1", point_json(best_f1(grp.ipa[fixed]))},
-                    {"strict_precision_at_recall", point_json(precision_at_recall(grp.strict[fixed], g.params.target_recall))},
-                    {"strict_best_f1", point_json(best_f1(grp.strict[fixed]))},
-                    {"objects", objects_json(grp.objects[fixed])}};
+      j["fixed"] = {
+          {"ipa_at_operating", point_json(curve_point(grp.ipa[fixed], g.params.cell_threshold))},
+          {"ipa_precision_at_recall",
+           point_json(precision_at_recall(grp.ipa[fixed], g.params.target_recall))},
+          {"ipa_best_f1", point_json(best_f1(grp.ipa[fixed]))},
+          {"strict_precision_at_recall",
+           point_json(precision_at_recall(grp.strict[fixed], g.params.target_recall))},
+          {"strict_best_f1", point_json(best_f1(grp.strict[fixed]))},
+          {"objects", objects_json(grp.objects[fixed])}};
       for (std::size_t i = 0; i < g.dirt_thresholds.size(); ++i)
         j["per_threshold"].push_back({{"dirt_threshold", g.dirt_thresholds[i]},
                                       {"ipa", curve_json(grp.ipa[i])},
@@ -275,14 +279,16 @@ std::string eval_json(const std::vector<GraphEval>& graphs) {
       jg["groups"].push_back(std::move(j));
     }
     for (const auto& s : g.scenes) {
-      nlohmann::json j{{"name", s.name},         {"floor", s.floor},
-                       {"dirt", s.dirt},         {"counted", s.counted},
-                       {"problem", s.problem},   {"notes", s.notes},
+      nlohmann::json j{{"name", s.name},           {"floor", s.floor},
+                       {"dirt", s.dirt},           {"counted", s.counted},
+                       {"problem", s.problem},     {"notes", s.notes},
                        {"frames_in", s.frames_in}, {"frames_used", s.frames_used}};
       for (const auto& t : s.thresholds) {
         nlohmann::json items = nlohmann::json::array();
         for (const auto& it : t.objects.items)
-          items.push_back({{"name", it.name}, {"x", it.centre.x()}, {"y", it.centre.y()},
+          items.push_back({{"name", it.name},
+                           {"x", it.centre.x()},
+                           {"y", it.centre.y()},
                            {"status", to_string(it.status)}});
         j["per_threshold"].push_back({{"dirt_threshold", t.dirt_threshold},
                                       {"ipa", curve_json(t.ipa)},
@@ -324,8 +330,9 @@ std::string summary_markdown(const std::vector<GraphEval>& graphs) {
 
   if (graphs.size() > 1) {
     o << "## Comparison (all counted scenes, fixed T_d)\n\n"
-      << "| graph | T_d, T_c | scenes | frames | IPA R | IPA P | IPA P @ R " << fmt(p0.target_recall * 100, 0)
-      << " % | IPA R @ best F1 | strict P @ R " << fmt(p0.target_recall * 100, 0)
+      << "| graph | T_d, T_c | scenes | frames | IPA R | IPA P | IPA P @ R "
+      << fmt(p0.target_recall * 100, 0) << " % | IPA R @ best F1 | strict P @ R "
+      << fmt(p0.target_recall * 100, 0)
       << " % | strict R @ best F1 | items found | false alarms / m^2 |\n"
       << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& g : graphs) {
@@ -333,8 +340,8 @@ std::string summary_markdown(const std::vector<GraphEval>& graphs) {
       const GroupEval& a = g.groups.front();
       const CurvePoint op = curve_point(a.ipa[f], g.params.cell_threshold);
       o << "| " << g.graph << " | " << format_double(g.dirt_thresholds[f]) << ", "
-        << g.params.cell_threshold << " % | " << a.scenes << " | " << a.frames << " | " << fmt(op.recall, 3)
-        << " | " << fmt(op.precision, 3) << " | "
+        << g.params.cell_threshold << " % | " << a.scenes << " | " << a.frames << " | "
+        << fmt(op.recall, 3) << " | " << fmt(op.precision, 3) << " | "
         << pr(precision_at_recall(a.ipa[f], g.params.target_recall)) << " | "
         << pr(best_f1(a.ipa[f]), true) << " | "
         << pr(precision_at_recall(a.strict[f], g.params.target_recall)) << " | "
@@ -350,13 +357,15 @@ std::string summary_markdown(const std::vector<GraphEval>& graphs) {
     int counted = 0, failed = 0;
     std::uint64_t frames = 0;
     for (const auto& s : g.scenes) {
-      if (s.counted) ++counted, frames += s.frames_used;
-      else ++failed;
+      if (s.counted)
+        ++counted, frames += s.frames_used;
+      else
+        ++failed;
     }
     o << "## " << g.graph << "\n\n"
-      << "Fixed T_d = " << format_double(g.dirt_thresholds[f]) << ", T_c = "
-      << g.params.cell_threshold << " %. " << counted << " of " << g.scenes.size() << " scenes counted, " << frames
-      << " frames mapped.\n\n";
+      << "Fixed T_d = " << format_double(g.dirt_thresholds[f])
+      << ", T_c = " << g.params.cell_threshold << " %. " << counted << " of " << g.scenes.size()
+      << " scenes counted, " << frames << " frames mapped.\n\n";
     if (failed > 0) {
       o << "Scenes not counted:\n\n";
       for (const auto& s : g.scenes)
@@ -387,8 +396,8 @@ std::string summary_markdown(const std::vector<GraphEval>& graphs) {
         << pr(precision_at_recall(grp.strict[f], g.params.target_recall)) << " | "
         << pr(best_f1(grp.strict[f]), true) << " | " << grp.objects[f].found << "/"
         << grp.objects[f].items << " | " << fmt(grp.objects[f].false_alarms_per_m2(), 3) << " | "
-        << format_double(g.dirt_thresholds[best]) << " (" << fmt(distance_to_corner(grp.ipa[best]), 3)
-        << ") |\n";
+        << format_double(g.dirt_thresholds[best]) << " ("
+        << fmt(distance_to_corner(grp.ipa[best]), 3) << ") |\n";
     }
     o << "\n";
     const GroupEval& all = g.groups.front();

@@ -48,11 +48,11 @@ struct ThresholdEval {
 
 struct SceneEval {
   std::string name, floor, dirt;
-  bool counted = false;             ///< in the totals
-  std::string problem;              ///< why not counted ("" when counted)
-  std::vector<std::string> notes;   ///< warnings that did not stop it (labels outside the grid)
-  std::uint64_t frames_in = 0;      ///< frames the source delivered
-  std::uint64_t frames_used = 0;    ///< frames that reached the map
+  bool counted = false;            ///< in the totals
+  std::string problem;             ///< why not counted ("" when counted)
+  std::vector<std::string> notes;  ///< warnings that did not stop it (labels outside the grid)
+  std::uint64_t frames_in = 0;     ///< frames the source delivered
+  std::uint64_t frames_used = 0;   ///< frames that reached the map
   std::vector<ThresholdEval> thresholds;  ///< one per T_d, in list order (empty if not counted)
 };
 
@@ -65,18 +65,18 @@ struct GroupEval {
   std::string key;   ///< "all", the floor or the dirt group
   int scenes = 0;
   std::uint64_t frames = 0;
-  std::vector<CellCurve> ipa, strict;     ///< per T_d
-  std::vector<ObjectCounts> objects;      ///< per T_d
-  std::vector<std::string> missed;        ///< "scene: item" at the fixed T_d
+  std::vector<CellCurve> ipa, strict;  ///< per T_d
+  std::vector<ObjectCounts> objects;   ///< per T_d
+  std::vector<std::string> missed;     ///< "scene: item" at the fixed T_d
 };
 
 struct GraphEval {
-  std::string graph;                  ///< graph name
+  std::string graph;  ///< graph name
   std::vector<double> dirt_thresholds;
   EvalParams params;
   std::vector<SceneEval> scenes;
-  std::vector<GroupEval> groups;      ///< filled by accumulate()
-  std::size_t fixed_index() const;    ///< index of fixed_dirt_threshold in the list
+  std::vector<GroupEval> groups;    ///< filled by accumulate()
+  std::size_t fixed_index() const;  ///< index of fixed_dirt_threshold in the list
 };
 
 /// Fills graph.groups from graph.scenes.

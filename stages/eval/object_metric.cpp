@@ -20,10 +20,14 @@ cv::Mat grow(const cv::Mat& mask, int cells) {
 
 std::string to_string(ItemStatus s) {
   switch (s) {
-    case ItemStatus::found: return "found";
-    case ItemStatus::missed: return "missed";
-    case ItemStatus::not_observed: return "not_observed";
-    case ItemStatus::outside_grid: return "outside_grid";
+    case ItemStatus::found:
+      return "found";
+    case ItemStatus::missed:
+      return "missed";
+    case ItemStatus::not_observed:
+      return "not_observed";
+    case ItemStatus::outside_grid:
+      return "outside_grid";
   }
   return "?";
 }
@@ -55,12 +59,11 @@ ObjectResult object_metric(const cv::Mat& dirty, const cv::Mat& observations,
   if (dirty.channels() != 1 || observations.channels() != 1)
     throw std::invalid_argument("object metric: grids must have one channel");
   if (dirty.size() != observations.size() || dirty.cols != grid.cols || dirty.rows != grid.rows)
-    throw std::invalid_argument("object metric: dirty " + std::to_string(dirty.cols) + "x" +
-                                std::to_string(dirty.rows) + ", observations " +
-                                std::to_string(observations.cols) + "x" +
-                                std::to_string(observations.rows) + " and grid " +
-                                std::to_string(grid.cols) + "x" + std::to_string(grid.rows) +
-                                " differ");
+    throw std::invalid_argument(
+        "object metric: dirty " + std::to_string(dirty.cols) + "x" + std::to_string(dirty.rows) +
+        ", observations " + std::to_string(observations.cols) + "x" +
+        std::to_string(observations.rows) + " and grid " + std::to_string(grid.cols) + "x" +
+        std::to_string(grid.rows) + " differ");
   cv::Mat obs64;
   observations.convertTo(obs64, CV_64F);
   const cv::Mat observed = obs64 > 0;

@@ -34,19 +34,19 @@ enum class ItemStatus { found, missed, not_observed, outside_grid };
 std::string to_string(ItemStatus s);  ///< "found", "missed", "not_observed", "outside_grid"
 
 struct ItemResult {
-  std::string name;       ///< the label's text
+  std::string name;                                  ///< the label's text
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  ///< world x, y (m)
   ItemStatus status = ItemStatus::missed;
 };
 
 struct ObjectCounts {
-  int items = 0;          ///< seen items (observed within the tolerance)
-  int found = 0;          ///< seen items with a dirty cell within the tolerance
-  int not_observed = 0;   ///< items never observed (not in `items`)
-  int outside_grid = 0;   ///< items whose footprint misses the grid (not in `items`)
-  int dirty_regions = 0;  ///< connected dirty regions
-  int false_alarms = 0;   ///< dirty regions touching no item
-  double observed_m2 = 0; ///< observed floor (m^2)
+  int items = 0;           ///< seen items (observed within the tolerance)
+  int found = 0;           ///< seen items with a dirty cell within the tolerance
+  int not_observed = 0;    ///< items never observed (not in `items`)
+  int outside_grid = 0;    ///< items whose footprint misses the grid (not in `items`)
+  int dirty_regions = 0;   ///< connected dirty regions
+  int false_alarms = 0;    ///< dirty regions touching no item
+  double observed_m2 = 0;  ///< observed floor (m^2)
 
   double found_fraction() const { return items == 0 ? 1.0 : double(found) / items; }
   double false_alarms_per_m2() const { return observed_m2 > 0 ? false_alarms / observed_m2 : 0.0; }

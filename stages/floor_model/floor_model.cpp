@@ -15,7 +15,7 @@ namespace dirtflow::stages {
 
 namespace {
 constexpr double kLogTwoPi = 1.8378770664093453;  // log(2 pi)
-constexpr int kFeatureDims = 3;                  // L, a, b
+constexpr int kFeatureDims = 3;                   // L, a, b
 }  // namespace
 
 std::string FloorModelParams::validate() const {
@@ -91,7 +91,8 @@ FloorMixture mixture_from(const cv::Ptr<cv::ml::EM>& em, double min_sigma) {
     for (int i = 0; i < 3; ++i) sigma(i, i) += min_sigma * min_sigma;
     c.inverse_covariance = sigma.inv(cv::DECOMP_CHOLESKY);
     c.log_weight = std::log(w);
-    c.log_normaliser = c.log_weight - 0.5 * (kFeatureDims * kLogTwoPi + std::log(cv::determinant(sigma)));
+    c.log_normaliser =
+        c.log_weight - 0.5 * (kFeatureDims * kLogTwoPi + std::log(cv::determinant(sigma)));
     m.best_constant = std::min(m.best_constant, -c.log_normaliser);
     m.components.push_back(c);
   }
@@ -131,8 +132,8 @@ FloorMixture fit_floor_mixture(const cv::Mat& samples, const FloorModelParams& p
   cv::Ptr<cv::ml::EM> em = cv::ml::EM::create();
   em->setClustersNumber(params.components);
   em->setCovarianceMatrixType(cv::ml::EM::COV_MAT_GENERIC);
-  em->setTermCriteria(
-      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, params.em_iterations, 1e-4));
+  em->setTermCriteria(cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS,
+                                       params.em_iterations, 1e-4));
   if (!em->trainEM(samples)) throw std::runtime_error("floor model: EM did not converge");
   FloorMixture mixture = mixture_from(em, params.min_sigma);
   if (params.trim_fraction <= 0.0) return mixture;
@@ -143,7 +144,8 @@ FloorMixture fit_floor_mixture(const cv::Mat& samples, const FloorModelParams& p
     nll[r] = mixture.negative_log_likelihood(
         cv::Vec3d(samples.at<double>(r, 0), samples.at<double>(r, 1), samples.at<double>(r, 2)));
   std::vector<double> sorted = nll;
-  const std::size_t cut = static_cast<std::size_t>((1.0 - params.trim_fraction) * (sorted.size() - 1));
+  const std::size_t cut =
+      static_cast<std::size_t>((1.0 - params.trim_fraction) * (sorted.size() - 1));
   std::nth_element(sorted.begin(), sorted.begin() + cut, sorted.end());
   const double limit = sorted[cut];
   cv::Mat kept;

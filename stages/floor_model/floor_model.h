@@ -120,9 +120,9 @@ class FloorModel {
  private:
   FloorModelParams params_;
   std::optional<FloorMixture> mixture_;
-  cv::Mat memory_;            // CV_64F, memory_samples x 3
-  int stored_ = 0;            // valid rows of memory_
-  int next_row_ = 0;          // ring position
+  cv::Mat memory_;    // CV_64F, memory_samples x 3
+  int stored_ = 0;    // valid rows of memory_
+  int next_row_ = 0;  // ring position
   int frames_since_fit_ = 0;
   int fits_ = 0;
   FloorModelWorkspace workspace_;

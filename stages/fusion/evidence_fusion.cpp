@@ -20,11 +20,16 @@ std::optional<FusionMode> parse_fusion_mode(std::string_view name) {
 
 std::string to_string(FusionMode mode) {
   switch (mode) {
-    case FusionMode::kMean: return "mean";
-    case FusionMode::kGeometricMean: return "geometric_mean";
-    case FusionMode::kMin: return "min";
-    case FusionMode::kMax: return "max";
-    case FusionMode::kGated: return "gated";
+    case FusionMode::kMean:
+      return "mean";
+    case FusionMode::kGeometricMean:
+      return "geometric_mean";
+    case FusionMode::kMin:
+      return "min";
+    case FusionMode::kMax:
+      return "max";
+    case FusionMode::kGated:
+      return "gated";
   }
   return "unknown";
 }
@@ -35,7 +40,8 @@ cv::Mat fuse_evidence(const std::vector<cv::Mat>& maps, const std::vector<double
   for (const cv::Mat& m : maps)
     if (m.type() != CV_32F || m.size() != maps.front().size() || m.empty())
       throw std::invalid_argument("evidence_fusion: every input must be a CV_32F map of one size");
-  std::vector<double> weights = weights_in.empty() ? std::vector<double>(maps.size(), 1.0) : weights_in;
+  std::vector<double> weights =
+      weights_in.empty() ? std::vector<double>(maps.size(), 1.0) : weights_in;
   if (weights.size() != maps.size())
     throw std::invalid_argument("evidence_fusion: " + std::to_string(weights.size()) +
                                 " weights for " + std::to_string(maps.size()) + " inputs");

@@ -59,8 +59,8 @@ std::vector<cv::Vec4i> detect_lines(const cv::Mat& image, const LineMaskParams& 
   }
   cv::Canny(ws.grey, ws.edges, params.canny_low, params.canny_high, params.canny_aperture);
   std::vector<cv::Vec4i> lines;
-  cv::HoughLinesP(ws.edges, lines, params.rho_px, params.theta_deg * CV_PI / 180.0,
-                  params.votes, params.min_length_px, params.max_gap_px);
+  cv::HoughLinesP(ws.edges, lines, params.rho_px, params.theta_deg * CV_PI / 180.0, params.votes,
+                  params.min_length_px, params.max_gap_px);
   if (params.min_alignment > 0 && !lines.empty()) {
     // The same Sobel aperture as Canny's, so "edge" and "its gradient" agree.
     cv::Sobel(ws.grey, ws.gradient_x, CV_16S, 1, 0, params.canny_aperture);

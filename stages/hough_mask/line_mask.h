@@ -48,15 +48,15 @@
 namespace dirtflow::stages {
 
 struct LineMaskParams {
-  double canny_low = 90.0;     ///< Canny low hysteresis threshold (gradient magnitude, L1)
-  double canny_high = 170.0;   ///< Canny high hysteresis threshold (gradient magnitude, L1)
-  int canny_aperture = 3;      ///< Sobel aperture size (3, 5 or 7 px)
-  double rho_px = 1.0;         ///< Hough distance resolution (px)
-  double theta_deg = 1.0;      ///< Hough angle resolution (degrees)
-  int votes = 80;              ///< Hough accumulator threshold (votes)
-  double min_length_px = 30.0; ///< minimum segment length (px)
-  double max_gap_px = 10.0;    ///< maximum gap between collinear points of one segment (px)
-  int thickness_px = 13;       ///< thickness of the painted band (px)
+  double canny_low = 90.0;      ///< Canny low hysteresis threshold (gradient magnitude, L1)
+  double canny_high = 170.0;    ///< Canny high hysteresis threshold (gradient magnitude, L1)
+  int canny_aperture = 3;       ///< Sobel aperture size (3, 5 or 7 px)
+  double rho_px = 1.0;          ///< Hough distance resolution (px)
+  double theta_deg = 1.0;       ///< Hough angle resolution (degrees)
+  int votes = 80;               ///< Hough accumulator threshold (votes)
+  double min_length_px = 30.0;  ///< minimum segment length (px)
+  double max_gap_px = 10.0;     ///< maximum gap between collinear points of one segment (px)
+  int thickness_px = 13;        ///< thickness of the painted band (px)
   /// fraction of a segment's pixels that must have a perpendicular-gradient edge (0 = off)
   double min_alignment = 0.0;
   double alignment_tolerance_deg = 15.0;  ///< gradient-to-normal angle counted as aligned
@@ -88,8 +88,7 @@ std::vector<cv::Vec4i> detect_lines(const cv::Mat& bgr_or_grey, const LineMaskPa
 void paint_out_lines(cv::Mat& saliency, const std::vector<cv::Vec4i>& lines, int thickness_px);
 
 /// CV_8U mask of `size`, 255 on the painted bands, 0 elsewhere (written into `mask`, reused).
-void line_mask(cv::Size size, const std::vector<cv::Vec4i>& lines, int thickness_px,
-               cv::Mat& mask);
+void line_mask(cv::Size size, const std::vector<cv::Vec4i>& lines, int thickness_px, cv::Mat& mask);
 /// Convenience overload returning a new mask.
 cv::Mat line_mask(cv::Size size, const std::vector<cv::Vec4i>& lines, int thickness_px);
 

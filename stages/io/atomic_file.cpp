@@ -32,7 +32,8 @@ std::string read_file_bytes(const fs::path& path) {
   std::error_code ec;
   if (const std::uintmax_t size = fs::file_size(path, ec); !ec && size > kMaxReadFileBytes)
     throw InputError(path, "the file is " + std::to_string(size) + " bytes; more than " +
-                               std::to_string(kMaxReadFileBytes) + " is not a list or settings file");
+                               std::to_string(kMaxReadFileBytes) +
+                               " is not a list or settings file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, std::string("cannot open: ") + std::strerror(errno));
   std::ostringstream ss;

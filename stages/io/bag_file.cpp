@@ -63,12 +63,12 @@ std::string at_byte(std::uint64_t pos) { return " at byte " + std::to_string(pos
 }  // namespace
 
 struct BagFile::Record {
-  std::uint64_t pos = 0;       // of the header length
+  std::uint64_t pos = 0;  // of the header length
   Fields fields;
   std::uint64_t data_pos = 0;  // of the data
   std::uint32_t data_size = 0;
-  std::uint64_t end = 0;       // first byte after the record
-  std::string kind;            // "chunk record at byte N", for messages
+  std::uint64_t end = 0;  // first byte after the record
+  std::string kind;       // "chunk record at byte N", for messages
 
   const std::string& field(const BagFile& bag, const char* name) const {
     const std::string* v = find_field(fields, name);
@@ -79,8 +79,8 @@ struct BagFile::Record {
   T number(const BagFile& bag, const char* name) const {
     const std::string& v = field(bag, name);
     if (v.size() != sizeof(T))
-      bag.fail(kind + ": field '" + name + "' is " + std::to_string(v.size()) + " bytes, expected " +
-               std::to_string(sizeof(T)));
+      bag.fail(kind + ": field '" + name + "' is " + std::to_string(v.size()) +
+               " bytes, expected " + std::to_string(sizeof(T)));
     T out = 0;
     for (std::size_t i = 0; i < sizeof(T); ++i)
       out |= static_cast<T>(static_cast<unsigned char>(v[i])) << (8 * i);
@@ -94,7 +94,9 @@ struct BagFile::Record {
   }
 };
 
-void BagFile::fail(const std::string& what) const { throw InputError(path_, "cannot read bag: " + what); }
+void BagFile::fail(const std::string& what) const {
+  throw InputError(path_, "cannot read bag: " + what);
+}
 
 void BagFile::read_at(std::uint64_t pos, std::size_t n, void* out) {
   if (pos > file_size_ || n > file_size_ - pos)
@@ -118,8 +120,10 @@ BagFile::Record BagFile::record_at(std::uint64_t pos, const char* kind) {
   const std::uint64_t left = file_size_ - pos - 4;
   if (header_size > kMaxBagRecordHeaderBytes || header_size > left)
     fail(r.kind + ": a header of " + std::to_string(header_size) + " bytes " +
-         (header_size > left ? "runs past the end of the file (" + std::to_string(left) + " bytes left)"
-                             : "is more than the " + std::to_string(kMaxBagRecordHeaderBytes) + " bytes any header needs"));
+         (header_size > left
+              ? "runs past the end of the file (" + std::to_string(left) + " bytes left)"
+              : "is more than the " + std::to_string(kMaxBagRecordHeaderBytes) +
+                    " bytes any header needs"));
   std::vector<std::uint8_t> header(header_size);
   read_at(pos + 4, header_size, header.data());
   if (const std::string why = parse_fields(header.data(), header.size(), r.fields); !why.empty())
@@ -131,8 +135,9 @@ BagFile::Record BagFile::record_at(std::uint64_t pos, const char* kind) {
   r.data_size = load_u32(len);
   r.data_pos = size_pos + 4;
   if (r.data_size > file_size_ - r.data_pos)
-    fail(r.kind + ": data of " + std::to_string(r.data_size) + " bytes runs past the end of the file (" +
-         std::to_string(file_size_ - r.data_pos) + " bytes left; truncated?)");
+    fail(r.kind + ": data of " + std::to_string(r.data_size) +
+         " bytes runs past the end of the file (" + std::to_string(file_size_ - r.data_pos) +
+         " bytes left; truncated?)");
   r.end = r.data_pos + r.data_size;
   return r;
 }
@@ -147,12 +152,14 @@ BagFile::BagFile(const fs::path& path) : path_(path) {
 
   // Version line.
   char version[kVersionLineSize] = {};
-  const std::size_t have = static_cast<std::size_t>(std::min<std::uint64_t>(file_size_, kVersionLineSize));
+  const std::size_t have =
+      static_cast<std::size_t>(std::min<std::uint64_t>(file_size_, kVersionLineSize));
   read_at(0, have, version);
   const std::string line(version, have);
   if (line != kVersionLine) {
     if (line.rfind("#ROSBAG V", 0) == 0) {
-      const std::string v = line.substr(9, line.find('\n') == std::string::npos ? std::string::npos : line.find('\n') - 9);
+      const std::string v = line.substr(
+          9, line.find('\n') == std::string::npos ? std::string::npos : line.find('\n') - 9);
       fail("bag format version '" + v + "' is not supported (only 2.0)");
     }
     fail("not a bag: the file does not start with '#ROSBAG V2.0'");
@@ -181,15 +188,17 @@ BagFile::BagFile(const fs::path& path) : path_(path) {
     c.id = r.number<std::uint32_t>(*this, "conn");
     c.topic = r.field(*this, "topic");
     if (r.data_size > kMaxBagRecordHeaderBytes)
-      fail(r.kind + ": a connection header of " + std::to_string(r.data_size) + " bytes is more than " +
-           std::to_string(kMaxBagRecordHeaderBytes));
+      fail(r.kind + ": a connection header of " + std::to_string(r.data_size) +
+           " bytes is more than " + std::to_string(kMaxBagRecordHeaderBytes));
     std::vector<std::uint8_t> data(r.data_size);
     read_at(r.data_pos, data.size(), data.data());
-    if (const std::string why = parse_fields(data.data(), data.size(), connection_header); !why.empty())
+    if (const std::string why = parse_fields(data.data(), data.size(), connection_header);
+        !why.empty())
       fail(r.kind + ": connection header: " + why);
     if (const std::string* t = find_field(connection_header, "type")) c.datatype = *t;
     if (const std::string* m = find_field(connection_header, "md5sum")) c.md5sum = *m;
-    if (connection_by_id_.emplace(c.id, connections_.size()).second) connections_.push_back(std::move(c));
+    if (connection_by_id_.emplace(c.id, connections_.size()).second)
+      connections_.push_back(std::move(c));
     pos = r.end;
   }
   struct ChunkInfo {
@@ -205,8 +214,9 @@ BagFile::BagFile(const fs::path& path) : path_(path) {
     const auto chunk_pos = r.number<std::uint64_t>(*this, "chunk_pos");
     const auto count = r.number<std::uint32_t>(*this, "count");
     if (r.data_size != std::uint64_t{count} * 8)
-      fail(r.kind + ": " + std::to_string(count) + " connections need " + std::to_string(std::uint64_t{count} * 8) +
-           " bytes of data, it has " + std::to_string(r.data_size));
+      fail(r.kind + ": " + std::to_string(count) + " connections need " +
+           std::to_string(std::uint64_t{count} * 8) + " bytes of data, it has " +
+           std::to_string(r.data_size));
     infos.push_back({chunk_pos, count});
     pos = r.end;
   }
@@ -244,8 +254,9 @@ BagFile::BagFile(const fs::path& path) : path_(path) {
       if (!connection_by_id_.count(id))
         fail(x.kind + ": connection " + std::to_string(id) + " is not declared in the bag's index");
       if (x.data_size != std::uint64_t{count} * 12)
-        fail(x.kind + ": " + std::to_string(count) + " entries need " + std::to_string(std::uint64_t{count} * 12) +
-             " bytes of data, it has " + std::to_string(x.data_size));
+        fail(x.kind + ": " + std::to_string(count) + " entries need " +
+             std::to_string(std::uint64_t{count} * 12) + " bytes of data, it has " +
+             std::to_string(x.data_size));
       std::vector<std::uint8_t> data(x.data_size);
       read_at(x.data_pos, data.size(), data.data());
       for (std::uint32_t k = 0; k < count; ++k) {
@@ -256,8 +267,9 @@ BagFile::BagFile(const fs::path& path) : path_(path) {
         entry.chunk_pos = info.pos;
         entry.offset = load_u32(e + 8);
         if (entry.offset >= chunk.size)
-          fail(x.kind + ": entry " + std::to_string(k) + " points to offset " + std::to_string(entry.offset) +
-               " of a chunk of " + std::to_string(chunk.size) + " bytes");
+          fail(x.kind + ": entry " + std::to_string(k) + " points to offset " +
+               std::to_string(entry.offset) + " of a chunk of " + std::to_string(chunk.size) +
+               " bytes");
         index_.push_back(entry);
       }
       at = x.end;
@@ -276,7 +288,8 @@ const BagConnection& BagFile::connection(std::uint32_t id) const {
   return connections_.at(connection_by_id_.at(id));
 }
 
-std::vector<BagIndexEntry> BagFile::entries(const std::function<bool(const BagConnection&)>& wanted) const {
+std::vector<BagIndexEntry> BagFile::entries(
+    const std::function<bool(const BagConnection&)>& wanted) const {
   std::vector<BagIndexEntry> out;
   for (const BagIndexEntry& e : index_)
     if (wanted(connection(e.connection))) out.push_back(e);
@@ -303,26 +316,29 @@ void BagFile::load_chunk(std::uint64_t chunk_pos) {
     bool ok;
     std::string error;
     if (c.compression == "bz2") {
-      const int rc = BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(chunk_data_.get()), &produced,
-                                                reinterpret_cast<char*>(compressed_.data()), c.data_size, 0, 0);
+      const int rc = BZ2_bzBuffToBuffDecompress(
+          reinterpret_cast<char*>(chunk_data_.get()), &produced,
+          reinterpret_cast<char*>(compressed_.data()), c.data_size, 0, 0);
       ok = rc == BZ_OK;
       if (!ok)
-        error = rc == BZ_OUTBUFF_FULL ? "it decompresses to more than the " + std::to_string(c.size) +
-                                            " bytes its header declares"
+        error = rc == BZ_OUTBUFF_FULL ? "it decompresses to more than the " +
+                                            std::to_string(c.size) + " bytes its header declares"
                                       : "bz2 data error " + std::to_string(rc);
     } else {
-      const int rc = roslz4_buffToBuffDecompress(reinterpret_cast<char*>(compressed_.data()), c.data_size,
-                                                 reinterpret_cast<char*>(chunk_data_.get()), &produced);
+      const int rc =
+          roslz4_buffToBuffDecompress(reinterpret_cast<char*>(compressed_.data()), c.data_size,
+                                      reinterpret_cast<char*>(chunk_data_.get()), &produced);
       ok = rc == ROSLZ4_OK;
       if (!ok)
-        error = rc == ROSLZ4_OUTPUT_SMALL ? "it decompresses to more than the " + std::to_string(c.size) +
-                                                " bytes its header declares"
-                                          : "lz4 data error " + std::to_string(rc);
+        error = rc == ROSLZ4_OUTPUT_SMALL
+                    ? "it decompresses to more than the " + std::to_string(c.size) +
+                          " bytes its header declares"
+                    : "lz4 data error " + std::to_string(rc);
     }
     if (!ok) fail(where + ": " + error);
     if (produced != c.size)
-      fail(where + ": it decompresses to " + std::to_string(produced) + " bytes, its header declares " +
-           std::to_string(c.size));
+      fail(where + ": it decompresses to " + std::to_string(produced) +
+           " bytes, its header declares " + std::to_string(c.size));
   }
   loaded_chunk_ = chunk_pos;
 }
@@ -340,8 +356,10 @@ BagBytes BagFile::message(const BagIndexEntry& entry) {
     if (n - off < 4) fail(at + "a record header length is cut off by the end of the chunk");
     const std::uint32_t header_size = load_u32(d + off);
     if (header_size > n - off - 4)
-      fail(at + "a header of " + std::to_string(header_size) + " bytes runs past the end of the chunk");
-    if (const std::string why = parse_fields(d + off + 4, header_size, fields); !why.empty()) fail(at + why);
+      fail(at + "a header of " + std::to_string(header_size) +
+           " bytes runs past the end of the chunk");
+    if (const std::string why = parse_fields(d + off + 4, header_size, fields); !why.empty())
+      fail(at + why);
     const std::size_t size_at = off + 4 + header_size;
     if (n - size_at < 4) fail(at + "the record's data length is cut off by the end of the chunk");
     const std::uint32_t data_size = load_u32(d + size_at);

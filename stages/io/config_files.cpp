@@ -44,8 +44,7 @@ YAML::Node load_map(const fs::path& path) {
 
 template <typename T>
 T scalar_as(const fs::path& path, const YAML::Node& node, const std::string& key) {
-  if (!node.IsScalar())
-    throw InputError(path, line_of(node), "key '" + key + "' must be a number");
+  if (!node.IsScalar()) throw InputError(path, line_of(node), "key '" + key + "' must be a number");
   try {
     return node.as<T>();
   } catch (const YAML::Exception&) {
@@ -86,8 +85,10 @@ CameraConfig read_camera_yaml(const fs::path& path) {
   };
   if (c.intrinsics.width <= 0) bad("width", "must be > 0");
   if (c.intrinsics.height <= 0) bad("height", "must be > 0");
-  if (!(c.intrinsics.fx > 0) || !std::isfinite(c.intrinsics.fx)) bad("fx", "must be finite and > 0");
-  if (!(c.intrinsics.fy > 0) || !std::isfinite(c.intrinsics.fy)) bad("fy", "must be finite and > 0");
+  if (!(c.intrinsics.fx > 0) || !std::isfinite(c.intrinsics.fx))
+    bad("fx", "must be finite and > 0");
+  if (!(c.intrinsics.fy > 0) || !std::isfinite(c.intrinsics.fy))
+    bad("fy", "must be finite and > 0");
   if (!std::isfinite(c.intrinsics.cx)) bad("cx", "must be finite");
   if (!std::isfinite(c.intrinsics.cy)) bad("cy", "must be finite");
   if (!(c.depth_scale > 0) || !std::isfinite(c.depth_scale))

@@ -23,10 +23,10 @@ struct CameraConfig {
 };
 
 struct SceneInfo {
-  std::string name;               ///< scene name (folder or bag stem), may be empty
-  std::string floor;              ///< floor type ("carpet", ...), empty when unknown
-  std::string dirt;               ///< dirt group ("paper1", "clean", ...), empty when unknown
-  std::optional<GridSpec> grid;   ///< evaluation grid when the scene names one
+  std::string name;              ///< scene name (folder or bag stem), may be empty
+  std::string floor;             ///< floor type ("carpet", ...), empty when unknown
+  std::string dirt;              ///< dirt group ("paper1", "clean", ...), empty when unknown
+  std::optional<GridSpec> grid;  ///< evaluation grid when the scene names one
 };
 
 /// Reads camera.yaml. Throws InputError("path:line: ...") on a missing/malformed key.

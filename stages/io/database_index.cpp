@@ -23,7 +23,8 @@ bool parse_double(const std::string& s, double& v) {
 }
 }  // namespace
 
-std::vector<IndexEntry> read_database_index(const fs::path& path, const DatabaseIndexOptions& options) {
+std::vector<IndexEntry> read_database_index(const fs::path& path,
+                                            const DatabaseIndexOptions& options) {
   const std::string bytes = read_file_bytes(path);
   std::istringstream in{std::string(without_utf8_bom(bytes))};
   std::string raw;
@@ -50,10 +51,13 @@ std::vector<IndexEntry> read_database_index(const fs::path& path, const Database
     }
     // "name ox oy": the last two tokens are the offset, the rest (spaces kept) the name.
     const auto s2 = line.find_last_of(" \t");
-    const auto s1 = s2 == std::string::npos ? std::string::npos : line.find_last_of(" \t", line.find_last_not_of(" \t", s2));
+    const auto s1 = s2 == std::string::npos
+                        ? std::string::npos
+                        : line.find_last_of(" \t", line.find_last_not_of(" \t", s2));
     IndexEntry e;
     e.line = n;
-    if (s1 == std::string::npos || !parse_double(trim(line.substr(s1 + 1, s2 - s1 - 1)), e.offset.x()) ||
+    if (s1 == std::string::npos ||
+        !parse_double(trim(line.substr(s1 + 1, s2 - s1 - 1)), e.offset.x()) ||
         !parse_double(trim(line.substr(s2 + 1)), e.offset.y()) || trim(line.substr(0, s1)).empty())
       throw InputError(path, n, "expected 'scene offset_x offset_y', got '" + line + "'");
     const std::string scene = trim(line.substr(0, s1));
@@ -65,18 +69,21 @@ std::vector<IndexEntry> read_database_index(const fs::path& path, const Database
       e.path = as_path;
       e.path += ".bag";
       if (options.require_existing && !fs::exists(e.path, ec))
-        throw InputError(path, n, "scene '" + scene + "': neither " + e.path.string() +
-                                      " nor a sequence folder " + as_path.string() + " exists");
+        throw InputError(path, n,
+                         "scene '" + scene + "': neither " + e.path.string() +
+                             " nor a sequence folder " + as_path.string() + " exists");
     }
     e.name = scene_name_for(e.path);
     e.labels = labels_path_for(e.path);
     out.push_back(std::move(e));
   }
-  if (folder.empty()) throw InputError(path, "empty index (expected the database folder on line 1)");
+  if (folder.empty())
+    throw InputError(path, "empty index (expected the database folder on line 1)");
   if (expected < 0) throw InputError(path, "index has no scene count (line 2)");
   if (static_cast<long>(out.size()) != expected)
-    throw InputError(path, count_line, "index says " + std::to_string(expected) + " scenes, lists " +
-                                           std::to_string(out.size()));
+    throw InputError(
+        path, count_line,
+        "index says " + std::to_string(expected) + " scenes, lists " + std::to_string(out.size()));
   return out;
 }
 

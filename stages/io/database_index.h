@@ -18,11 +18,11 @@
 namespace dirtflow::stages {
 
 struct IndexEntry {
-  std::string name;                 ///< scene name (bag stem or folder name)
-  std::filesystem::path path;       ///< the bag file or the sequence folder
-  std::filesystem::path labels;     ///< <scene>.xml or <folder>/labels.xml (may not exist)
+  std::string name;              ///< scene name (bag stem or folder name)
+  std::filesystem::path path;    ///< the bag file or the sequence folder
+  std::filesystem::path labels;  ///< <scene>.xml or <folder>/labels.xml (may not exist)
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();  ///< grid offset, world x, y (m)
-  int line = 0;                     ///< line in the index file
+  int line = 0;                                      ///< line in the index file
 };
 
 struct DatabaseIndexOptions {

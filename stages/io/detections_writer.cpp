@@ -9,8 +9,12 @@
 namespace dirtflow::stages {
 
 namespace {
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-nlohmann::json vec(const Eigen::Vector3d& p) { return nlohmann::json::array({num(p.x()), num(p.y()), num(p.z())}); }
+nlohmann::json num(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+nlohmann::json vec(const Eigen::Vector3d& p) {
+  return nlohmann::json::array({num(p.x()), num(p.y()), num(p.z())});
+}
 }  // namespace
 
 DetectionsWriter::DetectionsWriter(const std::filesystem::path& path) : out_(path) {}

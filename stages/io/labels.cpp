@@ -36,11 +36,20 @@ std::string escape(std::string_view s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -78,8 +87,9 @@ DirtLabels parse_labels(std::string_view text, const fs::path& path) {
   tinyxml2::XMLDocument doc;
   if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS) {
     if (doc.ErrorID() == tinyxml2::XML_ERROR_EMPTY_DOCUMENT)
-      throw InputError(path, "empty: not an IPA label file (a clean scene has an empty "
-                             "<taggedRectangles> element)");
+      throw InputError(path,
+                       "empty: not an IPA label file (a clean scene has an empty "
+                       "<taggedRectangles> element)");
     throw InputError(path, std::max(1, doc.ErrorLineNum()),
                      std::string("malformed XML: ") + doc.ErrorName());
   }
@@ -124,7 +134,8 @@ std::string format_labels(const DirtLabels& labels, const std::string& image_nam
   for (const DirtLabel& l : labels) {
     const Eigen::Vector3d* pts[3] = {&l.centre, &l.width_end, &l.height_end};
     o << "<taggedRectangle";
-    for (int i = 0; i < 9; ++i) o << ' ' << kNumberKeys[i] << "=\"" << format_double((*pts[i / 3])(i % 3)) << '"';
+    for (int i = 0; i < 9; ++i)
+      o << ' ' << kNumberKeys[i] << "=\"" << format_double((*pts[i / 3])(i % 3)) << '"';
     o << " text=\"" << escape(l.text) << "\" />\n";
   }
   o << "</taggedRectangles>\n</image>\n</tagset>\n";
@@ -199,8 +210,10 @@ cv::Mat rasterise_labels(const DirtLabels& labels, const GridSpec& grid, LabelRa
       // separating axis theorem on the two rectangle axes and the two grid axes.
       double lo_x = corners[0].x(), hi_x = lo_x, lo_y = corners[0].y(), hi_y = lo_y;
       for (const auto& p : corners) {
-        lo_x = std::min(lo_x, p.x()); hi_x = std::max(hi_x, p.x());
-        lo_y = std::min(lo_y, p.y()); hi_y = std::max(hi_y, p.y());
+        lo_x = std::min(lo_x, p.x());
+        hi_x = std::max(hi_x, p.x());
+        lo_y = std::min(lo_y, p.y());
+        hi_y = std::max(hi_y, p.y());
       }
       // The bounding box's cells, clamped to the grid (an empty range when it lies outside).
       auto first = [](double v, int size) {

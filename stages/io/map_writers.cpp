@@ -50,7 +50,8 @@ void write_map_server(const fs::path& base, const GridSpec& grid, const cv::Mat&
   fs::path pgm_path = base, yaml_path = base;
   pgm_path += ".pgm";
   yaml_path += ".yaml";
-  write_file_atomically(pgm_path, std::string_view(reinterpret_cast<const char*>(pgm.data()), pgm.size()));
+  write_file_atomically(pgm_path,
+                        std::string_view(reinterpret_cast<const char*>(pgm.data()), pgm.size()));
   std::ostringstream y;
   y << "image: " << pgm_path.filename().string() << "\n"
     << "resolution: " << format_double(grid.cell) << "\n"
@@ -68,7 +69,8 @@ void write_map_text(const fs::path& path, const cv::Mat& grid) {
     throw std::invalid_argument("write_map_text: need a non-empty single-channel grid");
   cv::Mat g;
   const int depth = grid.depth();
-  const bool integral = depth == CV_8U || depth == CV_8S || depth == CV_16U || depth == CV_16S || depth == CV_32S;
+  const bool integral =
+      depth == CV_8U || depth == CV_8S || depth == CV_16U || depth == CV_16S || depth == CV_32S;
   grid.convertTo(g, integral ? CV_32S : CV_64F);
   std::string out;
   out.reserve(static_cast<std::size_t>(grid.total()) * 3);
@@ -99,7 +101,8 @@ cv::Mat read_map_text(const fs::path& path) {
     std::size_t i = 0;
     while (i < line.size()) {
       const std::size_t tab = line.find('\t', i);
-      const std::string tok = line.substr(i, tab == std::string::npos ? std::string::npos : tab - i);
+      const std::string tok =
+          line.substr(i, tab == std::string::npos ? std::string::npos : tab - i);
       if (!tok.empty()) {
         double v;
         const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
@@ -111,8 +114,9 @@ cv::Mat read_map_text(const fs::path& path) {
       i = tab + 1;
     }
     if (!rows.empty() && row.size() != rows.front().size())
-      throw InputError(path, n, "row has " + std::to_string(row.size()) + " values, the first row " +
-                                    std::to_string(rows.front().size()));
+      throw InputError(path, n,
+                       "row has " + std::to_string(row.size()) + " values, the first row " +
+                           std::to_string(rows.front().size()));
     rows.push_back(std::move(row));
   }
   if (rows.empty() || rows.front().empty()) throw InputError(path, "empty map");

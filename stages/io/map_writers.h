@@ -44,9 +44,8 @@ cv::Mat map_server_image(const GridSpec& grid, const cv::Mat& dirty, const cv::M
 
 /// Writes <base>.pgm and <base>.yaml atomically. Throws std::invalid_argument on bad
 /// arguments, OutputError on I/O failure.
-void write_map_server(const std::filesystem::path& base, const GridSpec& grid,
-                      const cv::Mat& dirty, const cv::Mat& observed,
-                      const MapServerParams& params = {});
+void write_map_server(const std::filesystem::path& base, const GridSpec& grid, const cv::Mat& dirty,
+                      const cv::Mat& observed, const MapServerParams& params = {});
 
 /// Writes a single-channel grid (8U, 16U, 32S: integers; 32F, 64F: shortest round trip).
 void write_map_text(const std::filesystem::path& path, const cv::Mat& grid);

@@ -7,8 +7,8 @@
 
 #include <cmath>
 #include <fstream>
-#include <stdexcept>
 #include <sstream>
+#include <stdexcept>
 
 namespace dirtflow::stages {
 namespace fs = std::filesystem;

@@ -31,11 +31,11 @@
 namespace dirtflow::stages {
 
 struct RgbdSample {
-  OrganizedCloud cloud;                         ///< points CV_32FC3 (m), colour CV_8UC3 BGR
-  Pose world_from_camera = Pose::Identity();    ///< T_WC at `timestamp`
-  double timestamp = 0.0;                       ///< seconds
-  std::size_t index = 0;                        ///< 0-based index of the delivered frame
-  std::optional<CameraIntrinsics> intrinsics;   ///< when the source knows them
+  OrganizedCloud cloud;                        ///< points CV_32FC3 (m), colour CV_8UC3 BGR
+  Pose world_from_camera = Pose::Identity();   ///< T_WC at `timestamp`
+  double timestamp = 0.0;                      ///< seconds
+  std::size_t index = 0;                       ///< 0-based index of the delivered frame
+  std::optional<CameraIntrinsics> intrinsics;  ///< when the source knows them
 };
 
 /// What a reader skipped and why.
@@ -67,11 +67,12 @@ class RgbdReader {
 };
 
 struct ReaderOptions {
-  double max_time_difference_s = 0.02;        ///< sequence: rgb-depth-pose association window (s)
+  double max_time_difference_s = 0.02;  ///< sequence: rgb-depth-pose association window (s)
   std::string cloud_topic = "/cam3d/rgb/points";  ///< bag: sensor_msgs/PointCloud2 topic
-  std::vector<std::string> tf_topics = {"/tf"};   ///< bag: tf/tfMessage topics ("/tf_static" = static)
-  std::string map_frame = "map";              ///< bag: world frame ("/map" and "map" alike)
-  bool strict_transforms = false;             ///< bag: a cloud without a transform throws
+  std::vector<std::string> tf_topics = {
+      "/tf"};                      ///< bag: tf/tfMessage topics ("/tf_static" = static)
+  std::string map_frame = "map";   ///< bag: world frame ("/map" and "map" alike)
+  bool strict_transforms = false;  ///< bag: a cloud without a transform throws
   /// bag: how far (s, in tf stamps) tf may run past a cloud's stamp before a missing
   /// transform counts as unavailable (covers slow tf edges; clouds wait in memory).
   double tf_wait_s = 1.0;

@@ -81,7 +81,8 @@ std::string strip_slash(const std::string& frame) {
 }
 
 ros::Time to_ros_time(double t) {
-  if (!std::isfinite(t) || t < 0 || t > 4e9) throw std::invalid_argument("bag time out of range: " + format_double(t));
+  if (!std::isfinite(t) || t < 0 || t > 4e9)
+    throw std::invalid_argument("bag time out of range: " + format_double(t));
   return ros::Time(t);
 }
 
@@ -125,7 +126,8 @@ class WireReader {
   ros::Time time(const char* what) {
     const uint32_t sec = u32(), nsec = u32();
     if (nsec >= 1000000000u)
-      throw std::runtime_error(std::string(what) + " has " + std::to_string(nsec) + " nanoseconds (>= 1e9)");
+      throw std::runtime_error(std::string(what) + " has " + std::to_string(nsec) +
+                               " nanoseconds (>= 1e9)");
     return ros::Time(sec, nsec);
   }
   void header(std_msgs::Header& h) {
@@ -137,9 +139,9 @@ class WireReader {
   uint32_t count(std::size_t min_bytes, const char* what) {
     const uint32_t n = u32();
     if (n > left_ / min_bytes)
-      throw std::runtime_error(std::to_string(n) + " " + what + " (at least " + std::to_string(min_bytes) +
-                               " bytes each) do not fit in the " + std::to_string(left_) +
-                               " bytes left of the message");
+      throw std::runtime_error(std::to_string(n) + " " + what + " (at least " +
+                               std::to_string(min_bytes) + " bytes each) do not fit in the " +
+                               std::to_string(left_) + " bytes left of the message");
     return n;
   }
   void bytes(std::vector<uint8_t>& out, const char* what) {
@@ -151,8 +153,9 @@ class WireReader {
  private:
   const uint8_t* take(std::size_t n, const char* what) {
     if (n > left_)
-      throw std::runtime_error(std::string(what) + " of " + std::to_string(n) + " bytes runs past the end of the " +
-                               std::to_string(size_) + "-byte message");
+      throw std::runtime_error(std::string(what) + " of " + std::to_string(n) +
+                               " bytes runs past the end of the " + std::to_string(size_) +
+                               "-byte message");
     const uint8_t* p = p_;
     p_ += n;
     left_ -= n;
@@ -205,24 +208,28 @@ void parse_tf(BagBytes bytes, tf2_msgs::TFMessage& m) {
 CloudConversion organized_cloud_from_msg(const sensor_msgs::PointCloud2& c, OrganizedCloud& cloud) {
   if (c.height <= 1)
     return {CloudProblem::kUnorganised, "cloud is not organised (width " + std::to_string(c.width) +
-                                             ", height " + std::to_string(c.height) + ")"};
+                                            ", height " + std::to_string(c.height) + ")"};
   if (c.width == 0)
-    return {CloudProblem::kUnorganised, "cloud has no columns (width 0, height " + std::to_string(c.height) + ")"};
+    return {CloudProblem::kUnorganised,
+            "cloud has no columns (width 0, height " + std::to_string(c.height) + ")"};
   if (c.is_bigendian) return {CloudProblem::kLayout, "big-endian clouds are not supported"};
-  const sensor_msgs::PointField* f[4] = {find_field(c, "x"), find_field(c, "y"),
-                                         find_field(c, "z"), find_field(c, "rgb")};
+  const sensor_msgs::PointField* f[4] = {find_field(c, "x"), find_field(c, "y"), find_field(c, "z"),
+                                         find_field(c, "rgb")};
   if (!f[3]) f[3] = find_field(c, "rgba");
   const char* names[4] = {"x", "y", "z", "rgb"};
   for (int i = 0; i < 4; ++i) {
-    if (!f[i]) return {CloudProblem::kLayout, std::string("cloud lacks the '") + names[i] + "' field"};
+    if (!f[i])
+      return {CloudProblem::kLayout, std::string("cloud lacks the '") + names[i] + "' field"};
     const bool ok = i < 3 ? f[i]->datatype == sensor_msgs::PointField::FLOAT32
                           : (f[i]->datatype == sensor_msgs::PointField::FLOAT32 ||
                              f[i]->datatype == sensor_msgs::PointField::UINT32);
     if (!ok)
-      return {CloudProblem::kLayout, std::string("field '") + names[i] + "' must be 32-bit (float32" +
+      return {CloudProblem::kLayout, std::string("field '") + names[i] +
+                                         "' must be 32-bit (float32" +
                                          (i == 3 ? " or uint32)" : ")")};
     if (f[i]->offset + 4 > c.point_step)
-      return {CloudProblem::kLayout, std::string("field '") + names[i] + "' lies outside point_step"};
+      return {CloudProblem::kLayout,
+              std::string("field '") + names[i] + "' lies outside point_step"};
   }
   if (static_cast<uint64_t>(c.row_step) < static_cast<uint64_t>(c.width) * c.point_step ||
       c.data.size() < static_cast<uint64_t>(c.row_step) * c.height)
@@ -263,9 +270,12 @@ std::optional<BagCompression> parse_bag_compression(std::string_view s) {
 
 std::string to_string(BagCompression c) {
   switch (c) {
-    case BagCompression::none: return "none";
-    case BagCompression::bz2: return "bz2";
-    case BagCompression::lz4: return "lz4";
+    case BagCompression::none:
+      return "none";
+    case BagCompression::bz2:
+      return "bz2";
+    case BagCompression::lz4:
+      return "lz4";
   }
   return "none";
 }
@@ -328,7 +338,8 @@ struct BagReader::Impl {
 
   void add_tf(const BagIndexEntry& e, const BagConnection& c) {
     if (!holds<tf2_msgs::TFMessage>(c))
-      fail("topic " + c.topic + " holds " + c.datatype + ", expected tf/tfMessage or tf2_msgs/TFMessage");
+      fail("topic " + c.topic + " holds " + c.datatype +
+           ", expected tf/tfMessage or tf2_msgs/TFMessage");
     tf2_msgs::TFMessage msg;
     try {
       parse_tf(bag->message(e), msg);
@@ -352,7 +363,8 @@ struct BagReader::Impl {
     const std::size_t n = report.entries++;
     Pending p;
     p.where = "message " + std::to_string(n) + " on " + options.cloud_topic;
-    if (!holds<sensor_msgs::PointCloud2>(c)) fail(p.where + " is " + c.datatype + ", expected sensor_msgs/PointCloud2");
+    if (!holds<sensor_msgs::PointCloud2>(c))
+      fail(p.where + " is " + c.datatype + ", expected sensor_msgs/PointCloud2");
     p.cloud = boost::make_shared<sensor_msgs::PointCloud2>();
     try {
       parse_cloud(bag->message(e), *p.cloud);
@@ -422,13 +434,15 @@ BagReader::BagReader(const fs::path& path, const ReaderOptions& options)
         ++tf_count;
     }
     if (d.cloud_count == 0)
-      d.fail("no messages on topic " + options.cloud_topic + " (topics in bag: " + d.topics_in_bag() + ")");
+      d.fail("no messages on topic " + options.cloud_topic +
+             " (topics in bag: " + d.topics_in_bag() + ")");
     if (tf_count == 0) {
       std::string names;
       for (const auto& t : options.tf_topics) names += (names.empty() ? "" : ", ") + t;
       d.fail("no tf messages on " + names + " (topics in bag: " + d.topics_in_bag() + ")");
     }
-    // tf is kept for the whole bag (with an hour to spare); at most 2e9 s, what ros::Duration holds.
+    // tf is kept for the whole bag (with an hour to spare); at most 2e9 s, what ros::Duration
+    // holds.
     const auto all = d.bag->entries([](const BagConnection&) { return true; });
     const double span = all.back().time.seconds() - all.front().time.seconds();
     d.buffer = std::make_unique<tf2::BufferCore>(ros::Duration(std::min(span + 3600.0, 2e9)));
@@ -476,9 +490,12 @@ bool BagReader::next(RgbdSample& out) {
       } catch (const tf2::TransformException& e) {
         error = e.what();
         kind = "unavailable";
-        if (dynamic_cast<const tf2::ConnectivityException*>(&e)) kind = "no tf path to " + d.map_frame;
-        else if (dynamic_cast<const tf2::ExtrapolationException*>(&e)) kind = "tf extrapolation";
-        else if (dynamic_cast<const tf2::LookupException*>(&e)) kind = "unknown tf frame";
+        if (dynamic_cast<const tf2::ConnectivityException*>(&e))
+          kind = "no tf path to " + d.map_frame;
+        else if (dynamic_cast<const tf2::ExtrapolationException*>(&e))
+          kind = "tf extrapolation";
+        else if (dynamic_cast<const tf2::LookupException*>(&e))
+          kind = "unknown tf frame";
       }
       if (!error.empty()) {
         // Wait for more tf while it has not run tf_wait_s past the cloud (bounded, so a
@@ -488,7 +505,8 @@ bool BagReader::next(RgbdSample& out) {
           if (!d.read_one()) d.end_reached = true;
           continue;
         }
-        const std::string at = p.where + " t=" + format_double(p.stamp) + " frame '" + p.frame + "'";
+        const std::string at =
+            p.where + " t=" + format_double(p.stamp) + " frame '" + p.frame + "'";
         if (d.options.strict_transforms)
           d.fail(at + ": no transform from " + d.map_frame + ": " + error);
         d.report.skip("no transform (" + kind + ")", at + ": " + error);
@@ -529,7 +547,8 @@ RawPointCloud make_point_cloud(const OrganizedCloud& cloud, const std::string& f
   c.data.assign(static_cast<std::size_t>(c.row_step) * c.height, 0);
   for (int v = 0; v < cloud.points.rows; ++v) {
     for (int u = 0; u < cloud.points.cols; ++u) {
-      uint8_t* pt = c.data.data() + static_cast<std::size_t>(v) * c.row_step + static_cast<std::size_t>(u) * c.point_step;
+      uint8_t* pt = c.data.data() + static_cast<std::size_t>(v) * c.row_step +
+                    static_cast<std::size_t>(u) * c.point_step;
       const cv::Vec3f p = cloud.points.at<cv::Vec3f>(v, u);
       const cv::Vec3b b = cloud.colour.at<cv::Vec3b>(v, u);
       const uint32_t rgb = (uint32_t(b[2]) << 16) | (uint32_t(b[1]) << 8) | uint32_t(b[0]);
@@ -548,14 +567,16 @@ struct BagWriter::Impl {
   bool open = false;
 };
 
-BagWriter::BagWriter(const fs::path& path, BagCompression compression) : impl_(std::make_unique<Impl>()) {
+BagWriter::BagWriter(const fs::path& path, BagCompression compression)
+    : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
   impl_->tmp = temporary_path_for(path);
   try {
     impl_->bag.open(impl_->tmp.string(), rosbag::bagmode::Write);
-    impl_->bag.setCompression(compression == BagCompression::bz2   ? rosbag::compression::BZ2
-                              : compression == BagCompression::lz4 ? rosbag::compression::LZ4
-                                                                   : rosbag::compression::Uncompressed);
+    impl_->bag.setCompression(compression == BagCompression::bz2 ? rosbag::compression::BZ2
+                              : compression == BagCompression::lz4
+                                  ? rosbag::compression::LZ4
+                                  : rosbag::compression::Uncompressed);
   } catch (const std::exception& e) {
     throw OutputError(path, std::string("cannot create bag: ") + e.what());
   }
@@ -601,8 +622,8 @@ void BagWriter::write_cloud(const std::string& topic, double stamp, const Organi
   write_cloud(topic, stamp, make_point_cloud(cloud, frame_id));
 }
 
-void BagWriter::write_tf(const std::string& topic, double stamp, const std::vector<TransformRecord>& tf,
-                         bool legacy_datatype) {
+void BagWriter::write_tf(const std::string& topic, double stamp,
+                         const std::vector<TransformRecord>& tf, bool legacy_datatype) {
   if (!impl_->open) throw OutputError(impl_->path, "write after close()");
   tf2_msgs::TFMessage msg;
   for (const TransformRecord& r : tf) {
@@ -639,7 +660,8 @@ void BagWriter::close() {
   }
   std::error_code ec;
   fs::rename(impl_->tmp, impl_->path, ec);
-  if (ec) throw OutputError(impl_->path, "cannot rename " + impl_->tmp.string() + ": " + ec.message());
+  if (ec)
+    throw OutputError(impl_->path, "cannot rename " + impl_->tmp.string() + ": " + ec.message());
 }
 
 }  // namespace dirtflow::stages

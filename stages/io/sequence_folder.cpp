@@ -68,8 +68,8 @@ void check_order(const fs::path& path, int line, double prev, int prev_line, dou
                          std::to_string(prev_line) + ")");
   if (t < prev)
     throw InputError(path, line,
-                     "timestamps not sorted: " + format_double(t) + " after " + format_double(prev) +
-                         " on line " + std::to_string(prev_line));
+                     "timestamps not sorted: " + format_double(t) + " after " +
+                         format_double(prev) + " on line " + std::to_string(prev_line));
 }
 
 // The pixel limit OpenCV applies when decoding, as a user reads it.
@@ -111,7 +111,8 @@ std::vector<TimedPose> read_trajectory(const fs::path& path) {
     if (!(norm > 1e-6) || !std::isfinite(norm))
       throw InputError(path, line, "quaternion has zero length");
     if (std::abs(norm - 1.0) > 1e-2)
-      throw InputError(path, line, "quaternion is not unit length (|q| = " + format_double(norm) + ")");
+      throw InputError(path, line,
+                       "quaternion is not unit length (|q| = " + format_double(norm) + ")");
     q.normalize();
     TimedPose p;
     p.timestamp = v[0];
@@ -218,7 +219,8 @@ SequenceFolderReader::SequenceFolderReader(const fs::path& folder, const ReaderO
     : folder_(folder) {
   report_.source = folder;
   std::error_code ec;
-  if (!fs::is_directory(folder, ec)) throw InputError(folder, "not a sequence folder (no such folder)");
+  if (!fs::is_directory(folder, ec))
+    throw InputError(folder, "not a sequence folder (no such folder)");
   if (const std::string err = options.validate(); !err.empty())
     throw std::invalid_argument("SequenceFolderReader: " + err);
   camera_ = read_camera_yaml(folder / "camera.yaml");
@@ -232,7 +234,8 @@ SequenceFolderReader::SequenceFolderReader(const fs::path& folder, const ReaderO
   for (const auto& [i, j] : pairs) depth_of[i] = static_cast<long>(j);
   const std::string window_text = format_double(window) + " s";
   for (std::size_t i = 0; i < rgb.size(); ++i) {
-    const std::string where = "rgb.txt:" + std::to_string(rgb[i].line) + " t=" + format_double(rgb[i].timestamp);
+    const std::string where =
+        "rgb.txt:" + std::to_string(rgb[i].line) + " t=" + format_double(rgb[i].timestamp);
     if (depth_of[i] < 0) {
       report_.skip("no depth within " + window_text, where);
       continue;
@@ -375,7 +378,8 @@ void SequenceFolderWriter::write_frame_metres(double t, const cv::Mat& colour,
     const float* m = depth_m.ptr<float>(v);
     uint16_t* d = depth.ptr<uint16_t>(v);
     for (int u = 0; u < depth_m.cols; ++u) {
-      const double units = std::isfinite(m[u]) && m[u] > 0 ? std::round(m[u] * camera_.depth_scale) : 0.0;
+      const double units =
+          std::isfinite(m[u]) && m[u] > 0 ? std::round(m[u] * camera_.depth_scale) : 0.0;
       d[u] = static_cast<uint16_t>(std::clamp(units, 0.0, 65535.0));
     }
   }

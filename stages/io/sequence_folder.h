@@ -65,8 +65,8 @@ std::vector<std::pair<std::size_t, std::size_t>> associate(const std::vector<Tim
 
 /// Back-projects a CV_16UC1 depth image into `points` (CV_32FC3, NaN where depth is 0).
 /// Throws std::invalid_argument on a wrong type, size or scale.
-void backproject_depth(const cv::Mat& depth, const CameraIntrinsics& intrinsics,
-                       double depth_scale, cv::Mat& points);
+void backproject_depth(const cv::Mat& depth, const CameraIntrinsics& intrinsics, double depth_scale,
+                       cv::Mat& points);
 
 class SequenceFolderReader final : public RgbdReader {
  public:

@@ -24,7 +24,8 @@ std::string FloorMosaicParams::validate() const {
   if (!(std::isfinite(pixels_per_metre) && pixels_per_metre > 0 && pixels_per_metre <= 1000))
     err << "pixels_per_metre must be in (0, 1000] (got " << pixels_per_metre << "); ";
   if (!grow_to_fit && extent.empty()) err << "extent must be non-empty when grow_to_fit is false; ";
-  if (!extent.empty() && !(std::isfinite(extent.cell) && extent.cell > 0 && extent.origin.allFinite()))
+  if (!extent.empty() &&
+      !(std::isfinite(extent.cell) && extent.cell > 0 && extent.origin.allFinite()))
     err << "extent.cell must be > 0 and extent.origin finite; ";
   if (!(std::isfinite(grow_margin_m) && grow_margin_m >= 0))
     err << "grow_margin_m must be >= 0 (got " << grow_margin_m << "); ";
@@ -40,10 +41,11 @@ FloorMosaic::FloorMosaic(const FloorMosaicParams& params) : params_(params) {
     throw std::invalid_argument("mosaic: invalid parameters: " + e);
   if (!params_.extent.empty()) {
     const double ppm = params_.pixels_per_metre;
-    reallocate(params_.extent.origin,
-               cv::Size(static_cast<int>(std::ceil(params_.extent.cols * params_.extent.cell * ppm)),
-                        static_cast<int>(std::ceil(params_.extent.rows * params_.extent.cell * ppm))),
-               0, 0);
+    reallocate(
+        params_.extent.origin,
+        cv::Size(static_cast<int>(std::ceil(params_.extent.cols * params_.extent.cell * ppm)),
+                 static_cast<int>(std::ceil(params_.extent.rows * params_.extent.cell * ppm))),
+        0, 0);
   }
 }
 
@@ -97,7 +99,8 @@ bool FloorMosaic::include(double minx, double miny, double maxx, double maxy) {
 std::string FloorMosaic::add(const cv::Mat& bgr, const cv::Mat& valid, const BirdseyeMapping& m) {
   if (bgr.empty()) return "mosaic: the bird's-eye image is empty; frame ignored";
   if (bgr.type() != CV_8UC3) return "mosaic: the bird's-eye image must be CV_8UC3; frame ignored";
-  if (bgr.size() != m.size) return "mosaic: bird's-eye image size differs from the mapping; frame ignored";
+  if (bgr.size() != m.size)
+    return "mosaic: bird's-eye image size differs from the mapping; frame ignored";
   if (!valid.empty() && (valid.type() != CV_8UC1 || valid.size() != bgr.size()))
     return "mosaic: valid mask must be CV_8UC1 of the image size; frame ignored";
   if (!is_valid_pose(m.world_from_camera) || !m.plane_rotation.allFinite() ||
@@ -125,8 +128,10 @@ std::string FloorMosaic::add(const cv::Mat& bgr, const cv::Mat& valid, const Bir
   const double ppm = params_.pixels_per_metre;
   const int u0 = std::max(0, static_cast<int>(std::floor((minx - origin_.x()) * ppm)));
   const int v0 = std::max(0, static_cast<int>(std::floor((miny - origin_.y()) * ppm)));
-  const int u1 = std::min(coverage_.cols, static_cast<int>(std::ceil((maxx - origin_.x()) * ppm)) + 1);
-  const int v1 = std::min(coverage_.rows, static_cast<int>(std::ceil((maxy - origin_.y()) * ppm)) + 1);
+  const int u1 =
+      std::min(coverage_.cols, static_cast<int>(std::ceil((maxx - origin_.x()) * ppm)) + 1);
+  const int v1 =
+      std::min(coverage_.rows, static_cast<int>(std::ceil((maxy - origin_.y()) * ppm)) + 1);
   if (u1 <= u0 || v1 <= v0) return {};  // view outside a fixed mosaic
   const cv::Rect roi(u0, v0, u1 - u0, v1 - v0);
 
@@ -173,9 +178,10 @@ cv::Mat FloorMosaic::image() const {
     const float* c = count_.ptr<float>(r);
     cv::Vec3b* o = out.ptr<cv::Vec3b>(r);
     for (int k = 0; k < out.cols; ++k)
-      if (c[k] > 0) o[k] = cv::Vec3b(cv::saturate_cast<uchar>(s[k][0] / c[k]),
-                                     cv::saturate_cast<uchar>(s[k][1] / c[k]),
-                                     cv::saturate_cast<uchar>(s[k][2] / c[k]));
+      if (c[k] > 0)
+        o[k] = cv::Vec3b(cv::saturate_cast<uchar>(s[k][0] / c[k]),
+                         cv::saturate_cast<uchar>(s[k][1] / c[k]),
+                         cv::saturate_cast<uchar>(s[k][2] / c[k]));
   }
   return out;
 }

@@ -43,12 +43,12 @@ std::optional<MosaicBlend> parse_mosaic_blend(std::string_view s);
 std::string to_string(MosaicBlend b);
 
 struct FloorMosaicParams {
-  double pixels_per_metre = 100.0;         ///< mosaic resolution (px/m)
-  MosaicBlend blend = MosaicBlend::latest; ///< how frames combine
-  GridSpec extent;                         ///< fixed extent (origin, cols*cell x rows*cell m)
-  bool grow_to_fit = true;                 ///< grow to cover each frame's view
-  double grow_margin_m = 1.0;              ///< margin added when growing (m)
-  double max_extent_m = 40.0;              ///< largest extent per axis (m)
+  double pixels_per_metre = 100.0;          ///< mosaic resolution (px/m)
+  MosaicBlend blend = MosaicBlend::latest;  ///< how frames combine
+  GridSpec extent;                          ///< fixed extent (origin, cols*cell x rows*cell m)
+  bool grow_to_fit = true;                  ///< grow to cover each frame's view
+  double grow_margin_m = 1.0;               ///< margin added when growing (m)
+  double max_extent_m = 40.0;               ///< largest extent per axis (m)
 
   std::string validate() const;
 };

@@ -49,8 +49,10 @@ cv::Mat render_map_picture(const FloorMosaic* mosaic, const MapLayers& L, const 
   if (mosaic && !mosaic->empty()) {
     const double s = mosaic->pixels_per_metre() / ppm;
     // picture px (u, v) centre -> world -> mosaic px.
-    const double tx = (L.grid.origin.x() - mosaic->origin().x()) * mosaic->pixels_per_metre() + 0.5 * s - 0.5;
-    const double ty = (L.grid.origin.y() - mosaic->origin().y()) * mosaic->pixels_per_metre() + 0.5 * s - 0.5;
+    const double tx =
+        (L.grid.origin.x() - mosaic->origin().x()) * mosaic->pixels_per_metre() + 0.5 * s - 0.5;
+    const double ty =
+        (L.grid.origin.y() - mosaic->origin().y()) * mosaic->pixels_per_metre() + 0.5 * s - 0.5;
     const cv::Matx23d M(s, 0, tx, 0, s, ty);
     cv::Mat img, cov;
     cv::warpAffine(mosaic->image(), img, M, area, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,

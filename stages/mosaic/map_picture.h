@@ -22,16 +22,16 @@
 namespace dirtflow::stages {
 
 struct MapPictureOptions {
-  double pixels_per_metre = 100.0;  ///< picture resolution (px/m)
-  bool north_up = true;             ///< world +y up (flip rows)
-  bool legend = true;               ///< footer with legend and scale bar
-  double unobserved_blend = 0.6;    ///< grey share in never-observed cells ([0, 1])
-  double dirty_alpha = 0.45;        ///< red share in dirty cells ([0, 1])
-  cv::Scalar dirty_colour{0, 0, 255};   ///< BGR
-  cv::Scalar label_colour{0, 200, 0};   ///< BGR
+  double pixels_per_metre = 100.0;              ///< picture resolution (px/m)
+  bool north_up = true;                         ///< world +y up (flip rows)
+  bool legend = true;                           ///< footer with legend and scale bar
+  double unobserved_blend = 0.6;                ///< grey share in never-observed cells ([0, 1])
+  double dirty_alpha = 0.45;                    ///< red share in dirty cells ([0, 1])
+  cv::Scalar dirty_colour{0, 0, 255};           ///< BGR
+  cv::Scalar label_colour{0, 200, 0};           ///< BGR
   cv::Scalar unobserved_colour{128, 128, 128};  ///< BGR
-  cv::Scalar background{60, 60, 60};    ///< BGR, where the mosaic has nothing
-  int footer_px = 56;               ///< legend band height (px)
+  cv::Scalar background{60, 60, 60};            ///< BGR, where the mosaic has nothing
+  int footer_px = 56;                           ///< legend band height (px)
 };
 
 /// The grids the picture needs (from a DirtMap or read back from files).

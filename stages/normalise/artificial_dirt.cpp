@@ -18,9 +18,12 @@ std::optional<NormalisationMode> parse_normalisation_mode(std::string_view name)
 
 std::string to_string(NormalisationMode mode) {
   switch (mode) {
-    case NormalisationMode::kReference: return "reference";
-    case NormalisationMode::kPaper: return "paper";
-    case NormalisationMode::kLocal: return "local";
+    case NormalisationMode::kReference:
+      return "reference";
+    case NormalisationMode::kPaper:
+      return "paper";
+    case NormalisationMode::kLocal:
+      return "local";
   }
   return "unknown";
 }
@@ -34,9 +37,12 @@ std::optional<DotShape> parse_dot_shape(std::string_view name) {
 
 std::string to_string(DotShape shape) {
   switch (shape) {
-    case DotShape::kDisc: return "disc";
-    case DotShape::kSquare: return "square";
-    case DotShape::kEllipse: return "ellipse";
+    case DotShape::kDisc:
+      return "disc";
+    case DotShape::kSquare:
+      return "square";
+    case DotShape::kEllipse:
+      return "ellipse";
   }
   return "unknown";
 }
@@ -53,7 +59,7 @@ std::string to_string(DotPlacement placement) {
 
 namespace {
 // Measured M for the squared variants (see default_max_response).
-constexpr double kPaperMaxResponse = 1.15e7;     // measured 1.148e7
+constexpr double kPaperMaxResponse = 1.15e7;      // measured 1.148e7
 constexpr double kPhaseOnlyMaxResponse = 5.74e6;  // measured 5.742e6
 }  // namespace
 
@@ -61,9 +67,12 @@ double default_max_response(SaliencyVariant variant) {
   // See README.md "How M was derived": M_v = max D_a(v) * 1500 / max D_a(reference), measured
   // on the representative clean floor of tests/stages/normalise_calibration_test.cpp.
   switch (variant) {
-    case SaliencyVariant::kReference: return 1500.0;
-    case SaliencyVariant::kPaper: return kPaperMaxResponse;
-    case SaliencyVariant::kPhaseOnly: return kPhaseOnlyMaxResponse;
+    case SaliencyVariant::kReference:
+      return 1500.0;
+    case SaliencyVariant::kPaper:
+      return kPaperMaxResponse;
+    case SaliencyVariant::kPhaseOnly:
+      return kPhaseOnlyMaxResponse;
   }
   return 1500.0;
 }
@@ -78,8 +87,8 @@ std::string ArtificialDirtParams::validate() const {
   else if (!(local_window_px >= 3 && local_window_px <= 10000))
     err << "local_window_px must be in [3, 10000], got " << local_window_px;
   else if (!(local_guard_px >= 0 && local_guard_px < local_window_px))
-    err << "local_guard_px must be >= 0 and below local_window_px (" << local_window_px
-        << "), got " << local_guard_px;
+    err << "local_guard_px must be >= 0 and below local_window_px (" << local_window_px << "), got "
+        << local_guard_px;
   else if (!(local_sigma_scale > 0 && local_sigma_scale <= 10))
     err << "local_sigma_scale must be in (0, 10], got " << local_sigma_scale;
   else if (!(local_stats_ratio > 0 && local_stats_ratio <= 1))
@@ -216,9 +225,9 @@ cv::Mat normalise_locally(const cv::Mat& saliency, const cv::Mat& restriction,
 
 namespace {
 cv::Point dot_position(const cv::Point2d& fraction, const cv::Size& size) {
-  return cv::Point(std::min(static_cast<int>(std::lround(fraction.x * size.width)), size.width - 1),
-                   std::min(static_cast<int>(std::lround(fraction.y * size.height)),
-                            size.height - 1));
+  return cv::Point(
+      std::min(static_cast<int>(std::lround(fraction.x * size.width)), size.width - 1),
+      std::min(static_cast<int>(std::lround(fraction.y * size.height)), size.height - 1));
 }
 }  // namespace
 
@@ -284,9 +293,9 @@ void draw_artificial_dirt(cv::Mat& image, const std::array<ArtificialDot, 4>& do
       cv::ellipse(image, cv::RotatedRect(cv::Point2f(d.centre), cv::Size2f(radius, radius), 0.0f),
                   colour, radius, cv::LINE_8);
     else
-      cv::rectangle(image, cv::Rect(d.centre.x - radius, d.centre.y - radius, 2 * radius + 1,
-                                    2 * radius + 1),
-                    colour, cv::FILLED);
+      cv::rectangle(
+          image, cv::Rect(d.centre.x - radius, d.centre.y - radius, 2 * radius + 1, 2 * radius + 1),
+          colour, cv::FILLED);
   }
 }
 
@@ -391,8 +400,8 @@ cv::Mat normalise_saliency_with(const cv::Mat& bgr, const cv::Mat& valid_mask,
 
   const bool any_floor = cv::countNonZero(restriction) > 0;
   const cv::Mat stats_mask = any_floor ? restriction : cv::Mat();
-  cv::minMaxLoc(ws.artificial, &out_info.min_artificial, &out_info.max_artificial, nullptr,
-                nullptr, stats_mask);
+  cv::minMaxLoc(ws.artificial, &out_info.min_artificial, &out_info.max_artificial, nullptr, nullptr,
+                stats_mask);
 
   // Paper, eq. 15-17.
   out_info.cap = std::min(out_info.max_artificial / max_expected_response, 1.0);

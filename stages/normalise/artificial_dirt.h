@@ -25,8 +25,8 @@
 //                        and needs more to stand out; a quiet floor lets faint dirt through.
 //                        It is invariant to the saliency's raw scale (no M needed).
 //   paper mode: min D, min D_a and max D_a are taken over the restricted floor (where the
-//   saliency is kept); outside it D_s = 0. M = the largest artificial-dirt response expected over all
-//   scenes; it only makes sense for one raw saliency scale, so it is given per saliency variant
+//   saliency is kept); outside it D_s = 0. M = the largest artificial-dirt response expected over
+//   all scenes; it only makes sense for one raw saliency scale, so it is given per saliency variant
 //   by default_max_response().
 //
 // Dots
@@ -111,9 +111,9 @@ double default_max_response(SaliencyVariant variant);
 
 struct ArtificialDirtParams {
   NormalisationMode mode = NormalisationMode::kReference;  ///< formula, see header comment
-  double max_expected_response = 0.0;  ///< M (raw saliency units); 0 = default for the variant
-  double dot_radius_px = 3.0;          ///< dot radius per 640 px of width (px); > 0
-  bool scale_dots_with_width = true;   ///< scale the radius by W/640
+  double max_expected_response = 0.0;    ///< M (raw saliency units); 0 = default for the variant
+  double dot_radius_px = 3.0;            ///< dot radius per 640 px of width (px); > 0
+  bool scale_dots_with_width = true;     ///< scale the radius by W/640
   DotShape dot_shape = DotShape::kDisc;  ///< disc, square (paper's 7x7) or ellipse (reference)
   /// move dots that are off the restricted floor, or keep them and add them to the mask
   /// (reference)
@@ -140,9 +140,9 @@ struct ArtificialDirtParams {
 };
 
 struct ArtificialDot {
-  cv::Point centre;   ///< where it was drawn (px)
-  bool white = true;  ///< white (255) or black (0)
-  bool moved = false; ///< true when the default position was not on floor
+  cv::Point centre;    ///< where it was drawn (px)
+  bool white = true;   ///< white (255) or black (0)
+  bool moved = false;  ///< true when the default position was not on floor
 };
 
 struct NormaliseInfo {
@@ -155,27 +155,27 @@ struct NormaliseInfo {
   /// reference mode: D_s = (D - min_artificial) / divisor, divisor =
   /// (max D_a - min D_a) / min(1, max D_a / M)
   double divisor = 0.0;
-  double scale = 0.0;                  ///< paper mode: s
-  double cap = 1.0;                    ///< paper mode: r (reference: 1)
-  std::string reason;                  ///< non-empty when the output is all zero, and why
+  double scale = 0.0;  ///< paper mode: s
+  double cap = 1.0;    ///< paper mode: r (reference: 1)
+  std::string reason;  ///< non-empty when the output is all zero, and why
 };
 
 struct NormaliseWorkspace {
-  SaliencyWorkspace saliency;  // second saliency pass
-  cv::Mat restriction;         // CV_8U restriction mask
-  cv::Mat fit;                 // CV_8U where a whole dot fits
-  cv::Mat mask_with_dots;      // CV_8U the floor mask with the dots drawn in (fixed_in_mask)
+  SaliencyWorkspace saliency;      // second saliency pass
+  cv::Mat restriction;             // CV_8U restriction mask
+  cv::Mat fit;                     // CV_8U where a whole dot fits
+  cv::Mat mask_with_dots;          // CV_8U the floor mask with the dots drawn in (fixed_in_mask)
   cv::Mat artificial_restriction;  // CV_8U the restriction of D_a
-  cv::Mat with_dots;           // CV_8UC3 image with the dots
-  cv::Mat artificial;          // CV_32F D_a
-  cv::Mat floor_weight;        // CV_32F 0/1 restriction (local mode)
-  cv::Mat ring_count;          // CV_32F floor pixels in each ring
-  cv::Mat ring_mean;           // CV_32F mean of D over each ring
-  cv::Mat ring_sigma;          // CV_32F standard deviation of D over each ring
-  cv::Mat unit_saliency;       // CV_32F D / mean(D) on the floor, 0 off it
-  cv::Mat squared;             // CV_32F its square
+  cv::Mat with_dots;               // CV_8UC3 image with the dots
+  cv::Mat artificial;              // CV_32F D_a
+  cv::Mat floor_weight;            // CV_32F 0/1 restriction (local mode)
+  cv::Mat ring_count;              // CV_32F floor pixels in each ring
+  cv::Mat ring_mean;               // CV_32F mean of D over each ring
+  cv::Mat ring_sigma;              // CV_32F standard deviation of D over each ring
+  cv::Mat unit_saliency;           // CV_32F D / mean(D) on the floor, 0 off it
+  cv::Mat squared;                 // CV_32F its square
   cv::Mat small_weight, small_d, small_d2;  // CV_32F the three at local_stats_ratio
-  cv::Mat scratch, scratch2;   // CV_32F
+  cv::Mat scratch, scratch2;                // CV_32F
 };
 
 /// Raw (unrestricted) saliency of an image, written into the second argument (CV_32F, same

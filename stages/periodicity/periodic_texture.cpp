@@ -40,7 +40,8 @@ std::string PeriodicTextureParams::validate() const {
   if (!finite_in(p.max_period_m, 0.005, 10) || p.max_period_m <= p.min_period_m)
     return "max_period_m must be in (min_period_m, 10] m";
   if (!finite_in(p.min_correlation, 0, 1)) return "min_correlation must be in [0, 1]";
-  if (!finite_in(p.min_relative_correlation, 0, 1)) return "min_relative_correlation must be in [0, 1]";
+  if (!finite_in(p.min_relative_correlation, 0, 1))
+    return "min_relative_correlation must be in [0, 1]";
   if (!finite_in(p.min_overlap, 0.01, 1)) return "min_overlap must be in [0.01, 1]";
   if (p.max_periods < 0 || p.max_periods > 16) return "max_periods must be in [0, 16]";
   if (!finite_in(p.echo_radius_m, 0, 0.5)) return "echo_radius_m must be in [0, 0.5] m";
@@ -51,15 +52,17 @@ std::string PeriodicTextureParams::validate() const {
   return "";
 }
 
-std::vector<FloorPeriod> estimate_floor_periods(const cv::Mat& birdseye_bgr, const cv::Mat& valid_mask,
-                                                double pixels_per_metre,
+std::vector<FloorPeriod> estimate_floor_periods(const cv::Mat& birdseye_bgr,
+                                                const cv::Mat& valid_mask, double pixels_per_metre,
                                                 const PeriodicTextureParams& params,
                                                 PeriodicTextureWorkspace& ws) {
   if (birdseye_bgr.empty() || params.max_periods == 0) return {};
   if (birdseye_bgr.type() != CV_8UC3 || valid_mask.type() != CV_8U ||
       valid_mask.size() != birdseye_bgr.size())
-    throw std::invalid_argument("estimate_floor_periods: needs a CV_8UC3 view and a CV_8U mask of its size");
-  if (!(pixels_per_metre > 0)) throw std::invalid_argument("estimate_floor_periods: pixels_per_metre must be > 0");
+    throw std::invalid_argument(
+        "estimate_floor_periods: needs a CV_8UC3 view and a CV_8U mask of its size");
+  if (!(pixels_per_metre > 0))
+    throw std::invalid_argument("estimate_floor_periods: pixels_per_metre must be > 0");
 
   // Working size: the floor's period is a few tiles, far coarser than a pixel, and the DFTs
   // cost what their size does.
@@ -97,7 +100,8 @@ std::vector<FloorPeriod> estimate_floor_periods(const cv::Mat& birdseye_bgr, con
   cv::copyMakeBorder(ws.mask_f, ws.padded_mask, 0, padded_h - ws.mask_f.rows, 0,
                      padded_w - ws.mask_f.cols, cv::BORDER_CONSTANT, 0);
   const int lag_rows = max_lag + 2;  // lags 0 ... max_lag and the 3x3 neighbourhood beyond
-  autocorrelate(ws.padded_signal, ws.signal.rows, lag_rows, ws.spectrum, ws.power, ws.autocorrelation);
+  autocorrelate(ws.padded_signal, ws.signal.rows, lag_rows, ws.spectrum, ws.power,
+                ws.autocorrelation);
   // The floor's outline changes little from frame to frame: its overlap is reused while the
   // working mask is the same.
   const bool same_mask = ws.previous_mask.size() == ws.mask_small.size() &&
@@ -179,9 +183,11 @@ cv::Mat suppress_periodic_texture(const cv::Mat& evidence, const cv::Mat& valid_
                                   const std::vector<FloorPeriod>& periods, double pixels_per_metre,
                                   const PeriodicTextureParams& params, PeriodicTextureWorkspace& ws,
                                   cv::Mat* echo) {
-  if (evidence.type() != CV_32F) throw std::invalid_argument("suppress_periodic_texture: evidence must be CV_32F");
+  if (evidence.type() != CV_32F)
+    throw std::invalid_argument("suppress_periodic_texture: evidence must be CV_32F");
   if (!valid_mask.empty() && (valid_mask.type() != CV_8U || valid_mask.size() != evidence.size()))
-    throw std::invalid_argument("suppress_periodic_texture: the valid mask must be CV_8U of the evidence's size");
+    throw std::invalid_argument(
+        "suppress_periodic_texture: the valid mask must be CV_8U of the evidence's size");
   if (echo) *echo = cv::Mat::zeros(evidence.size(), CV_32F);
   if (periods.empty() || evidence.empty()) return evidence;
 
@@ -203,7 +209,8 @@ cv::Mat suppress_periodic_texture(const cv::Mat& evidence, const cv::Mat& valid_
     const float* e_row = evidence.ptr<float>(y);
     const int* label_row = ws.labels.ptr<int>(y);
     for (int x = 0; x < evidence.cols; ++x)
-      if (label_row[x] && e_row[x] > spots[label_row[x]].peak) spots[label_row[x]] = {e_row[x], {x, y}};
+      if (label_row[x] && e_row[x] > spots[label_row[x]].peak)
+        spots[label_row[x]] = {e_row[x], {x, y}};
   }
 
   const int radius = std::max(0, int(std::lround(params.echo_radius_m * pixels_per_metre)));
@@ -212,7 +219,8 @@ cv::Mat suppress_periodic_texture(const cv::Mat& evidence, const cv::Mat& valid_
   auto twin = [&](cv::Point q, int self, float& value) {
     if (!bounds.contains(q)) return false;
     if (!valid_mask.empty() && !valid_mask.at<uchar>(q)) return false;
-    const cv::Rect window = cv::Rect(q.x - radius, q.y - radius, 2 * radius + 1, 2 * radius + 1) & bounds;
+    const cv::Rect window =
+        cv::Rect(q.x - radius, q.y - radius, 2 * radius + 1, 2 * radius + 1) & bounds;
     value = 0;
     for (int y = window.y; y < window.y + window.height; ++y) {
       const float* e_row = evidence.ptr<float>(y);
@@ -235,9 +243,9 @@ cv::Mat suppress_periodic_texture(const cv::Mat& evidence, const cv::Mat& valid_
       const bool has_behind = twin(spot.at - v, label, behind);
       // Both twins on the floor: both must repeat the spot; one: that one is all there is.
       const float pair = has_ahead && has_behind ? std::min(ahead, behind)
-                         : has_ahead            ? ahead
-                         : has_behind           ? behind
-                                                : 0.f;
+                         : has_ahead             ? ahead
+                         : has_behind            ? behind
+                                                 : 0.f;
       strongest = std::max(strongest, pair);
     }
     echoes[label] = strongest;

@@ -48,12 +48,12 @@ struct PeriodicTextureParams {
   double max_period_m = 0.8;       ///< m: longest period
   double min_correlation = 0.3;    ///< autocorrelation coefficient that makes a lag a period
   double min_relative_correlation = 0.8;  ///< share of the best lag's coefficient a period needs
-  double min_overlap = 0.25;       ///< share of the floor that must overlap its shifted copy
-  int max_periods = 4;             ///< periods used (one per +-v pair)
-  double echo_radius_m = 0.015;    ///< m: a twin is the largest evidence this close to p +- v
-  double min_evidence = 0.05;      ///< evidence below this is passed through untouched
-  double keep_ratio = 0.5;         ///< echo / evidence up to which the evidence is kept in full
-  double drop_ratio = 1.0;         ///< echo / evidence from which the evidence is dropped
+  double min_overlap = 0.25;              ///< share of the floor that must overlap its shifted copy
+  int max_periods = 4;                    ///< periods used (one per +-v pair)
+  double echo_radius_m = 0.015;  ///< m: a twin is the largest evidence this close to p +- v
+  double min_evidence = 0.05;    ///< evidence below this is passed through untouched
+  double keep_ratio = 0.5;       ///< echo / evidence up to which the evidence is kept in full
+  double drop_ratio = 1.0;       ///< echo / evidence from which the evidence is dropped
 
   /// Empty string when the parameters are usable, else what is wrong.
   std::string validate() const;
@@ -68,14 +68,15 @@ struct FloorPeriod {
 
 /// Per-thread scratch buffers (reused between frames).
 struct PeriodicTextureWorkspace {
-  cv::Mat grey, small, blurred, blurred_mask, mask_small, signal, mask_f, padded_signal, padded_mask, spectrum,
-      mask_spectrum, power, autocorrelation, overlap, previous_mask, spots, labels;
+  cv::Mat grey, small, blurred, blurred_mask, mask_small, signal, mask_f, padded_signal,
+      padded_mask, spectrum, mask_spectrum, power, autocorrelation, overlap, previous_mask, spots,
+      labels;
 };
 
 /// The floor's periods in a bird's-eye colour view (CV_8UC3) with its valid mask (CV_8U),
 /// strongest first; empty when the floor does not repeat. Lengths in bird's-eye pixels.
-std::vector<FloorPeriod> estimate_floor_periods(const cv::Mat& birdseye_bgr, const cv::Mat& valid_mask,
-                                                double pixels_per_metre,
+std::vector<FloorPeriod> estimate_floor_periods(const cv::Mat& birdseye_bgr,
+                                                const cv::Mat& valid_mask, double pixels_per_metre,
                                                 const PeriodicTextureParams& params,
                                                 PeriodicTextureWorkspace& workspace);
 

@@ -68,8 +68,8 @@ cv::Mat compute_opencv_saliency(const cv::Mat& bgr, const cv::Mat& valid_mask,
   check_saliency_inputs(bgr, valid_mask, "opencv_spectral_residual_saliency");
   cv::Mat out;
   compute_opencv_raw_saliency(bgr, params, ws, out);
-  compute_restriction_mask(bgr.size(), valid_mask, params.restriction_params(),
-                           ws.mask_workspace, ws.restriction);
+  compute_restriction_mask(bgr.size(), valid_mask, params.restriction_params(), ws.mask_workspace,
+                           ws.restriction);
   apply_restriction_mask(out, ws.restriction);
   return out;
 }

@@ -61,9 +61,9 @@ struct OpenCvSaliencyWorkspace {
   OpenCvSaliencyWorkspace& operator=(OpenCvSaliencyWorkspace&&) noexcept;
 
   struct Impl;
-  cv::Ptr<Impl> impl;            // the OpenCV algorithm object (kept out of this header)
+  cv::Ptr<Impl> impl;                // the OpenCV algorithm object (kept out of this header)
   SaliencyWorkspace mask_workspace;  // morphology buffers
-  cv::Mat restriction;           // restriction mask of the last call
+  cv::Mat restriction;               // restriction mask of the last call
 };
 
 /// Unrestricted OpenCV map, CV_32F of bgr's size. Throws std::invalid_argument on bad input.

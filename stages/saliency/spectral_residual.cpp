@@ -17,9 +17,12 @@ std::optional<SaliencyVariant> parse_saliency_variant(std::string_view name) {
 
 std::string to_string(SaliencyVariant variant) {
   switch (variant) {
-    case SaliencyVariant::kReference: return "reference";
-    case SaliencyVariant::kPaper: return "paper";
-    case SaliencyVariant::kPhaseOnly: return "phase_only";
+    case SaliencyVariant::kReference:
+      return "reference";
+    case SaliencyVariant::kPaper:
+      return "paper";
+    case SaliencyVariant::kPhaseOnly:
+      return "phase_only";
   }
   return "unknown";
 }
@@ -47,9 +50,8 @@ std::string SpectralResidualParams::validate() const {
     err << "log_epsilon must be finite and >= 0, got " << log_epsilon;
   else if (mask_dilate_iterations < 0 || mask_erode_iterations < 0 ||
            mask_vertical_erode_iterations < 0)
-    err << "mask iteration counts must be >= 0, got dilate " << mask_dilate_iterations
-        << ", erode " << mask_erode_iterations << ", vertical erode "
-        << mask_vertical_erode_iterations;
+    err << "mask iteration counts must be >= 0, got dilate " << mask_dilate_iterations << ", erode "
+        << mask_erode_iterations << ", vertical erode " << mask_vertical_erode_iterations;
   else if (!(border_fraction >= 0.0 && border_fraction < 0.5))
     err << "border_fraction must be in [0, 0.5), got " << border_fraction;
   else if (!(edge_padding >= 0.0 && edge_padding <= 0.5))
@@ -171,10 +173,9 @@ void compute_raw_saliency(const cv::Mat& bgr, const SpectralResidualParams& para
   const int pad_x = static_cast<int>(std::lround(params.edge_padding * small.width));
   const int pad_y = static_cast<int>(std::lround(params.edge_padding * small.height));
   const bool padded = pad_x > 0 || pad_y > 0;
-  const cv::Size padded_size =
-      padded ? cv::Size(cv::getOptimalDFTSize(small.width + 2 * pad_x),
-                        cv::getOptimalDFTSize(small.height + 2 * pad_y))
-             : small;
+  const cv::Size padded_size = padded ? cv::Size(cv::getOptimalDFTSize(small.width + 2 * pad_x),
+                                                 cv::getOptimalDFTSize(small.height + 2 * pad_y))
+                                      : small;
   ws.accumulator.create(padded_size, CV_32F);
   ws.accumulator.setTo(0.0f);
   const bool reference = params.variant == SaliencyVariant::kReference;

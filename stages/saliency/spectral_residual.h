@@ -93,20 +93,20 @@ struct SpectralResidualParams {
   /// How step 1 downscales: bilinear (reference; samples 2x2 pixels, so detail finer than the
   /// small image's pixel aliases into it) or area (averages every input pixel: anti-aliased).
   DownscaleMethod downscale = DownscaleMethod::kBilinear;
-  int blur_iterations = 3;         ///< 3x3 Gaussian passes at the small size (count); >= 0
+  int blur_iterations = 3;  ///< 3x3 Gaussian passes at the small size (count); >= 0
   /// sigma of the 3x3 Gaussian (small-size px); 0 = OpenCV's fixed [1/4 1/2 1/4] (reference)
   double blur_sigma = 0.8;
   /// log(A + eps) guard (amplitude units); 0 = reference (log 0 is OpenCV's finite -88), >= 0
   double log_epsilon = 1e-9;
 
-  bool restrict_to_mask = true;           ///< zero the map outside the eroded floor mask
-  int mask_dilate_iterations = 2;         ///< 3x3 dilations per 640 px of width (count)
-  int mask_erode_iterations = 25;         ///< 3x3 erosions per 640 px of width (count)
+  bool restrict_to_mask = true;             ///< zero the map outside the eroded floor mask
+  int mask_dilate_iterations = 2;           ///< 3x3 dilations per 640 px of width (count)
+  int mask_erode_iterations = 25;           ///< 3x3 erosions per 640 px of width (count)
   int mask_vertical_erode_iterations = 15;  ///< 3x1 (vertical) erosions per 640 px width (count)
-  bool scale_mask_with_width = true;      ///< scale the three iteration counts by width/640
+  bool scale_mask_with_width = true;        ///< scale the three iteration counts by width/640
   /// zero a band at the image border; false keeps it, as the reference in effect does
   bool zero_border = true;
-  double border_fraction = 0.05;          ///< band width: W*f left/right, H*f top/bottom (1)
+  double border_fraction = 0.05;  ///< band width: W*f left/right, H*f top/bottom (1)
 
   /// Mirror the small image by this fraction of its width and height on every side before the
   /// DFT (BORDER_REFLECT_101) and crop after the blur. The DFT treats the image as periodic: the
@@ -124,20 +124,20 @@ cv::Size downscaled_size(const cv::Size& size, double ratio);
 
 /// Scratch buffers reused across frames (one per thread). Contents are unspecified between calls.
 struct SaliencyWorkspace {
-  cv::Mat small_bgr;                 // downscaled input, CV_8UC3
-  cv::Mat padded;                    // one channel mirrored at its edges (edge_padding)
+  cv::Mat small_bgr;                    // downscaled input, CV_8UC3
+  cv::Mat padded;                       // one channel mirrored at its edges (edge_padding)
   std::vector<cv::Mat> small_channels;  // its channels, CV_8U
-  cv::Mat channel;                   // one channel in [0, 1], CV_32F
-  cv::Mat spectrum;                  // DFT, CV_32FC2
-  cv::Mat amplitude;                 // |F|, CV_32F
-  cv::Mat log_amplitude;             // L, CV_32F
-  cv::Mat log_mean;                  // mean3x3(L), CV_32F
-  cv::Mat gain;                      // exp(R) / A, CV_32F
-  cv::Mat back;                      // inverse DFT, CV_32FC2
-  cv::Mat accumulator;               // combined channels, CV_32F (small size)
-  cv::Mat smoothed;                  // Gaussian ping-pong buffer, CV_32F (small size)
-  cv::Mat mask_a, mask_b;            // mask morphology buffers, CV_8U (input size)
-  cv::Mat restriction;               // the restriction mask of the last call, CV_8U
+  cv::Mat channel;                      // one channel in [0, 1], CV_32F
+  cv::Mat spectrum;                     // DFT, CV_32FC2
+  cv::Mat amplitude;                    // |F|, CV_32F
+  cv::Mat log_amplitude;                // L, CV_32F
+  cv::Mat log_mean;                     // mean3x3(L), CV_32F
+  cv::Mat gain;                         // exp(R) / A, CV_32F
+  cv::Mat back;                         // inverse DFT, CV_32FC2
+  cv::Mat accumulator;                  // combined channels, CV_32F (small size)
+  cv::Mat smoothed;                     // Gaussian ping-pong buffer, CV_32F (small size)
+  cv::Mat mask_a, mask_b;               // mask morphology buffers, CV_8U (input size)
+  cv::Mat restriction;                  // the restriction mask of the last call, CV_8U
 };
 
 /// The unrestricted map: steps 1-6 of section 3, resized back to bgr's size. CV_32F, written

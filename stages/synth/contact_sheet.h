@@ -18,10 +18,10 @@
 namespace dirtflow::stages {
 
 struct ContactSheetOptions {
-  int frames_per_floor = 4;        ///< colour thumbnails per row (-)
-  int thumb_width = 320;           ///< thumbnail width (px); height keeps the aspect
-  bool depth_thumbnail = true;     ///< append the depth of the row's middle frame (-)
-  bool outline_labels = false;     ///< draw the ground-truth footprints in green (-)
+  int frames_per_floor = 4;     ///< colour thumbnails per row (-)
+  int thumb_width = 320;        ///< thumbnail width (px); height keeps the aspect
+  bool depth_thumbnail = true;  ///< append the depth of the row's middle frame (-)
+  bool outline_labels = false;  ///< draw the ground-truth footprints in green (-)
   /// Dirt group per row (5 entries) or empty: paper2, fuzz, food, stones, office.
   std::vector<DirtGroup> groups;
 

@@ -63,8 +63,10 @@ cv::Mat carpet(cv::Size size, double res, cv::RNG& rng) {
     auto* a = albedo.ptr<cv::Vec3f>(r);
     const float* uu = u.ptr<float>(r);
     for (int c = 0; c < size.width; ++c) {
-      if (uu[c] < 0.03f) a[c] = cv::Vec3f(0.50f, 0.46f, 0.42f) * (0.8f + 10.0f * uu[c]);
-      else if (uu[c] > 0.98f) a[c] *= 0.35f;
+      if (uu[c] < 0.03f)
+        a[c] = cv::Vec3f(0.50f, 0.46f, 0.42f) * (0.8f + 10.0f * uu[c]);
+      else if (uu[c] > 0.98f)
+        a[c] *= 0.35f;
     }
   }
   return albedo;
@@ -72,9 +74,12 @@ cv::Mat carpet(cv::Size size, double res, cv::RNG& rng) {
 
 // Per-tile hash -> [0, 1).
 float tile_hash(int i, int j, std::uint64_t salt) {
-  std::uint64_t h = static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull ^
-                    (static_cast<std::uint64_t>(j) + 0x632BE59BD9B4E019ull) * 0xBF58476D1CE4E5B9ull ^ salt;
-  h ^= h >> 31; h *= 0x94D049BB133111EBull; h ^= h >> 29;
+  std::uint64_t h =
+      static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull ^
+      (static_cast<std::uint64_t>(j) + 0x632BE59BD9B4E019ull) * 0xBF58476D1CE4E5B9ull ^ salt;
+  h ^= h >> 31;
+  h *= 0x94D049BB133111EBull;
+  h ^= h >> 29;
   return static_cast<float>((h >> 40) * 0x1.0p-24);
 }
 
@@ -104,13 +109,16 @@ cv::Mat corridor(cv::Size size, double res, cv::RNG& rng) {
       const double fx = x - tx * tile;
       if (ch[c] > 1.3f) {
         const float k = kind[c] * 8.0f - std::floor(kind[c] * 8.0f);
-        a[c] = k < 0.4f ? cv::Vec3f(0.30f, 0.32f, 0.34f)
-                        : (k < 0.75f ? cv::Vec3f(0.82f, 0.84f, 0.85f) : cv::Vec3f(0.42f, 0.50f, 0.58f));
+        a[c] = k < 0.4f
+                   ? cv::Vec3f(0.30f, 0.32f, 0.34f)
+                   : (k < 0.75f ? cv::Vec3f(0.82f, 0.84f, 0.85f) : cv::Vec3f(0.42f, 0.50f, 0.58f));
       }
       a[c] *= 0.96f + 0.08f * tile_hash(tx, ty, salt);
       const double bx = std::fmod(x + 0.0, 2.0 * tile);
-      if (bx < bar) a[c] = cv::Vec3f(0.78f, 0.78f, 0.80f) * (0.9f + 0.2f * tile_hash(c, r, salt));
-      else if (fx < joint || fy < joint) a[c] *= 0.55f;
+      if (bx < bar)
+        a[c] = cv::Vec3f(0.78f, 0.78f, 0.80f) * (0.9f + 0.2f * tile_hash(c, r, salt));
+      else if (fx < joint || fy < joint)
+        a[c] *= 0.55f;
     }
   }
   return albedo;
@@ -167,8 +175,9 @@ cv::Mat linoleum(cv::Size size, double res, cv::RNG& rng) {
     const double y = (r + 0.5) * res;
     const bool seam = std::fmod(y, 2.0) < 0.003;
     for (int c = 0; c < size.width; ++c) {
-      if (std::abs(s[c]) > 1.5f) a[c] = s[c] > 0 ? cv::Vec3f(0.74f, 0.78f, 0.80f) * (0.95f + 0.1f * k[c])
-                                                : cv::Vec3f(0.28f, 0.33f, 0.34f) * (0.9f + 0.2f * k[c]);
+      if (std::abs(s[c]) > 1.5f)
+        a[c] = s[c] > 0 ? cv::Vec3f(0.74f, 0.78f, 0.80f) * (0.95f + 0.1f * k[c])
+                        : cv::Vec3f(0.28f, 0.33f, 0.34f) * (0.9f + 0.2f * k[c]);
       if (seam) a[c] *= 0.7f;
     }
   }
@@ -199,7 +208,8 @@ cv::Mat office(cv::Size size, double res, cv::RNG& rng) {
       const float v = tile_hash(col, row, salt), h = tile_hash(row, col, salt + 3);
       float f = 1.0f + g[c] + 0.14f * (v - 0.5f);
       if (kn[c] > 2.6f) f *= 0.75f;  // occasional darker knots
-      a[c] = cv::Vec3f(a[c][0] * f * (1.0f - 0.08f * h), a[c][1] * f, a[c][2] * f * (1.0f + 0.05f * h));
+      a[c] = cv::Vec3f(a[c][0] * f * (1.0f - 0.08f * h), a[c][1] * f,
+                       a[c][2] * f * (1.0f + 0.05f * h));
       if (fx < gap || fy < gap) a[c] *= 0.45f;
     }
   }
@@ -210,11 +220,16 @@ cv::Mat office(cv::Size size, double res, cv::RNG& rng) {
 
 FloorMaterial floor_material(FloorType floor) {
   switch (floor) {
-    case FloorType::kCarpet: return {0.0, 16.0};
-    case FloorType::kCorridor: return {0.35, 64.0};
-    case FloorType::kKitchen: return {0.45, 128.0};
-    case FloorType::kLinoleum: return {0.25, 32.0};
-    case FloorType::kOffice: return {0.20, 32.0};
+    case FloorType::kCarpet:
+      return {0.0, 16.0};
+    case FloorType::kCorridor:
+      return {0.35, 64.0};
+    case FloorType::kKitchen:
+      return {0.45, 128.0};
+    case FloorType::kLinoleum:
+      return {0.25, 32.0};
+    case FloorType::kOffice:
+      return {0.20, 32.0};
   }
   return {};
 }
@@ -223,11 +238,21 @@ cv::Mat make_floor_albedo(FloorType floor, cv::Size size, double res, std::mt199
   cv::RNG cvrng(rng());
   cv::Mat a;
   switch (floor) {
-    case FloorType::kCarpet: a = carpet(size, res, cvrng); break;
-    case FloorType::kCorridor: a = corridor(size, res, cvrng); break;
-    case FloorType::kKitchen: a = kitchen(size, res, cvrng); break;
-    case FloorType::kLinoleum: a = linoleum(size, res, cvrng); break;
-    case FloorType::kOffice: a = office(size, res, cvrng); break;
+    case FloorType::kCarpet:
+      a = carpet(size, res, cvrng);
+      break;
+    case FloorType::kCorridor:
+      a = corridor(size, res, cvrng);
+      break;
+    case FloorType::kKitchen:
+      a = kitchen(size, res, cvrng);
+      break;
+    case FloorType::kLinoleum:
+      a = linoleum(size, res, cvrng);
+      break;
+    case FloorType::kOffice:
+      a = office(size, res, cvrng);
+      break;
   }
   cv::max(a, 0.0, a);
   cv::min(a, 1.0, a);

@@ -33,8 +33,8 @@ std::vector<PhotoFloor> load_photo_floors(const fs::path& catalogue, const fs::p
   } catch (const YAML::BadFile&) {
     throw std::invalid_argument(catalogue.string() + ": cannot read the photo floor catalogue");
   } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(catalogue.string() + ":" + std::to_string(e.mark.line + 1) +
-                                ": " + e.msg);
+    throw std::invalid_argument(catalogue.string() + ":" + std::to_string(e.mark.line + 1) + ": " +
+                                e.msg);
   }
   const YAML::Node list = root["textures"];
   if (!list || !list.IsSequence() || list.size() == 0)

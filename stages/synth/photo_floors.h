@@ -13,11 +13,11 @@
 namespace dirtflow::stages {
 
 struct PhotoFloor {
-  std::string name;       ///< unique, e.g. "wood-gimp-wood1"
-  std::string kind;       ///< wood, tile, stone, carpet, concrete (the per-floor summary key)
-  std::string set;        ///< "tune" or "test"
+  std::string name;             ///< unique, e.g. "wood-gimp-wood1"
+  std::string kind;             ///< wood, tile, stone, carpet, concrete (the per-floor summary key)
+  std::string set;              ///< "tune" or "test"
   std::filesystem::path image;  ///< absolute or relative to the current folder
-  double width_m = 0.5;   ///< physical width of the whole image (m)
+  double width_m = 0.5;         ///< physical width of the whole image (m)
   FloorType material = FloorType::kOffice;  ///< gloss and shading of this built-in floor
 };
 

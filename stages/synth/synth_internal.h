@@ -54,8 +54,7 @@ ItemShape make_item(DirtGroup group, std::mt19937_64& rng);
 /// Paints the item at world (centre, yaw) into albedo (CV_32FC3) and ids (CV_8U, id where
 /// the item covers a texel by more than 30 %).
 void paint_item(const ItemShape& item, cv::Point2d centre, double yaw, cv::Point2d origin,
-                double res, unsigned char id, cv::Mat& albedo, cv::Mat& ids,
-                std::mt19937_64& rng);
+                double res, unsigned char id, cv::Mat& albedo, cv::Mat& ids, std::mt19937_64& rng);
 
 /// Uniform double in [lo, hi).
 inline double uniform(std::mt19937_64& rng, double lo, double hi) {

@@ -47,7 +47,7 @@ struct Box {
   double c = 1, s = 0;     // cos, sin of its yaw
   cv::Vec3f albedo;
   SurfaceKind kind = kSurfaceBox;
-  bool taped = false;      // a tape strip along its top
+  bool taped = false;  // a tape strip along its top
 };
 struct Cylinder {
   double x, y, r, h;
@@ -71,7 +71,7 @@ struct SceneData {
   cv::Mat floor_bgr;         // level 0 without the id channel, for floor_texture()
   cv::Point2d origin;
   double res = 0.002;
-  cv::Mat wall_noise;        // CV_32F 256x256 tile
+  cv::Mat wall_noise;  // CV_32F 256x256 tile
   // objects
   std::vector<Box> boxes;
   std::vector<Cylinder> legs;
@@ -79,9 +79,10 @@ struct SceneData {
   DirtLabels labels;
   GridSpec grid;
   // per pixel, from the fixed mount (the robot stays level)
-  cv::Mat lod;         // CV_32F mip level
-  cv::Mat floor_ray;   // CV_32FC3 floor hit (forward, left) from below the camera (m), optical z; z = 0: none
-  cv::Mat vignette;    // CV_32F gain
+  cv::Mat lod;        // CV_32F mip level
+  cv::Mat floor_ray;  // CV_32FC3 floor hit (forward, left) from below the camera (m), optical z; z
+                      // = 0: none
+  cv::Mat vignette;   // CV_32F gain
   double auto_gain = 1.0;
   // trajectory
   double duration = 1.0, drive = 0.0;
@@ -134,7 +135,8 @@ struct SceneData {
     const Eigen::Matrix3d rz = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     Pose pose = Pose::Identity();
     pose.linear() = rz * mount;
-    pose.translation() = Eigen::Vector3d(x, 0, 0) + rz * Eigen::Vector3d(p.camera_forward_m, 0, p.camera_height_m);
+    pose.translation() =
+        Eigen::Vector3d(x, 0, 0) + rz * Eigen::Vector3d(p.camera_forward_m, 0, p.camera_height_m);
     return pose;
   }
   Pose pose(int k) const { return pose_at_time(frame_random(k).timestamp); }
@@ -171,13 +173,13 @@ struct SceneData {
 
 using synth_detail::Box;
 using synth_detail::Cylinder;
-using synth_detail::SceneData;
-using synth_detail::uniform;
-using synth_detail::uniform_int;
 using synth_detail::gauss4;
 using synth_detail::kCeiling;
 using synth_detail::kInf;
 using synth_detail::kMipLevels;
+using synth_detail::SceneData;
+using synth_detail::uniform;
+using synth_detail::uniform_int;
 
 namespace {
 
@@ -189,13 +191,16 @@ struct Disc {
 void place_clutter(SceneData& s, std::mt19937_64& rng, std::vector<Disc>& discs) {
   const SynthParams& p = s.p;
   auto fits = [&](double x, double y, double r) {
-    if (x - r < s.xmin + 0.05 || x + r > s.xmax - 0.05 || y - r < s.ymin + 0.05 || y + r > s.ymax - 0.05)
+    if (x - r < s.xmin + 0.05 || x + r > s.xmax - 0.05 || y - r < s.ymin + 0.05 ||
+        y + r > s.ymax - 0.05)
       return false;
     // keep out of the dirty area (+25 cm) and the robot's path (+-0.45 m, behind the far edge)
-    const double dx = std::max({p.dirty_area_near_m - 0.25 - x, 0.0, x - p.dirty_area_far_m - 0.25});
+    const double dx =
+        std::max({p.dirty_area_near_m - 0.25 - x, 0.0, x - p.dirty_area_far_m - 0.25});
     const double dy = std::max(0.0, std::abs(y) - p.dirty_area_half_width_m - 0.25);
     if (std::hypot(dx, dy) < r) return false;
-    if (x + r > -0.6 && x - r < s.drive + p.camera_forward_m + 0.6 && std::abs(y) - r < 0.45) return false;
+    if (x + r > -0.6 && x - r < s.drive + p.camera_forward_m + 0.6 && std::abs(y) - r < 0.45)
+      return false;
     for (const Disc& d : discs)
       if (std::hypot(d.x - x, d.y - y) < d.r + r + 0.1) return false;
     return true;
@@ -208,15 +213,20 @@ void place_clutter(SceneData& s, std::mt19937_64& rng, std::vector<Disc>& discs)
       const double side = uniform(rng, 0, 1) < 0.5 ? -1.0 : 1.0;
       y = side * uniform(rng, lo, std::max(lo, std::min(lo + 0.8, s.ymax - r - 0.05)));
     } else {
-      x = uniform(rng, p.dirty_area_far_m + 0.25 + r, std::max(p.dirty_area_far_m + 0.25 + r, s.xmax - r - 0.05));
+      x = uniform(rng, p.dirty_area_far_m + 0.25 + r,
+                  std::max(p.dirty_area_far_m + 0.25 + r, s.xmax - r - 0.05));
       y = uniform(rng, -1.2, 1.2);
     }
   };
-  static const cv::Vec3f kBoxColours[] = {{0.36f, 0.52f, 0.66f}, {0.30f, 0.45f, 0.58f}, {0.80f, 0.80f, 0.78f},
-                                          {0.25f, 0.25f, 0.27f}, {0.55f, 0.35f, 0.20f}};
+  static const cv::Vec3f kBoxColours[] = {{0.36f, 0.52f, 0.66f},
+                                          {0.30f, 0.45f, 0.58f},
+                                          {0.80f, 0.80f, 0.78f},
+                                          {0.25f, 0.25f, 0.27f},
+                                          {0.55f, 0.35f, 0.20f}};
   for (int i = 0; i < p.boxes; ++i) {
     for (int attempt = 0; attempt < 300; ++attempt) {
-      const double hx = uniform(rng, 0.12, 0.25), hy = uniform(rng, 0.10, 0.22), hz = uniform(rng, 0.10, 0.25);
+      const double hx = uniform(rng, 0.12, 0.25), hy = uniform(rng, 0.10, 0.22),
+                   hz = uniform(rng, 0.10, 0.25);
       const double r = std::hypot(hx, hy);
       double x, y;
       sample_xy(r, x, y);
@@ -243,7 +253,8 @@ void place_clutter(SceneData& s, std::mt19937_64& rng, std::vector<Disc>& discs)
       if (!fits(x, y, r)) continue;
       const double yaw = uniform(rng, 0, 2 * CV_PI), c = std::cos(yaw), sn = std::sin(yaw);
       const double leg_r = uniform(rng, 0.011, 0.017), seat = uniform(rng, 0.43, 0.47);
-      const cv::Vec3f metal = uniform(rng, 0, 1) < 0.5 ? cv::Vec3f(0.08f, 0.08f, 0.09f) : cv::Vec3f(0.55f, 0.55f, 0.57f);
+      const cv::Vec3f metal = uniform(rng, 0, 1) < 0.5 ? cv::Vec3f(0.08f, 0.08f, 0.09f)
+                                                       : cv::Vec3f(0.55f, 0.55f, 0.57f);
       for (int k = 0; k < 4; ++k) {
         const double lx = (k & 1 ? 0.19 : -0.19), ly = (k & 2 ? 0.19 : -0.19);
         s.legs.push_back({x + c * lx - sn * ly, y + sn * lx + c * ly, leg_r, seat - 0.02, metal});
@@ -253,7 +264,8 @@ void place_clutter(SceneData& s, std::mt19937_64& rng, std::vector<Disc>& discs)
       seat_box.half = {0.22, 0.22, 0.02};
       seat_box.c = c;
       seat_box.s = sn;
-      seat_box.albedo = uniform(rng, 0, 1) < 0.5 ? cv::Vec3f(0.35f, 0.22f, 0.15f) : cv::Vec3f(0.2f, 0.2f, 0.22f);
+      seat_box.albedo =
+          uniform(rng, 0, 1) < 0.5 ? cv::Vec3f(0.35f, 0.22f, 0.15f) : cv::Vec3f(0.2f, 0.2f, 0.22f);
       s.boxes.push_back(seat_box);
       Box back = seat_box;  // backrest on the chair's -x side
       back.centre = {x - c * 0.2, y - sn * 0.2, seat + 0.22};
@@ -277,7 +289,8 @@ bool project(const Pose& cam_from_world, const CameraIntrinsics& in, const Eigen
 }
 
 void place_dirt(SceneData& s, std::mt19937_64& rng, const std::vector<Disc>& clutter,
-                std::vector<synth_detail::ItemShape>& shapes, std::vector<std::pair<cv::Point2d, double>>& where) {
+                std::vector<synth_detail::ItemShape>& shapes,
+                std::vector<std::pair<cv::Point2d, double>>& where) {
   const SynthParams& p = s.p;
   if (p.dirt == DirtGroup::kClean) return;
   const int n = uniform_int(rng, p.min_items, p.max_items);
@@ -296,9 +309,9 @@ void place_dirt(SceneData& s, std::mt19937_64& rng, const std::vector<Disc>& clu
       bool ok = true;
       for (const auto& q : pts) {
         double u, v, z;
-        if (!project(cams[f], s.intr, q, u, v, z) || u < margin || v < margin || u > s.intr.width - 1 - margin ||
-            v > s.intr.height - 1 - margin || z < p.min_range_m || z > p.max_range_m * 0.97 ||
-            s.blocked(centres[f], q - centres[f])) {
+        if (!project(cams[f], s.intr, q, u, v, z) || u < margin || v < margin ||
+            u > s.intr.width - 1 - margin || v > s.intr.height - 1 - margin || z < p.min_range_m ||
+            z > p.max_range_m * 0.97 || s.blocked(centres[f], q - centres[f])) {
           ok = false;
           break;
         }
@@ -323,8 +336,10 @@ void place_dirt(SceneData& s, std::mt19937_64& rng, const std::vector<Disc>& clu
       const double yaw = uniform(rng, -CV_PI, CV_PI);
       DirtLabel label;
       label.centre = {x, y, 0};
-      label.width_end = label.centre + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0) * shape.half_extent.x;
-      label.height_end = label.centre + Eigen::Vector3d(-std::sin(yaw), std::cos(yaw), 0) * shape.half_extent.y;
+      label.width_end =
+          label.centre + Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0) * shape.half_extent.x;
+      label.height_end =
+          label.centre + Eigen::Vector3d(-std::sin(yaw), std::cos(yaw), 0) * shape.half_extent.y;
       const auto corners = label.corners();
       if (!fully_visible({corners[0], corners[1], corners[2], corners[3], label.centre})) continue;
       label.text = shape.name;
@@ -346,7 +361,8 @@ cv::Mat irradiance(const SceneData& s, cv::Size tex_size, std::mt19937_64& rng) 
   const cv::Size size(std::max(2, static_cast<int>(std::ceil(tex_size.width * scale))),
                       std::max(2, static_cast<int>(std::ceil(tex_size.height * scale))));
   auto to_cell = [&](double x, double y) {
-    return cv::Point2f(static_cast<float>((x - s.origin.x) / cell - 0.5), static_cast<float>((y - s.origin.y) / cell - 0.5));
+    return cv::Point2f(static_cast<float>((x - s.origin.x) / cell - 0.5),
+                       static_cast<float>((y - s.origin.y) / cell - 0.5));
   };
   const double window = uniform(rng, -0.15, 0.15);
   cv::Mat e(size, CV_32F, cv::Scalar(0.25));  // ambient
@@ -369,8 +385,10 @@ cv::Mat irradiance(const SceneData& s, cv::Size tex_size, std::mt19937_64& rng) 
     for (const Box& b : s.boxes) {
       std::vector<Eigen::Vector3d> v;
       for (int k = 0; k < 8; ++k) {
-        const double lx = (k & 1 ? 1 : -1) * b.half.x(), ly = (k & 2 ? 1 : -1) * b.half.y(), lz = (k & 4 ? 1 : -1) * b.half.z();
-        v.emplace_back(b.centre.x() + b.c * lx - b.s * ly, b.centre.y() + b.s * lx + b.c * ly, b.centre.z() + lz);
+        const double lx = (k & 1 ? 1 : -1) * b.half.x(), ly = (k & 2 ? 1 : -1) * b.half.y(),
+                     lz = (k & 4 ? 1 : -1) * b.half.z();
+        v.emplace_back(b.centre.x() + b.c * lx - b.s * ly, b.centre.y() + b.s * lx + b.c * ly,
+                       b.centre.z() + lz);
       }
       hull_of(v);
     }
@@ -403,15 +421,18 @@ cv::Mat irradiance(const SceneData& s, cv::Size tex_size, std::mt19937_64& rng) 
     if (b.centre.z() - b.half.z() > 0.05) continue;  // seat / backrest float above the floor
     std::vector<cv::Point> pts;
     for (int k = 0; k < 4; ++k) {
-      const double lx = (k == 1 || k == 2 ? 1 : -1) * b.half.x(), ly = (k >= 2 ? 1 : -1) * b.half.y();
-      const cv::Point2f q = to_cell(b.centre.x() + b.c * lx - b.s * ly, b.centre.y() + b.s * lx + b.c * ly);
+      const double lx = (k == 1 || k == 2 ? 1 : -1) * b.half.x(),
+                   ly = (k >= 2 ? 1 : -1) * b.half.y();
+      const cv::Point2f q =
+          to_cell(b.centre.x() + b.c * lx - b.s * ly, b.centre.y() + b.s * lx + b.c * ly);
       pts.emplace_back(cvRound(q.x * 16), cvRound(q.y * 16));
     }
     cv::fillConvexPoly(ao, pts, 1.0, cv::LINE_AA, 4);
   }
   for (const Cylinder& c : s.legs) {
     const cv::Point2f q = to_cell(c.x, c.y);
-    cv::circle(ao, cv::Point(cvRound(q.x * 16), cvRound(q.y * 16)), cvRound(c.r / cell * 16), 1.0, cv::FILLED, cv::LINE_AA, 4);
+    cv::circle(ao, cv::Point(cvRound(q.x * 16), cvRound(q.y * 16)), cvRound(c.r / cell * 16), 1.0,
+               cv::FILLED, cv::LINE_AA, 4);
   }
   cv::GaussianBlur(ao, ao, cv::Size(0, 0), std::max(1.0, 0.04 / cell));
   double mean_e = 0;
@@ -422,11 +443,13 @@ cv::Mat irradiance(const SceneData& s, cv::Size tex_size, std::mt19937_64& rng) 
     const double y = s.origin.y + (r + 0.5) * cell;
     for (int c = 0; c < size.width; ++c) {
       const double x = s.origin.x + (c + 0.5) * cell;
-      const double wall = s.p.walls ? std::min({x - s.xmin, s.xmax - x, y - s.ymin, s.ymax - y}) : 1e3;
+      const double wall =
+          s.p.walls ? std::min({x - s.xmin, s.xmax - x, y - s.ymin, s.ymax - y}) : 1e3;
       double f = (1.0 + window * y / std::max(1.0, s.ymax)) * (1.0 - 0.45 * std::min(1.0f, ap[c]));
       f *= 1.0 - 0.3 * std::exp(-std::max(0.0, wall) / 0.12);
       ep[c] = static_cast<float>(ep[c] * f);
-      if (x > s.p.dirty_area_near_m && x < s.p.dirty_area_far_m && std::abs(y) < s.p.dirty_area_half_width_m) {
+      if (x > s.p.dirty_area_near_m && x < s.p.dirty_area_far_m &&
+          std::abs(y) < s.p.dirty_area_half_width_m) {
         mean_e += ep[c];
         ++count;
       }
@@ -449,7 +472,8 @@ inline float reflect_coord(float x, int n) {
 
 // Bilinear BGR sample of a BGRA texture (A = dirt id) at texel coordinates (x, y); returns
 // the id of the nearest texel. Colour and id share a 32-bit texel: one cache line.
-inline __attribute__((always_inline)) unsigned char sample(const cv::Mat& t, float x, float y, float out[3]) {
+inline __attribute__((always_inline)) unsigned char sample(const cv::Mat& t, float x, float y,
+                                                           float out[3]) {
   x = reflect_coord(x, t.cols);
   y = reflect_coord(y, t.rows);
   const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
@@ -472,8 +496,9 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
   const SynthParams& p = s.p;
   s.intr = CameraIntrinsics{p.width, p.height, p.fx, p.fy, p.cx, p.cy};
   s.material = synth_detail::floor_material(p.floor);
-  s.scene_seed = synth_detail::splitmix(p.seed * 0x2545F4914F6CDD1Dull +
-                                        static_cast<std::uint64_t>(static_cast<int>(p.floor) * 16 + static_cast<int>(p.dirt)));
+  s.scene_seed = synth_detail::splitmix(
+      p.seed * 0x2545F4914F6CDD1Dull +
+      static_cast<std::uint64_t>(static_cast<int>(p.floor) * 16 + static_cast<int>(p.dirt)));
   std::mt19937_64 rng(s.scene_seed);
   s.xmin = -p.room_back_m;
   s.xmax = p.room_front_m;
@@ -483,8 +508,9 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
   s.drive = std::min(p.speed_mps * 0.45 * s.duration, p.max_drive_distance_m);
   // lights: a 1.8 m grid on the ceiling over the room
   for (double x = s.xmin + 0.9; x < s.xmax; x += 1.8)
-    for (double y : {-1.2, 1.2}) s.lights.push_back({{x + uniform(rng, -0.2, 0.2), y + uniform(rng, -0.2, 0.2), kCeiling},
-                                                    uniform(rng, 2.2, 3.0)});
+    for (double y : {-1.2, 1.2})
+      s.lights.push_back({{x + uniform(rng, -0.2, 0.2), y + uniform(rng, -0.2, 0.2), kCeiling},
+                          uniform(rng, 2.2, 3.0)});
 
   std::vector<Disc> clutter;
   place_clutter(s, rng, clutter);
@@ -498,11 +524,12 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
     return (n + align - 1) / align * align;
   };
   const cv::Size tex_size(aligned(s.xmax - s.xmin), aligned(s.ymax - s.ymin));
-  cv::Mat albedo = p.floor_image_path.empty()
-                       ? synth_detail::make_floor_albedo(p.floor, tex_size, s.res, rng)
-                       : synth_detail::load_image_albedo(
-                             p.floor_image_path, p.floor_image_tile_m, tex_size, s.res,
-                             p.floor_image_flips ? std::optional<std::uint64_t>(p.seed) : std::nullopt);
+  cv::Mat albedo =
+      p.floor_image_path.empty()
+          ? synth_detail::make_floor_albedo(p.floor, tex_size, s.res, rng)
+          : synth_detail::load_image_albedo(
+                p.floor_image_path, p.floor_image_tile_m, tex_size, s.res,
+                p.floor_image_flips ? std::optional<std::uint64_t>(p.seed) : std::nullopt);
   s.ids = cv::Mat::zeros(tex_size, CV_8U);
   {
     const cv::Scalar m = cv::mean(albedo);
@@ -523,7 +550,8 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
     auto* o = lit.ptr<cv::Vec3b>(r);
     for (int c = 0; c < tex_size.width; ++c) {
       const float k = 255.0f * ep[c];
-      o[c] = cv::Vec3b(cv::saturate_cast<unsigned char>(a[c][0] * k), cv::saturate_cast<unsigned char>(a[c][1] * k),
+      o[c] = cv::Vec3b(cv::saturate_cast<unsigned char>(a[c][0] * k),
+                       cv::saturate_cast<unsigned char>(a[c][1] * k),
                        cv::saturate_cast<unsigned char>(a[c][2] * k));
     }
   }
@@ -545,7 +573,8 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
         const unsigned char* a = ids.ptr<unsigned char>(2 * r);
         const unsigned char* b = ids.ptr<unsigned char>(2 * r + 1);
         unsigned char* o = ni.ptr<unsigned char>(r);
-        for (int c = 0; c < ni.cols; ++c) o[c] = std::max({a[2 * c], a[2 * c + 1], b[2 * c], b[2 * c + 1]});
+        for (int c = 0; c < ni.cols; ++c)
+          o[c] = std::max({a[2 * c], a[2 * c + 1], b[2 * c], b[2 * c + 1]});
       }
       bgr = nb;
       ids = ni;
@@ -580,13 +609,15 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
   auto floor_hit = [&](double u, double v, Eigen::Vector2d& q) {
     const double xn = (u - p.cx) / p.fx, yn = (v - p.cy) / p.fy;
     // robot frame: forward f, left l, up; camera x = -l, y = -(sin f + cos up), z = cos f - sin up
-    const double df = -std::sin(th) * yn + std::cos(th), dl = -xn, du = -std::cos(th) * yn - std::sin(th);
+    const double df = -std::sin(th) * yn + std::cos(th), dl = -xn,
+                 du = -std::cos(th) * yn - std::sin(th);
     if (du >= -1e-9) return false;
     const double t = h / -du;
     q = {t * df, t * dl};
     return true;
   };
-  const double corner2 = std::pow(std::max(p.cx, p.width - 1 - p.cx) / p.fx, 2) + std::pow(std::max(p.cy, p.height - 1 - p.cy) / p.fy, 2);
+  const double corner2 = std::pow(std::max(p.cx, p.width - 1 - p.cx) / p.fx, 2) +
+                         std::pow(std::max(p.cy, p.height - 1 - p.cy) / p.fy, 2);
   for (int v = 0; v < p.height; ++v) {
     float* lp = s.lod.ptr<float>(v);
     cv::Vec3f* fp = s.floor_ray.ptr<cv::Vec3f>(v);
@@ -596,14 +627,17 @@ SyntheticScene::SyntheticScene(const SynthParams& params) : data_(std::make_uniq
       float level = kMipLevels - 1;
       if (floor_hit(u, v, a) && floor_hit(u + 1, v, b) && floor_hit(u, v + 1, c)) {
         const double fp = std::max((b - a).norm(), (c - a).norm()) * 0.7;
-        level = static_cast<float>(std::clamp(std::log2(std::max(fp / s.res, 1e-6)), 0.0, kMipLevels - 1.001));
+        level = static_cast<float>(
+            std::clamp(std::log2(std::max(fp / s.res, 1e-6)), 0.0, kMipLevels - 1.001));
       }
       lp[u] = level;
       Eigen::Vector2d q;
       // the optical depth of a floor hit: the ray (xn, yn, 1) scaled by t = h / -du
-      fp[u] = floor_hit(u, v, q) ? cv::Vec3f(static_cast<float>(q.x()), static_cast<float>(q.y()),
-                                             static_cast<float>(h / (std::cos(th) * (v - p.cy) / p.fy + std::sin(th))))
-                                 : cv::Vec3f(0, 0, 0);
+      fp[u] =
+          floor_hit(u, v, q)
+              ? cv::Vec3f(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                          static_cast<float>(h / (std::cos(th) * (v - p.cy) / p.fy + std::sin(th))))
+              : cv::Vec3f(0, 0, 0);
       const double r2 = (std::pow((u - p.cx) / p.fx, 2) + std::pow((v - p.cy) / p.fy, 2)) / corner2;
       vp[u] = static_cast<float>(p.exposure * s.auto_gain * (1.0 - p.vignetting * r2));
     }
@@ -669,7 +703,9 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
   const Eigen::Matrix3d R = out.world_from_camera.linear();
   const Eigen::Vector3d o = out.world_from_camera.translation();
   const Eigen::Vector3d du = R.col(0) / p.fx;
-  auto row_base = [&](int v) -> Eigen::Vector3d { return R * Eigen::Vector3d(-p.cx / p.fx, (v - p.cy) / p.fy, 1.0); };
+  auto row_base = [&](int v) -> Eigen::Vector3d {
+    return R * Eigen::Vector3d(-p.cx / p.fx, (v - p.cy) / p.fy, 1.0);
+  };
 
   // ---- pass 1: ray cast the room (floor + walls) ----
   ws.object.create(H, W, CV_16U);
@@ -680,8 +716,8 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
   const double head = std::hypot(R(0, 2), R(1, 2));
   const float ch = static_cast<float>(R(0, 2) / head), sh_ = static_cast<float>(R(1, 2) / head);
   const float ox = static_cast<float>(o.x()), oy = static_cast<float>(o.y());
-  const float rx0 = static_cast<float>(s.xmin), rx1 = static_cast<float>(s.xmax), ry0 = static_cast<float>(s.ymin),
-              ry1 = static_cast<float>(s.ymax);
+  const float rx0 = static_cast<float>(s.xmin), rx1 = static_cast<float>(s.xmax),
+              ry0 = static_cast<float>(s.ymin), ry1 = static_cast<float>(s.ymax);
   for (int v = 0; v < H; ++v) {
     float* zp = out.true_depth.ptr<float>(v);
     unsigned char* kp = out.surface.ptr<unsigned char>(v);
@@ -690,7 +726,8 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
     Eigen::Vector3d d = row_base(v);
     for (int u = 0; u < W; ++u, d += du) {
       if (fr[u][2] > 0) {
-        const float wx = ox + ch * fr[u][0] - sh_ * fr[u][1], wy = oy + sh_ * fr[u][0] + ch * fr[u][1];
+        const float wx = ox + ch * fr[u][0] - sh_ * fr[u][1],
+                    wy = oy + sh_ * fr[u][0] + ch * fr[u][1];
         xy[u] = cv::Vec2f(wx, wy);
         if (!p.walls || (wx > rx0 && wx < rx1 && wy > ry0 && wy < ry1)) {
           zp[u] = fr[u][2];
@@ -700,13 +737,21 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
       }
       double t = kInf;
       unsigned char kind = kSurfaceNone;
-      if (d.z() < 0) { t = -o.z() / d.z(); kind = kSurfaceFloor; }
+      if (d.z() < 0) {
+        t = -o.z() / d.z();
+        kind = kSurfaceFloor;
+      }
       if (p.walls) {
-        const double tx = d.x() > 0 ? (s.xmax - o.x()) / d.x() : (d.x() < 0 ? (s.xmin - o.x()) / d.x() : kInf);
-        const double ty = d.y() > 0 ? (s.ymax - o.y()) / d.y() : (d.y() < 0 ? (s.ymin - o.y()) / d.y() : kInf);
+        const double tx =
+            d.x() > 0 ? (s.xmax - o.x()) / d.x() : (d.x() < 0 ? (s.xmin - o.x()) / d.x() : kInf);
+        const double ty =
+            d.y() > 0 ? (s.ymax - o.y()) / d.y() : (d.y() < 0 ? (s.ymin - o.y()) / d.y() : kInf);
         const double tz = d.z() > 0 ? (synth_detail::kCeiling - o.z()) / d.z() : kInf;
         const double tw = std::min({tx, ty, tz});
-        if (tw < t) { t = tw; kind = kSurfaceWall; }
+        if (tw < t) {
+          t = tw;
+          kind = kSurfaceWall;
+        }
       }
       zp[u] = std::isfinite(t) && t > 0 ? static_cast<float>(t) : 0.0f;
       kp[u] = zp[u] > 0 ? kind : static_cast<unsigned char>(kSurfaceNone);
@@ -719,14 +764,25 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
     int behind = 0;
     for (const auto& q : verts) {
       const Eigen::Vector3d c = cw * q;
-      if (c.z() < 0.02) { ++behind; continue; }
+      if (c.z() < 0.02) {
+        ++behind;
+        continue;
+      }
       const double u = p.fx * c.x() / c.z() + p.cx, vv = p.fy * c.y() / c.z() + p.cy;
-      u0 = std::min(u0, u); u1 = std::max(u1, u); v0 = std::min(v0, vv); v1 = std::max(v1, vv);
+      u0 = std::min(u0, u);
+      u1 = std::max(u1, u);
+      v0 = std::min(v0, vv);
+      v1 = std::max(v1, vv);
     }
     if (behind == static_cast<int>(verts.size())) return false;
-    if (behind > 0) { box = cv::Rect(0, 0, W, H); return true; }
-    box = cv::Rect(cv::Point(static_cast<int>(std::max(-1.0, std::floor(u0) - 1)), static_cast<int>(std::max(-1.0, std::floor(v0) - 1))),
-                   cv::Point(static_cast<int>(std::min(W + 1.0, std::ceil(u1) + 2)), static_cast<int>(std::min(H + 1.0, std::ceil(v1) + 2)))) &
+    if (behind > 0) {
+      box = cv::Rect(0, 0, W, H);
+      return true;
+    }
+    box = cv::Rect(cv::Point(static_cast<int>(std::max(-1.0, std::floor(u0) - 1)),
+                             static_cast<int>(std::max(-1.0, std::floor(v0) - 1))),
+                   cv::Point(static_cast<int>(std::min(W + 1.0, std::ceil(u1) + 2)),
+                             static_cast<int>(std::min(H + 1.0, std::ceil(v1) + 2)))) &
           cv::Rect(0, 0, W, H);
     return !box.empty();
   };
@@ -734,8 +790,10 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
     const Box& b = s.boxes[i];
     std::vector<Eigen::Vector3d> verts;
     for (int k = 0; k < 8; ++k) {
-      const double lx = (k & 1 ? 1 : -1) * b.half.x(), ly = (k & 2 ? 1 : -1) * b.half.y(), lz = (k & 4 ? 1 : -1) * b.half.z();
-      verts.emplace_back(b.centre.x() + b.c * lx - b.s * ly, b.centre.y() + b.s * lx + b.c * ly, b.centre.z() + lz);
+      const double lx = (k & 1 ? 1 : -1) * b.half.x(), ly = (k & 2 ? 1 : -1) * b.half.y(),
+                   lz = (k & 4 ? 1 : -1) * b.half.z();
+      verts.emplace_back(b.centre.x() + b.c * lx - b.s * ly, b.centre.y() + b.s * lx + b.c * ly,
+                         b.centre.z() + lz);
     }
     cv::Rect box;
     if (!screen_box(verts, box)) continue;
@@ -752,12 +810,18 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
         int face = -1;
         bool hit = true;
         for (int a = 0; a < 3 && hit; ++a) {
-          if (std::abs(dl[a]) < 1e-12) { hit = std::abs(ol[a]) <= b.half[a]; continue; }
+          if (std::abs(dl[a]) < 1e-12) {
+            hit = std::abs(ol[a]) <= b.half[a];
+            continue;
+          }
           const double inv = 1.0 / dl[a];
           double ta = (-b.half[a] - ol[a]) * inv, tb = (b.half[a] - ol[a]) * inv;
           int f = 2 * a + (dl[a] > 0 ? 0 : 1);  // entry face: -a side when moving +a
           if (ta > tb) std::swap(ta, tb);
-          if (ta > t0) { t0 = ta; face = f; }
+          if (ta > t0) {
+            t0 = ta;
+            face = f;
+          }
           t1 = std::min(t1, tb);
           if (t0 > t1) hit = false;
         }
@@ -785,7 +849,8 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
       for (int u = box.x; u < box.x + box.width; ++u, d += du) {
         double t = kInf;
         int face = 0;
-        const double a = d.x() * d.x() + d.y() * d.y(), bb = 2 * (ox * d.x() + oy * d.y()), cc = ox * ox + oy * oy - c.r * c.r;
+        const double a = d.x() * d.x() + d.y() * d.y(), bb = 2 * (ox * d.x() + oy * d.y()),
+                     cc = ox * ox + oy * oy - c.r * c.r;
         const double disc = bb * bb - 4 * a * cc;
         if (a > 1e-12 && disc >= 0) {
           const double ts = (-bb - std::sqrt(disc)) / (2 * a);
@@ -795,7 +860,10 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
         if (d.z() < 0) {
           const double tc = (c.h - o.z()) / d.z();
           const double x = ox + tc * d.x(), y = oy + tc * d.y();
-          if (tc > 1e-6 && tc < t && x * x + y * y <= c.r * c.r) { t = tc; face = 1; }
+          if (tc > 1e-6 && tc < t && x * x + y * y <= c.r * c.r) {
+            t = tc;
+            face = 1;
+          }
         }
         if (!std::isfinite(t) || (zp[u] > 0 && t >= zp[u])) continue;
         zp[u] = static_cast<float>(t);
@@ -806,14 +874,16 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
   }
 
   // ---- specular highlights on the floor at quarter resolution ----
-  const double gloss = s.material.gloss * p.specular_strength * (p.floor_image_path.empty() ? 1.0 : 0.5);
+  const double gloss =
+      s.material.gloss * p.specular_strength * (p.floor_image_path.empty() ? 1.0 : 0.5);
   const int shin_sq = static_cast<int>(std::lround(std::log2(s.material.shininess)));
   for (int j = 0; j < sh; ++j) {
     float* sp = ws.specular.ptr<float>(j);
     for (int i = 0; i < sw; ++i) {
       sp[i] = 0.0f;
       if (gloss <= 0) continue;
-      const Eigen::Vector3d d = R * Eigen::Vector3d((4 * i - p.cx) / p.fx, (4 * j - p.cy) / p.fy, 1.0);
+      const Eigen::Vector3d d =
+          R * Eigen::Vector3d((4 * i - p.cx) / p.fx, (4 * j - p.cy) / p.fy, 1.0);
       if (d.z() >= 0) continue;
       const Eigen::Vector3d hit = o + d * (-o.z() / d.z());
       const Eigen::Vector3d view = (o - hit).normalized();
@@ -832,7 +902,8 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
   synth_detail::PixelRng prng{fr.pixel_seed};
   const Eigen::Vector3d key = Eigen::Vector3d(0.35, 0.25, 1.0).normalized();
   const float gain = static_cast<float>(fr.gain);
-  const float read2 = static_cast<float>(p.colour_noise * p.colour_noise), shot = static_cast<float>(p.shot_noise);
+  const float read2 = static_cast<float>(p.colour_noise * p.colour_noise),
+              shot = static_cast<float>(p.shot_noise);
   const cv::Mat& base = s.tex[0];
   const double inv_res = 1.0 / s.res;
   // noise std dev by intensity: sqrt(read^2 + shot * I), tabulated once per frame
@@ -861,8 +932,12 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
         float level = lp[u];
         int l0 = static_cast<int>(level);
         float fl = level - l0;
-        if (fl < 0.2f) fl = 0.0f;
-        else if (fl > 0.8f && l0 + 1 < kMipLevels) { ++l0; fl = 0.0f; }
+        if (fl < 0.2f)
+          fl = 0.0f;
+        else if (fl > 0.8f && l0 + 1 < kMipLevels) {
+          ++l0;
+          fl = 0.0f;
+        }
         const cv::Vec2f wxy = ws.floor_xy.ptr<cv::Vec2f>(v)[u];
         const float tx = (wxy[0] - static_cast<float>(s.origin.x)) * static_cast<float>(inv_res),
                     ty = (wxy[1] - static_cast<float>(s.origin.y)) * static_cast<float>(inv_res);
@@ -873,25 +948,33 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
           sample(s.tex[l0 + 1], ty * k0 * 0.5f - 0.5f, tx * k0 * 0.5f - 0.5f, c1);
           for (int k = 0; k < 3; ++k) c[k] += fl * (c1[k] - c[k]);
         }
-        if (tx < 0 || ty < 0 || tx >= base.rows || ty >= base.cols) id = 0;  // mirrored outside the room
+        if (tx < 0 || ty < 0 || tx >= base.rows || ty >= base.cols)
+          id = 0;  // mirrored outside the room
         const float sx = u * 0.25f;
         const int si = std::min(static_cast<int>(sx), sw - 2);
         const float fx = sx - si;
         const float* s0 = ws.specular.ptr<float>(sj);
         const float* s1 = ws.specular.ptr<float>(sj + 1);
-        spec = (1 - fy) * ((1 - fx) * s0[si] + fx * s0[si + 1]) + fy * ((1 - fx) * s1[si] + fx * s1[si + 1]);
+        spec = (1 - fy) * ((1 - fx) * s0[si] + fx * s0[si + 1]) +
+               fy * ((1 - fx) * s1[si] + fx * s1[si + 1]);
         const float dark = 0.114f * c[0] + 0.587f * c[1] + 0.299f * c[2];
         for (int k = 0; k < 3; ++k) c[k] += 255.0f * spec;
         drop[u] = (dark < 22.0f ? 1 : 0) | (spec > 0.45f ? 2 : 0);
       } else if (kind == kSurfaceWall) {
         const Eigen::Vector3d hit = o + d * static_cast<double>(zp[u]);
-        const double along = std::abs(hit.x() - s.xmax) < 1e-3 || std::abs(hit.x() - s.xmin) < 1e-3 ? hit.y() : hit.x();
-        const int nx = static_cast<int>(std::floor(along * 64.0)) & 255, ny = static_cast<int>(std::floor(hit.z() * 64.0)) & 255;
+        const double along = std::abs(hit.x() - s.xmax) < 1e-3 || std::abs(hit.x() - s.xmin) < 1e-3
+                                 ? hit.y()
+                                 : hit.x();
+        const int nx = static_cast<int>(std::floor(along * 64.0)) & 255,
+                  ny = static_cast<int>(std::floor(hit.z() * 64.0)) & 255;
         const float n = 1.0f + 0.03f * s.wall_noise.ptr<float>(ny)[nx];
-        const double wall_shade = (std::abs(hit.y() - s.ymin) < 1e-3 ? 0.8 : std::abs(hit.y() - s.ymax) < 1e-3 ? 0.9 : 1.0) *
+        const double wall_shade = (std::abs(hit.y() - s.ymin) < 1e-3   ? 0.8
+                                   : std::abs(hit.y() - s.ymax) < 1e-3 ? 0.9
+                                                                       : 1.0) *
                                   (0.62 + 0.25 * hit.z() / synth_detail::kCeiling);
         const bool skirting = hit.z() < 0.07;
-        const float a[3] = {skirting ? 0.24f : 0.76f, skirting ? 0.24f : 0.80f, skirting ? 0.26f : 0.82f};
+        const float a[3] = {skirting ? 0.24f : 0.76f, skirting ? 0.24f : 0.80f,
+                            skirting ? 0.26f : 0.82f};
         for (int k = 0; k < 3; ++k) c[k] = 255.0f * a[k] * n * static_cast<float>(wall_shade);
         drop[u] = 0;
       } else if (kind == kSurfaceBox) {
@@ -900,7 +983,9 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
         const int face = op[u] % 8;  // 0/1: -x/+x, 2/3: -y/+y, 4/5: bottom/top
         const int axis = face / 2;
         const double sign = face % 2 == 0 ? -1.0 : 1.0;
-        const Eigen::Vector3d nl = axis == 0 ? Eigen::Vector3d(b.c, b.s, 0) : axis == 1 ? Eigen::Vector3d(-b.s, b.c, 0) : Eigen::Vector3d(0, 0, 1);
+        const Eigen::Vector3d nl = axis == 0   ? Eigen::Vector3d(b.c, b.s, 0)
+                                   : axis == 1 ? Eigen::Vector3d(-b.s, b.c, 0)
+                                               : Eigen::Vector3d(0, 0, 1);
         const Eigen::Vector3d n = nl * sign;
         const float shade = static_cast<float>(0.45 + 0.6 * std::max(0.0, n.dot(key)));
         cv::Vec3f a = b.albedo;
@@ -914,11 +999,13 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
         const Eigen::Vector3d hit = o + d * static_cast<double>(zp[u]);
         const Cylinder& cy = s.legs[op[u] / 8];
         const bool cap = op[u] % 8 == 1;
-        Eigen::Vector3d n = cap ? Eigen::Vector3d(0, 0, 1) : Eigen::Vector3d(hit.x() - cy.x, hit.y() - cy.y, 0).normalized();
+        Eigen::Vector3d n = cap ? Eigen::Vector3d(0, 0, 1)
+                                : Eigen::Vector3d(hit.x() - cy.x, hit.y() - cy.y, 0).normalized();
         const double diffuse = std::max(0.0, n.dot(key));
         const Eigen::Vector3d view = -d.normalized();
         const double shine = std::pow(std::max(0.0, (key + view).normalized().dot(n)), 24.0);
-        for (int k = 0; k < 3; ++k) c[k] = static_cast<float>(255.0 * (cy.albedo[k] * (0.4 + 0.6 * diffuse) + 0.5 * shine));
+        for (int k = 0; k < 3; ++k)
+          c[k] = static_cast<float>(255.0 * (cy.albedo[k] * (0.4 + 0.6 * diffuse) + 0.5 * shine));
         drop[u] = 0;
       } else {
         drop[u] = 0;
@@ -930,20 +1017,25 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
       const std::uint64_t r1 = prng.next();
       const float y = 0.114f * c[0] + 0.587f * c[1] + 0.299f * c[2];
       const float sigma = sigma_of[std::clamp(static_cast<int>(y * k), 0, 511)];
-      const float nl = sigma * gauss4(static_cast<std::uint32_t>(r1)), nc = 0.6f * sigma * gauss4(static_cast<std::uint32_t>(r1 >> 32));
+      const float nl = sigma * gauss4(static_cast<std::uint32_t>(r1)),
+                  nc = 0.6f * sigma * gauss4(static_cast<std::uint32_t>(r1 >> 32));
       col[3 * u + 0] = cv::saturate_cast<unsigned char>(c[0] * k + nl + nc);
       col[3 * u + 1] = cv::saturate_cast<unsigned char>(c[1] * k + nl);
       col[3 * u + 2] = cv::saturate_cast<unsigned char>(c[2] * k + nl - nc);
       // depth dropouts decided from shading: dark texels, bright specular spots
       if (drop[u]) {
         const float uni = static_cast<float>(prng.next() >> 40) * 0x1.0p-24f;
-        drop[u] = ((drop[u] & 1) && uni < p.dark_dropout) || ((drop[u] & 2) && uni < p.specular_dropout) ? 1 : 0;
+        drop[u] =
+            ((drop[u] & 1) && uni < p.dark_dropout) || ((drop[u] & 2) && uni < p.specular_dropout)
+                ? 1
+                : 0;
       }
     }
   }
   if (p.blur_sigma > 0) {
     const int ks = p.blur_sigma <= 0.8 ? 3 : 2 * static_cast<int>(std::ceil(3 * p.blur_sigma)) + 1;
-    cv::GaussianBlur(ws.colour_linear, out.cloud.colour, cv::Size(ks, ks), p.blur_sigma, p.blur_sigma, cv::BORDER_REFLECT);
+    cv::GaussianBlur(ws.colour_linear, out.cloud.colour, cv::Size(ks, ks), p.blur_sigma,
+                     p.blur_sigma, cv::BORDER_REFLECT);
   } else {
     ws.colour_linear.copyTo(out.cloud.colour);
   }
@@ -957,8 +1049,10 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
   std::vector<unsigned char> shadow(W);
   std::vector<float> xn(W);
   for (int u = 0; u < W; ++u) xn[u] = static_cast<float>((u - p.cx) / p.fx);
-  const float noise_coeff = static_cast<float>(p.depth_noise_coeff), quant = static_cast<float>(p.depth_quantisation);
-  const float inv_quant = quant > 0 ? 1.0f / quant : 0.0f, inv_scale = static_cast<float>(1.0 / kTumDepthScale);
+  const float noise_coeff = static_cast<float>(p.depth_noise_coeff),
+              quant = static_cast<float>(p.depth_quantisation);
+  const float inv_quant = quant > 0 ? 1.0f / quant : 0.0f,
+              inv_scale = static_cast<float>(1.0 / kTumDepthScale);
   for (int v = 0; v < H; ++v) {
     const float* zp = out.true_depth.ptr<float>(v);
     const float* zu = out.true_depth.ptr<float>(std::max(0, v - 1));
@@ -966,7 +1060,8 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
     const unsigned char* drop = ws.depth_drop.ptr<unsigned char>(v);
     unsigned short* dp = out.depth.ptr<unsigned short>(v);
     cv::Vec3f* pp = out.cloud.points.ptr<cv::Vec3f>(v);
-    // projector shadow: pixel u is unlit if a nearer surface to its right covers its projector column
+    // projector shadow: pixel u is unlit if a nearer surface to its right covers its projector
+    // column
     std::fill(shadow.begin(), shadow.end(), 0);
     if (fb > 0) {
       double min_col = kInf;
@@ -985,7 +1080,8 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
       if (valid) {
         const float zl = zp[std::max(0, u - 1)], zr = zp[std::min(W - 1, u + 1)];
         const float lim = thr * z;
-        const bool edge = std::abs(zl - z) > lim || std::abs(zr - z) > lim || std::abs(zu[u] - z) > lim || std::abs(zd[u] - z) > lim;
+        const bool edge = std::abs(zl - z) > lim || std::abs(zr - z) > lim ||
+                          std::abs(zu[u] - z) > lim || std::abs(zd[u] - z) > lim;
         if (edge && ((r >> 32) & 0xFFFF) < edge_p) valid = false;
         if (((r >> 48) & 0xFFFF) < rand_p) valid = false;
       }
@@ -998,7 +1094,8 @@ void SyntheticScene::render(int index, SyntheticFrame& out, SynthWorkspace& ws) 
       float inv = 1.0f / z + noise_coeff * gauss4(static_cast<std::uint32_t>(r));
       if (quant > 0) inv = static_cast<float>(cvRound(inv * inv_quant)) * quant;
       const float zn = inv > 1e-4f ? 1.0f / inv : 13.0f;
-      const unsigned short raw = static_cast<unsigned short>(std::clamp(cvRound(zn * static_cast<float>(kTumDepthScale)), 1, 65535));
+      const unsigned short raw = static_cast<unsigned short>(
+          std::clamp(cvRound(zn * static_cast<float>(kTumDepthScale)), 1, 65535));
       dp[u] = raw;
       const float zq = static_cast<float>(raw) * inv_scale;
       pp[u] = cv::Vec3f(xn[u] * zq, yv * zq, zq);

@@ -63,14 +63,14 @@ enum SurfaceKind : unsigned char {
 };
 
 struct SyntheticFrame {
-  int index = -1;               ///< frame index in the scene
-  double timestamp = 0.0;       ///< seconds
+  int index = -1;                             ///< frame index in the scene
+  double timestamp = 0.0;                     ///< seconds
   Pose world_from_camera = Pose::Identity();  ///< T_WC
-  OrganizedCloud cloud;         ///< depth back-projected (NaN = no reading), colour BGR
-  cv::Mat depth;                ///< CV_16U, TUM: z * 5000, 0 = no reading
-  cv::Mat surface;              ///< CV_8U SurfaceKind per pixel (true geometry, before dropouts)
-  cv::Mat dirt_id;              ///< CV_8U: 0 = no dirt, k = labels()[k - 1] (floor texel under the pixel)
-  cv::Mat true_depth;           ///< CV_32F noise-free optical depth z (m), 0 = no hit
+  OrganizedCloud cloud;  ///< depth back-projected (NaN = no reading), colour BGR
+  cv::Mat depth;         ///< CV_16U, TUM: z * 5000, 0 = no reading
+  cv::Mat surface;       ///< CV_8U SurfaceKind per pixel (true geometry, before dropouts)
+  cv::Mat dirt_id;       ///< CV_8U: 0 = no dirt, k = labels()[k - 1] (floor texel under the pixel)
+  cv::Mat true_depth;    ///< CV_32F noise-free optical depth z (m), 0 = no hit
 };
 
 /// Per-thread scratch buffers of render(); reuse one per thread to avoid re-allocation.

@@ -34,13 +34,15 @@ void thin_structure_evidence(const cv::Mat& bgr, const cv::Mat& valid,
   if (bgr.empty() || bgr.type() != CV_8UC3)
     throw std::invalid_argument("thin_structure: the view must be a non-empty CV_8UC3 image");
   if (valid.type() != CV_8UC1 || valid.size() != bgr.size())
-    throw std::invalid_argument("thin_structure: the valid mask must be CV_8UC1 of the view's size");
+    throw std::invalid_argument(
+        "thin_structure: the valid mask must be CV_8UC1 of the view's size");
 
   // 1-2. Curvature of the smoothed luminance: the largest |eigenvalue| of the Hessian,
   // |dxx + dyy| / 2 + sqrt(((dxx - dyy) / 2)^2 + dxy^2), scale-normalised.
   cv::cvtColor(bgr, ws.grey, cv::COLOR_BGR2GRAY);
   ws.grey.convertTo(ws.smooth, CV_32F);
-  cv::GaussianBlur(ws.smooth, ws.smooth, {0, 0}, params.scale_px, params.scale_px, cv::BORDER_REPLICATE);
+  cv::GaussianBlur(ws.smooth, ws.smooth, {0, 0}, params.scale_px, params.scale_px,
+                   cv::BORDER_REPLICATE);
   cv::Sobel(ws.smooth, ws.dxx, CV_32F, 2, 0, 3, 1, 0, cv::BORDER_REPLICATE);
   cv::Sobel(ws.smooth, ws.dyy, CV_32F, 0, 2, 3, 1, 0, cv::BORDER_REPLICATE);
   cv::Sobel(ws.smooth, ws.dxy, CV_32F, 1, 1, 3, 1, 0, cv::BORDER_REPLICATE);
@@ -54,7 +56,8 @@ void thin_structure_evidence(const cv::Mat& bgr, const cv::Mat& valid,
     for (int x = 0; x < bgr.cols; ++x) {
       const float half_trace = 0.5f * (xx[x] + yy[x]);
       const float half_diff = 0.5f * (xx[x] - yy[x]);
-      c[x] = normalisation * (std::abs(half_trace) + std::sqrt(half_diff * half_diff + xy[x] * xy[x]));
+      c[x] =
+          normalisation * (std::abs(half_trace) + std::sqrt(half_diff * half_diff + xy[x] * xy[x]));
     }
   }
   // 3. A chain of weak responses along a hair adds up; one noisy pixel does not.

@@ -36,12 +36,12 @@
 namespace dirtflow::stages {
 
 struct ThinStructureParams {
-  double scale_px = 0.7;       ///< Gaussian sigma of the Hessian (bird's-eye px, > 0)
-  double integrate_px = 0.0;   ///< Gaussian sigma the curvature is averaged over (px, 0 = off)
-  int window_px = 61;          ///< side of the square the floor's statistics come from (px, odd)
-  double offset_sigma = 2.0;   ///< standard deviations above the floor's mean that give 0
-  double sigma_scale = 0.04;   ///< evidence per standard deviation
-  int edge_margin_px = 4;      ///< band inside the valid floor's edge left at 0 (px)
+  double scale_px = 0.7;      ///< Gaussian sigma of the Hessian (bird's-eye px, > 0)
+  double integrate_px = 0.0;  ///< Gaussian sigma the curvature is averaged over (px, 0 = off)
+  int window_px = 61;         ///< side of the square the floor's statistics come from (px, odd)
+  double offset_sigma = 2.0;  ///< standard deviations above the floor's mean that give 0
+  double sigma_scale = 0.04;  ///< evidence per standard deviation
+  int edge_margin_px = 4;     ///< band inside the valid floor's edge left at 0 (px)
 
   /// Empty when valid, else every problem, naming the parameter.
   std::string validate() const;

@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <functional>
 #include <limits>
-#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -21,7 +21,8 @@ std::string DirtThresholdParams::validate() const {
   if (!(std::isfinite(min_contrast_sigma) && min_contrast_sigma >= 0.0))
     err << "min_contrast_sigma must be >= 0 (got " << min_contrast_sigma << "); ";
   if (contrast_gap_px < 0) err << "contrast_gap_px must be >= 0 (got " << contrast_gap_px << "); ";
-  if (contrast_ring_px < 1) err << "contrast_ring_px must be >= 1 (got " << contrast_ring_px << "); ";
+  if (contrast_ring_px < 1)
+    err << "contrast_ring_px must be >= 1 (got " << contrast_ring_px << "); ";
   if (contrast_top_px < 1) err << "contrast_top_px must be >= 1 (got " << contrast_top_px << "); ";
   if (!(std::isfinite(contrast_min_std) && contrast_min_std > 0.0))
     err << "contrast_min_std must be > 0 (got " << contrast_min_std << "); ";
@@ -50,8 +51,8 @@ double visible_contrast(const cv::Mat& blob, const cv::Rect& box, const cv::Mat&
                         DirtThresholdWorkspace& ws) {
   const int reach = params.contrast_gap_px + params.contrast_ring_px;
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
-  const cv::Rect roi = cv::Rect(box.x - reach, box.y - reach, box.width + 2 * reach,
-                                box.height + 2 * reach) & image;
+  const cv::Rect roi =
+      cv::Rect(box.x - reach, box.y - reach, box.width + 2 * reach, box.height + 2 * reach) & image;
   ws.blob_in_roi.create(roi.size(), CV_8UC1);
   ws.blob_in_roi.setTo(0);
   blob.copyTo(ws.blob_in_roi(box - roi.tl()));
@@ -102,8 +103,8 @@ double visible_contrast(const cv::Mat& blob, const cv::Rect& box, const cv::Mat&
 }  // namespace
 
 std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
-                                      const DirtThresholdParams& params,
-                                      DirtThresholdWorkspace& ws, const cv::Mat& bgr) {
+                                      const DirtThresholdParams& params, DirtThresholdWorkspace& ws,
+                                      const cv::Mat& bgr) {
   if (const std::string e = params.validate(); !e.empty())
     throw std::invalid_argument("threshold: invalid parameters: " + e);
   if (d.empty()) throw std::invalid_argument("threshold: the normalised saliency is empty");
@@ -193,8 +194,7 @@ WorldDetection to_world(const DirtBlob& blob, const BirdseyeMapping& m) {
   if (!(std::isfinite(m.pixels_per_metre) && m.pixels_per_metre > 0))
     throw std::invalid_argument("threshold: mapping pixels_per_metre must be > 0");
   if (!m.world_from_camera.matrix().allFinite() || !m.plane_rotation.allFinite() ||
-      !m.plane_origin.allFinite() || !m.view_centre.allFinite() ||
-      !m.image_to_birdseye.allFinite())
+      !m.plane_origin.allFinite() || !m.view_centre.allFinite() || !m.image_to_birdseye.allFinite())
     throw std::invalid_argument("threshold: mapping or pose contains NaN or infinity");
   WorldDetection w;
   w.centre = m.pixel_to_world({blob.rect.center.x, blob.rect.center.y});

@@ -49,10 +49,10 @@
 namespace dirtflow::stages {
 
 struct DirtThresholdParams {
-  double dirt_threshold = 0.15;  ///< T_d: D_s strictly above it is dirt ([0, 1])
-  double min_area_px = 4.0;      ///< smallest blob kept (pixels, >= 0; 0 = keep all)
-  bool include_holes = false;    ///< also return hole contours (reference behaviour: true)
-  bool pixel_area_rect = true;   ///< grow rect by 1 px per side pair (reference: false)
+  double dirt_threshold = 0.15;     ///< T_d: D_s strictly above it is dirt ([0, 1])
+  double min_area_px = 4.0;         ///< smallest blob kept (pixels, >= 0; 0 = keep all)
+  bool include_holes = false;       ///< also return hole contours (reference behaviour: true)
+  bool pixel_area_rect = true;      ///< grow rect by 1 px per side pair (reference: false)
   double min_contrast_sigma = 0.0;  ///< visible-contrast test: floor sigmas a blob needs (0 = off)
   int contrast_gap_px = 2;          ///< gap between the blob and its floor ring (px)
   int contrast_ring_px = 12;        ///< width of the floor ring (px)
@@ -67,12 +67,12 @@ struct DirtThresholdParams {
 };
 
 struct DirtBlob {
-  cv::RotatedRect rect;  ///< bird's-eye pixels (pixel centres at integer coordinates)
-  double area_px = 0.0;  ///< pixels of the blob (inside its contour and above T_d)
-  double peak = 0.0;     ///< max D_s over the blob's pixels
-  double mean = 0.0;     ///< mean D_s over the blob's pixels
-  double contrast = 0.0; ///< visible contrast in floor sigmas (0 when the test is off)
-  bool hole = false;     ///< true for a hole contour (only with include_holes)
+  cv::RotatedRect rect;   ///< bird's-eye pixels (pixel centres at integer coordinates)
+  double area_px = 0.0;   ///< pixels of the blob (inside its contour and above T_d)
+  double peak = 0.0;      ///< max D_s over the blob's pixels
+  double mean = 0.0;      ///< mean D_s over the blob's pixels
+  double contrast = 0.0;  ///< visible contrast in floor sigmas (0 when the test is off)
+  bool hole = false;      ///< true for a hole contour (only with include_holes)
 };
 
 /// Scratch buffers, reused across frames.

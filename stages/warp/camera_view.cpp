@@ -107,8 +107,7 @@ BirdseyeView camera_view(const OrganizedCloud& cloud, const cv::Mat& floor_mask,
   Eigen::Matrix3d he;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) he(r, c) = h(r, c);
-  if (!he.allFinite() || std::fabs(he.determinant()) < 1e-12)
-    return fail("degenerate homography");
+  if (!he.allFinite() || std::fabs(he.determinant()) < 1e-12) return fail("degenerate homography");
   // Scale so that w > 0 where the camera sees the floor (w is proportional to 1 / depth of
   // the floor point): check it at the image of the floor point below the view centre.
   {

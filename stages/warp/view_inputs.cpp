@@ -4,7 +4,9 @@
 
 namespace dirtflow::stages::warp_detail {
 
-std::string size_text(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+std::string size_text(cv::Size s) {
+  return std::to_string(s.width) + "x" + std::to_string(s.height);
+}
 
 std::string fixed(double value, int precision) {
   std::ostringstream out;
@@ -23,9 +25,10 @@ std::string check_view_inputs(const OrganizedCloud& cloud, const cv::Mat& floor_
   if (cloud.colour.empty() || cloud.colour.type() != CV_8UC3)
     return "colour image must be a non-empty CV_8UC3 (BGR) image";
   if (cloud.colour.size() != size)
-    return "colour image size " + size_text(cloud.colour.size()) + " differs from point cloud size " +
-           size_text(size);
-  if (floor_mask.empty() || floor_mask.type() != CV_8U) return "floor mask must be a non-empty CV_8U image";
+    return "colour image size " + size_text(cloud.colour.size()) +
+           " differs from point cloud size " + size_text(size);
+  if (floor_mask.empty() || floor_mask.type() != CV_8U)
+    return "floor mask must be a non-empty CV_8U image";
   if (floor_mask.size() != size)
     return "floor mask size " + size_text(floor_mask.size()) + " differs from point cloud size " +
            size_text(size);

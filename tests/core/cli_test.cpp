@@ -4,9 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <sys/wait.h>
-#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -33,8 +33,9 @@ struct Result {
 // Runs dirtflow with the engine's test plugins on its search path; `shell_setup` runs in the
 // same shell first ("ulimit -f 0;").
 Result dirtflow(const std::string& args, const std::string& shell_setup = "") {
-  const std::string cmd = shell_setup + " DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR
-                          " DIRTFLOW_LOG_LEVEL=warn " + std::string(DIRTFLOW_EXE) + " " + args + " 2>&1";
+  const std::string cmd =
+      shell_setup + " DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR " DIRTFLOW_LOG_LEVEL=warn " +
+      std::string(DIRTFLOW_EXE) + " " + args + " 2>&1";
   Result r;
   FILE* pipe = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
@@ -96,8 +97,8 @@ nodes:
 
 TEST_F(CliTest, RunWritesStatisticsAndExits0) {
   const std::string stats = (dir_ / "stats.json").string();
-  const Result r = dirtflow("run " + write("good.yaml", kGoodGraph) + " --out " + (dir_ / "out").string() +
-                            " --stats " + stats);
+  const Result r = dirtflow("run " + write("good.yaml", kGoodGraph) + " --out " +
+                            (dir_ / "out").string() + " --stats " + stats);
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("frames: 40 in, 40 done, 0 skipped, 0 failed"));
   EXPECT_THAT(r.output, Not(HasSubstr("\r")));  // no progress line when not on a terminal
@@ -128,8 +129,8 @@ TEST_F(CliTest, AFailedStatisticsWriteExits1AndKeepsThePreviousFile) {
   const std::string graph = write("good.yaml", kGoodGraph);
   const std::string stats = write("stats.json", "the previous run\n");
   // A file size limit of 0 stands in for a full disk: every byte written to a file fails.
-  const Result r = dirtflow("run " + graph + " --out " + (dir_ / "out").string() + " --stats " + stats,
-                            "ulimit -f 0;");
+  const Result r = dirtflow(
+      "run " + graph + " --out " + (dir_ / "out").string() + " --stats " + stats, "ulimit -f 0;");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr("cannot write statistics: " + stats + ": write failed"));
   EXPECT_EQ(read_text(stats), "the previous run\n");
@@ -151,7 +152,8 @@ TEST_F(CliTest, AStatisticsPathThatCannotBeWrittenIsRefusedBeforeTheRun) {
   EXPECT_FALSE(fs::exists(out));  // the run never started
   EXPECT_EQ(names_in(dir_), std::vector<std::string>{"good.yaml"});
   // Inside the output folder, which the run creates, is fine.
-  r = dirtflow("run " + graph + " --out " + out.string() + " --stats " + (out / "stats.json").string());
+  r = dirtflow("run " + graph + " --out " + out.string() + " --stats " +
+               (out / "stats.json").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(read_text(out / "stats.json"), HasSubstr("\"frames_per_second\""));
 }
@@ -198,9 +200,12 @@ TEST_F(CliTest, TheNextRunRemovesTemporariesAKilledRunLeftInTheOutputFolder) {
   std::ofstream(out / "other_run" / ".dirtflow.lock");
   const std::string dead = std::to_string(ended_process());
   const std::string alive = std::to_string(getpid());
-  const std::vector<fs::path> leftovers = {out / (".dirt_map.pgm.tmp-" + dead + "-0"),
-                                           out / "scene" / (".detections.jsonl.tmp-" + dead + "-3")};
-  const std::vector<fs::path> kept = {out / "notes.txt", out / ".notes.tmp-x-1", out / ".tmp-1-2",
+  const std::vector<fs::path> leftovers = {
+      out / (".dirt_map.pgm.tmp-" + dead + "-0"),
+      out / "scene" / (".detections.jsonl.tmp-" + dead + "-3")};
+  const std::vector<fs::path> kept = {out / "notes.txt",
+                                      out / ".notes.tmp-x-1",
+                                      out / ".tmp-1-2",
                                       out / (".map.png.tmp-" + alive + "-0"),
                                       out / "other_run" / (".map.png.tmp-" + dead + "-1"),
                                       dir_ / (".beside.tmp-" + dead + "-1")};
@@ -216,7 +221,10 @@ TEST_F(CliTest, SetOverridesAreValidatedLikeTheFile) {
   const std::string graph = write("good.yaml", kGoodGraph);
   Result r = dirtflow("run " + graph + " --set a.max_sleep_us=-1 --out " + dir_.string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.output, HasSubstr("--set 'a.max_sleep_us=-1': error: node 'a': parameter 'max_sleep_us': -1 is below the minimum 0"));
+  EXPECT_THAT(
+      r.output,
+      HasSubstr(
+          "--set 'a.max_sleep_us=-1': error: node 'a': parameter 'max_sleep_us': -1 is below the minimum 0"));
   r = dirtflow("run " + graph + " --set nosuch.x=1 --out " + dir_.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("unknown node 'nosuch'"));
@@ -231,27 +239,29 @@ TEST_F(CliTest, FailedFramesExit1AndFailFastStopsEarly) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.output, HasSubstr("frames: 40 in, 36 done, 0 skipped, 4 failed"));
   EXPECT_THAT(r.output, HasSubstr("failed: frame 1 in node 'b': planned failure on frame 1"));
-  r = dirtflow("run " + graph + " --set b.throw_every=10 --set source.frames=100000 --fail-fast --out " +
+  r = dirtflow("run " + graph +
+               " --set b.throw_every=10 --set source.frames=100000 --fail-fast --out " +
                dir_.string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.output, HasSubstr("aborted: --fail-fast: frame 1 failed in node 'b'"));
 }
 
 TEST_F(CliTest, SourceFailureIsARuntimeError) {
-  const Result r = dirtflow("run " + write("good.yaml", kGoodGraph) + " --set source.fail_after=5 --out " +
-                            dir_.string());
+  const Result r = dirtflow("run " + write("good.yaml", kGoodGraph) +
+                            " --set source.fail_after=5 --out " + dir_.string());
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_THAT(r.output, HasSubstr("source 'test_counter' failed after 5 frames: counter broke down"));
+  EXPECT_THAT(r.output,
+              HasSubstr("source 'test_counter' failed after 5 frames: counter broke down"));
 }
 
 TEST_F(CliTest, SigintStopsTakingFramesFinishesAndExitsNonZero) {
   const std::string graph = write("long.yaml", kGoodGraph);
   const std::string stats = (dir_ / "stats.json").string();
-  const std::string cmd = "DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR " DIRTFLOW_LOG_LEVEL=warn exec " +
-                          std::string(DIRTFLOW_EXE) + " run " + graph +
-                          " --set source.frames=100000000 --stats " + stats + " --out " +
-                          (dir_ / "run_out").string() +
-                          " > " + (dir_ / "log.txt").string() + " 2>&1";
+  const std::string cmd =
+      "DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR " DIRTFLOW_LOG_LEVEL=warn exec " +
+      std::string(DIRTFLOW_EXE) + " run " + graph + " --set source.frames=100000000 --stats " +
+      stats + " --out " + (dir_ / "run_out").string() + " > " + (dir_ / "log.txt").string() +
+      " 2>&1";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -278,11 +288,11 @@ TEST_F(CliTest, ASecondSigintWhileStoppingExitsAtOnce) {
   const std::string graph = write("long.yaml", kGoodGraph);
   const std::string stats = (dir_ / "stats.json").string();
   // b's finish() takes 60 s, like an output writer stuck on a slow disk.
-  const std::string cmd = "DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR " DIRTFLOW_LOG_LEVEL=warn exec " +
-                          std::string(DIRTFLOW_EXE) + " run " + graph +
-                          " --set source.frames=100000000 --set b.finish_sleep_ms=60000 --stats " +
-                          stats + " --out " + (dir_ / "run_out").string() + " > " +
-                          (dir_ / "log.txt").string() + " 2>&1";
+  const std::string cmd =
+      "DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR " DIRTFLOW_LOG_LEVEL=warn exec " +
+      std::string(DIRTFLOW_EXE) + " run " + graph +
+      " --set source.frames=100000000 --set b.finish_sleep_ms=60000 --stats " + stats + " --out " +
+      (dir_ / "run_out").string() + " > " + (dir_ / "log.txt").string() + " 2>&1";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -307,7 +317,8 @@ TEST_F(CliTest, ASecondSigintWhileStoppingExitsAtOnce) {
   }
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT);
-  EXPECT_THAT(read_text(dir_ / "log.txt"), HasSubstr("second signal; exiting now, outputs not written"));
+  EXPECT_THAT(read_text(dir_ / "log.txt"),
+              HasSubstr("second signal; exiting now, outputs not written"));
   EXPECT_FALSE(fs::exists(stats));
   EXPECT_EQ(names_in(dir_ / "run_out"), std::vector<std::string>{".dirtflow.lock"});
 }
@@ -318,13 +329,16 @@ TEST_F(CliTest, ABrokenLibraryInTheGraphsPluginPathIsNamedWithTheReason) {
   write("plugins/libdirtflow_text.so", std::string(200, 'x'));  // not a library at all
   const fs::path no_entry = dir_ / "plugins" / "libdirtflow_test_no_entry.so";
   fs::copy_file(fs::path(DIRTFLOW_TEST_PLUGIN_DIR) / "broken" / no_entry.filename(), no_entry);
-  const std::string graph = write("with_path.yaml", "plugin_path: [plugins]\n" + std::string(kGoodGraph));
+  const std::string graph =
+      write("with_path.yaml", "plugin_path: [plugins]\n" + std::string(kGoodGraph));
   const Result r = dirtflow("validate " + graph);
   EXPECT_EQ(r.exit_code, 0) << r.output;  // the graph needs neither library
-  EXPECT_THAT(r.output, HasSubstr("plugin not loaded: " + text.string() + ": cannot open plugin library: " +
-                                  text.string() + ": invalid ELF header"));
-  EXPECT_THAT(r.output, HasSubstr("plugin not loaded: " + no_entry.string() +
-                                  ": not a dirtflow plugin: it exports no 'dirtflow_plugin_descriptor'"));
+  EXPECT_THAT(r.output,
+              HasSubstr("plugin not loaded: " + text.string() +
+                        ": cannot open plugin library: " + text.string() + ": invalid ELF header"));
+  EXPECT_THAT(r.output,
+              HasSubstr("plugin not loaded: " + no_entry.string() +
+                        ": not a dirtflow plugin: it exports no 'dirtflow_plugin_descriptor'"));
 }
 
 TEST_F(CliTest, DescribeShowsParametersUnitsDefaultsAndSlots) {
@@ -334,7 +348,8 @@ TEST_F(CliTest, DescribeShowsParametersUnitsDefaultsAndSlots) {
   EXPECT_THAT(r.output, HasSubstr("slots depend on the parameters"));
   r = dirtflow("describe test_wrk");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.output, HasSubstr("unknown plugin 'test_wrk' (did you mean 'test_work'?); available:"));
+  EXPECT_THAT(r.output,
+              HasSubstr("unknown plugin 'test_wrk' (did you mean 'test_work'?); available:"));
 }
 
 TEST_F(CliTest, PluginsListsLibrariesAndNodeTypes) {
@@ -380,8 +395,7 @@ TEST_F(CliTest, CommandLineValuesAreCheckedLikeTheGraphFile) {
                           "--max-in-flight -1", "--max-frames 0", "--max-frames -1"}) {
     const Result r = dirtflow("run " + graph + out + " " + bad);
     EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.output;
-    EXPECT_THAT(r.output, HasSubstr(std::string(bad).substr(0, std::string(bad).find(' '))))
-        << bad;
+    EXPECT_THAT(r.output, HasSubstr(std::string(bad).substr(0, std::string(bad).find(' ')))) << bad;
   }
   const Result empty_out = dirtflow("run " + graph + " --out ''");
   EXPECT_EQ(empty_out.exit_code, 2);
@@ -394,13 +408,17 @@ TEST_F(CliTest, CommandLineValuesAreCheckedLikeTheGraphFile) {
   many.replace(many.find("threads: 2"), 10, "threads: 100000");
   const Result file = dirtflow("validate " + write("many.yaml", many));
   EXPECT_EQ(file.exit_code, 2);
-  EXPECT_THAT(file.output, HasSubstr("many.yaml:2:10: error: 'threads' must be an integer in [0, 256]"));
+  EXPECT_THAT(file.output,
+              HasSubstr("many.yaml:2:10: error: 'threads' must be an integer in [0, 256]"));
   // A good value still runs.
-  EXPECT_EQ(dirtflow("run " + graph + out + " --threads 2 --max-in-flight 3 --max-frames 5").exit_code, 0);
+  EXPECT_EQ(
+      dirtflow("run " + graph + out + " --threads 2 --max-in-flight 3 --max-frames 5").exit_code,
+      0);
 }
 
 TEST_F(CliTest, ABadLogLevelInTheEnvironmentIsNamed) {
-  const std::string cmd = "DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR " DIRTFLOW_LOG_LEVEL=bogus " +
+  const std::string cmd = "DIRTFLOW_PLUGIN_PATH=" DIRTFLOW_TEST_PLUGIN_DIR
+                          " DIRTFLOW_LOG_LEVEL=bogus " +
                           std::string(DIRTFLOW_EXE) + " plugins 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");
   std::string output;

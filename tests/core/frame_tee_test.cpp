@@ -16,8 +16,8 @@ namespace dirtflow {
 namespace {
 
 // Frame i: timestamp i / 10, every point (i, i, i); ends after `frames`, throws at `fail_at`.
-std::atomic<int> g_reads{0};       // next() calls over every instance
-std::atomic<int> g_instances{0};   // sources created
+std::atomic<int> g_reads{0};      // next() calls over every instance
+std::atomic<int> g_instances{0};  // sources created
 
 class CountingSource : public Source {
  public:
@@ -62,7 +62,9 @@ struct Fixture {
     source.name = "counting_source";
     source.kind = PluginKind::kSource;
     source.params = {ParamSpec::integer("frames", 20), ParamSpec::integer("fail_at", -1)};
-    source.create_source = [](const NodeContext& ctx) { return std::make_unique<CountingSource>(ctx); };
+    source.create_source = [](const NodeContext& ctx) {
+      return std::make_unique<CountingSource>(ctx);
+    };
     scribble.name = "scribble";
     scribble.stateful = true;
     scribble.create_node = [](const NodeContext&) { return std::make_unique<ScribbleNode>(); };
@@ -111,7 +113,8 @@ std::vector<Seen> run_through_tee(const GraphConfig& graph, std::size_t runs, Fr
       };
       GraphRunner runner(graphs[i], options);
       seen[i].stats = runner.run();
-      if (const auto* s = runner.context().scene.find(Slot<std::string>{"scene_name"})) seen[i].scene = *s;
+      if (const auto* s = runner.context().scene.find(Slot<std::string>{"scene_name"}))
+        seen[i].scene = *s;
       tee.release(i);
     });
   }

@@ -36,7 +36,9 @@ PluginSpec source_spec(std::string name, std::string extension, std::string inpu
   s.input_param = input_param;
   s.slots.writes = std::move(writes);
   if (!extension.empty())
-    s.accepts_input = [extension](const std::filesystem::path& p) { return p.extension() == extension; };
+    s.accepts_input = [extension](const std::filesystem::path& p) {
+      return p.extension() == extension;
+    };
   return s;
 }
 
@@ -144,7 +146,8 @@ class GraphTest : public ::testing::Test {
     return load_graph_string(text, "test.yaml", loader_, overrides);
   }
 
-  std::vector<Diagnostic> errors(const std::string& text, const std::vector<ParamOverride>& overrides = {}) {
+  std::vector<Diagnostic> errors(const std::string& text,
+                                 const std::vector<ParamOverride>& overrides = {}) {
     try {
       load(text, overrides);
     } catch (const ConfigError& e) {
@@ -167,7 +170,8 @@ std::string dump(const std::vector<Diagnostic>& diagnostics) {
 
 // Asserts that some diagnostic contains `text`, sits at line:col of test.yaml, and
 // prints as "test.yaml:line:col: error: ...".
-void expect_error(const std::vector<Diagnostic>& diagnostics, const std::string& text, int line, int column) {
+void expect_error(const std::vector<Diagnostic>& diagnostics, const std::string& text, int line,
+                  int column) {
   for (const auto& d : diagnostics) {
     if (d.message.find(text) == std::string::npos) continue;
     EXPECT_EQ(d.where.line, line) << d.str();
@@ -224,7 +228,8 @@ TEST(ParseOverride, RejectsMalformedArguments) {
     } catch (const ConfigError& e) {
       ASSERT_EQ(e.diagnostics().size(), 1u);
       EXPECT_THAT(e.diagnostics()[0].str(),
-                  ::testing::StartsWith(std::string("--set '") + bad + "': error: expected node.param=value"));
+                  ::testing::StartsWith(std::string("--set '") + bad +
+                                        "': error: expected node.param=value"));
     }
   }
 }
@@ -248,7 +253,8 @@ TEST_F(GraphTest, NestingDeeperThanTheLimitIsNamed) {
   // The root map, the source map and its params map, then lists inside lists.
   const std::string head = "source: {plugin: synthetic_scene, params: {width: ";
   auto nested = [&](int lists) {
-    return head + std::string(std::size_t(lists), '[') + std::string(std::size_t(lists), ']') + "}}\n";
+    return head + std::string(std::size_t(lists), '[') + std::string(std::size_t(lists), ']') +
+           "}}\n";
   };
   for (int lists : {kMaxGraphNesting, 100000}) {  // yaml-cpp alone said "bad file" past ~2000
     const auto d = errors(nested(lists));
@@ -378,11 +384,12 @@ nodes:
     plugin: ground_ransack
 )"));
   ASSERT_EQ(d.size(), 1u) << dump(d);
-  expect_error(d,
-               "node 'segment': unknown plugin 'ground_ransack' (did you mean 'ground_ransac'?); "
-               "available: bag_reader, empty_source, folder_reader, ground_ransac, map_writer, probe, "
-               "synthetic_scene, threshold",
-               4, 13);
+  expect_error(
+      d,
+      "node 'segment': unknown plugin 'ground_ransack' (did you mean 'ground_ransac'?); "
+      "available: bag_reader, empty_source, folder_reader, ground_ransac, map_writer, probe, "
+      "synthetic_scene, threshold",
+      4, 13);
 }
 
 TEST_F(GraphTest, PluginKindsAreChecked) {
@@ -393,7 +400,8 @@ nodes:
 )"));
   ASSERT_EQ(d.size(), 2u) << dump(d);
   expect_error(d, "source: plugin 'ground_ransac' is a stage, not a source", 1, 18);
-  expect_error(d, "node 'reader': plugin 'bag_reader' is a source; a graph has one, under 'source'", 3, 28);
+  expect_error(d, "node 'reader': plugin 'bag_reader' is a source; a graph has one, under 'source'",
+               3, 28);
 }
 
 // ---------------------------------------------------------------------------
@@ -410,7 +418,8 @@ nodes:
     params: {dirt_threshold: 1.5, kernel: 3}
 )"));
   ASSERT_EQ(d.size(), 1u) << dump(d);
-  expect_error(d, "node 'threshold': parameter 'dirt_threshold': 1.5 is above the maximum 1", 6, 30);
+  expect_error(d, "node 'threshold': parameter 'dirt_threshold': 1.5 is above the maximum 1", 6,
+               30);
 }
 
 TEST_F(GraphTest, NumbersNoTypeHoldsAreOutOfRangeNotMisspelt) {
@@ -423,13 +432,15 @@ nodes:
 )"));
   ASSERT_EQ(d.size(), 2u) << dump(d);
   expect_error(d, "parameter 'inlier_distance': '1e400' is out of range for a number", 5, 31);
-  expect_error(d, "parameter 'iterations': '99999999999999999999' is out of range for an integer (64 bits)",
-               5, 50);
+  expect_error(
+      d, "parameter 'iterations': '99999999999999999999' is out of range for an integer (64 bits)",
+      5, 50);
   const auto set = errors(yaml(R"(
 source: {plugin: synthetic_scene}
 nodes:
   - {name: segment, plugin: ground_ransac}
-)"), {parse_override("segment.inlier_distance=-1e400")});
+)"),
+                          {parse_override("segment.inlier_distance=-1e400")});
   ASSERT_EQ(set.size(), 1u) << dump(set);
   EXPECT_THAT(set[0].str(), HasSubstr("'-1e400' is out of range for a number"));
 }
@@ -447,8 +458,10 @@ nodes:
 )"));
   ASSERT_EQ(d.size(), 3u) << dump(d);
   expect_error(d, "node 'segment': parameter 'iterations': expected an integer, got '2.5'", 6, 19);
-  expect_error(d, "node 'segment': parameter 'inlier_distance': expected a number, got '0.1'", 7, 24);
-  expect_error(d, "node 'segment': parameter 'mode': expected one of {fast, exact}, got a list", 8, 13);
+  expect_error(d, "node 'segment': parameter 'inlier_distance': expected a number, got '0.1'", 7,
+               24);
+  expect_error(d, "node 'segment': parameter 'mode': expected one of {fast, exact}, got a list", 8,
+               13);
 }
 
 TEST_F(GraphTest, EnumChoiceChecked) {
@@ -472,9 +485,13 @@ nodes:
       colour: red
 )"));
   ASSERT_EQ(d.size(), 2u) << dump(d);
-  expect_error(d, "node 'segment': unknown parameter 'inlier_distnce' (did you mean 'inlier_distance'?)", 6, 7);
-  expect_error(d, "node 'segment': unknown parameter 'colour'; plugin 'ground_ransac' has: "
-                  "inlier_distance, iterations, mode", 7, 7);
+  expect_error(
+      d, "node 'segment': unknown parameter 'inlier_distnce' (did you mean 'inlier_distance'?)", 6,
+      7);
+  expect_error(d,
+               "node 'segment': unknown parameter 'colour'; plugin 'ground_ransac' has: "
+               "inlier_distance, iterations, mode",
+               7, 7);
 }
 
 TEST_F(GraphTest, MissingRequiredParam) {
@@ -501,8 +518,11 @@ nodes:
   - {name: lines, plugin: probe, after: [segmnt]}
 )"));
   ASSERT_EQ(d.size(), 1u) << dump(d);
-  expect_error(d, "node 'lines': 'after' names unknown node 'segmnt' (did you mean 'segment'?); nodes: "
-                  "source, segment", 4, 42);
+  expect_error(
+      d,
+      "node 'lines': 'after' names unknown node 'segmnt' (did you mean 'segment'?); nodes: "
+      "source, segment",
+      4, 42);
 }
 
 TEST_F(GraphTest, DuplicateNodeNames) {
@@ -576,8 +596,10 @@ nodes:
   - {name: writer, plugin: probe, params: {writes: [mask]}}
 )"));
   ASSERT_EQ(d.size(), 1u) << dump(d);
-  expect_error(d, "node 'reader' reads slot 'mask' (cv::Mat) but no upstream node writes it; "
-                  "'writer' writes it but runs after 'reader'", 3, 5);
+  expect_error(d,
+               "node 'reader' reads slot 'mask' (cv::Mat) but no upstream node writes it; "
+               "'writer' writes it but runs after 'reader'",
+               3, 5);
 }
 
 TEST_F(GraphTest, ParallelBranchesWritingTheSameSlot) {
@@ -588,7 +610,8 @@ nodes:
   - {name: right, plugin: probe, after: source, params: {writes: [mask]}}
 )"));
   ASSERT_EQ(d.size(), 1u) << dump(d);
-  expect_error(d, "nodes 'left' and 'right' both write slot 'mask' and may run at the same time", 4, 5);
+  expect_error(d, "nodes 'left' and 'right' both write slot 'mask' and may run at the same time", 4,
+               5);
 }
 
 TEST_F(GraphTest, ParallelWriteAndRead) {
@@ -600,7 +623,8 @@ nodes:
   - {name: right, plugin: probe, after: first, params: {reads: [mask]}}
 )"));
   ASSERT_EQ(d.size(), 1u) << dump(d);
-  expect_error(d, "node 'left' writes slot 'mask' while node 'right' may read it at the same time", 5, 5);
+  expect_error(d, "node 'left' writes slot 'mask' while node 'right' may read it at the same time",
+               5, 5);
 }
 
 TEST_F(GraphTest, SlotTypeMismatch) {
@@ -611,7 +635,9 @@ nodes:
   - {name: second, plugin: probe, params: {reads: ["mask:std::vector<int>"]}}
 )"));
   ASSERT_EQ(d.size(), 1u) << dump(d);
-  expect_error(d, "node 'second' reads slot 'mask' as std::vector<int> but 'first' writes it as cv::Mat", 4, 5);
+  expect_error(
+      d, "node 'second' reads slot 'mask' as std::vector<int> but 'first' writes it as cv::Mat", 4,
+      5);
 }
 
 TEST_F(GraphTest, TwoNodesWritingOneOutputFile) {
@@ -625,17 +651,22 @@ sinks:
   - {name: fourth, plugin: file_writer, params: {file: other.txt}}
 )"));
   ASSERT_EQ(d.size(), 2u) << dump(d);
-  expect_error(d, "sink 'third' and sink 'first' (line 3) both write 'out.txt/' into the output "
-                  "folder; give one of them another folder name", 5, 5);
-  expect_error(d, "sink 'fourth' and sink 'second' (line 4) both write 'other.txt' into the output "
-                  "folder; give one of them another file name", 6, 5);
+  expect_error(d,
+               "sink 'third' and sink 'first' (line 3) both write 'out.txt/' into the output "
+               "folder; give one of them another folder name",
+               5, 5);
+  expect_error(d,
+               "sink 'fourth' and sink 'second' (line 4) both write 'other.txt' into the output "
+               "folder; give one of them another file name",
+               6, 5);
   // The names follow the parameters, --set included.
   EXPECT_NO_THROW(load(yaml(R"(
 source: {plugin: synthetic_scene}
 sinks:
   - {name: first, plugin: file_writer}
   - {name: second, plugin: file_writer}
-)"), {parse_override("second.file=second.txt")}));
+)"),
+                       {parse_override("second.file=second.txt")}));
 }
 
 TEST_F(GraphTest, ReadsOfSourceSlotsAreSatisfied) {
@@ -668,7 +699,8 @@ nodes:
   expect_error(d, "source: parameter 'width': 0 is below the minimum 1", 3, 51);
   expect_error(d, "node 'segment': unknown plugin 'ground_ransack'", 5, 29);
   expect_error(d, "node 'threshold': parameter 'dirt_threshold': 2 is above the maximum 1", 6, 93);
-  expect_error(d, "node 'threshold': 'after' names unknown node 'segmnt' (did you mean 'segment'?)", 6, 49);
+  expect_error(d, "node 'threshold': 'after' names unknown node 'segmnt' (did you mean 'segment'?)",
+               6, 49);
   // Diagnostics come pass by pass.
   EXPECT_THAT(d[0].message, HasSubstr("unknown key"));
   EXPECT_THAT(d[5].message, HasSubstr("'after'"));
@@ -682,11 +714,12 @@ nodes:
 )"));
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "test.yaml:1:1: error: unknown key 'thread' in graph (did you mean 'threads'?)\n"
-              "test.yaml:4:29: error: node 'segment': unknown plugin 'ground_ransack' (did you mean "
-              "'ground_ransac'?); available: bag_reader, empty_source, folder_reader, ground_ransac, "
-              "map_writer, probe, synthetic_scene, threshold");
+    EXPECT_EQ(
+        std::string(e.what()),
+        "test.yaml:1:1: error: unknown key 'thread' in graph (did you mean 'threads'?)\n"
+        "test.yaml:4:29: error: node 'segment': unknown plugin 'ground_ransack' (did you mean "
+        "'ground_ransac'?); available: bag_reader, empty_source, folder_reader, ground_ransac, "
+        "map_writer, probe, synthetic_scene, threshold");
   }
 }
 
@@ -702,23 +735,24 @@ nodes:
 )";
 
 TEST_F(GraphTest, OverrideChangesValue) {
-  const GraphConfig g = load(yaml(kChain), {parse_override("segment.inlier_distance=0.2"),
-                                            parse_override("segment.iterations=7"),
-                                            parse_override("source.width=320"),
-                                            parse_override("lines.writes=[a, \"b:int\"]")});
+  const GraphConfig g =
+      load(yaml(kChain),
+           {parse_override("segment.inlier_distance=0.2"), parse_override("segment.iterations=7"),
+            parse_override("source.width=320"), parse_override("lines.writes=[a, \"b:int\"]")});
   EXPECT_DOUBLE_EQ(node(g, "segment").params.get_double("inlier_distance"), 0.2);
   EXPECT_EQ(node(g, "segment").params.get_int("iterations"), 7);
   EXPECT_EQ(g.source.params.get_int("width"), 320);
-  EXPECT_EQ(node(g, "lines").params.get_strings("writes"), (std::vector<std::string>{"a", "b:int"}));
+  EXPECT_EQ(node(g, "lines").params.get_strings("writes"),
+            (std::vector<std::string>{"a", "b:int"}));
   ASSERT_EQ(node(g, "lines").slots.writes.size(), 2u);
   EXPECT_EQ(node(g, "lines").slots.writes[1].type, "int");
 }
 
 TEST_F(GraphTest, OverrideErrors) {
-  const auto d = errors(yaml(kChain), {parse_override("segmnt.iterations=3"),
-                                       parse_override("segment.iteratons=3"),
-                                       parse_override("segment.inlier_distance=5"),
-                                       parse_override("segment.iterations=many")});
+  const auto d = errors(
+      yaml(kChain),
+      {parse_override("segmnt.iterations=3"), parse_override("segment.iteratons=3"),
+       parse_override("segment.inlier_distance=5"), parse_override("segment.iterations=many")});
   ASSERT_EQ(d.size(), 4u) << dump(d);
   EXPECT_EQ(d[0].str(),
             "--set 'segmnt.iterations=3': error: unknown node 'segmnt' (did you mean 'segment'?); "
@@ -726,9 +760,10 @@ TEST_F(GraphTest, OverrideErrors) {
   EXPECT_EQ(d[1].str(),
             "--set 'segment.iteratons=3': error: node 'segment': unknown parameter 'iteratons' "
             "(did you mean 'iterations'?)");
-  EXPECT_EQ(d[2].str(),
-            "--set 'segment.inlier_distance=5': error: node 'segment': parameter 'inlier_distance': "
-            "5 is above the maximum 1");
+  EXPECT_EQ(
+      d[2].str(),
+      "--set 'segment.inlier_distance=5': error: node 'segment': parameter 'inlier_distance': "
+      "5 is above the maximum 1");
   EXPECT_EQ(d[3].str(),
             "--set 'segment.iterations=many': error: node 'segment': parameter 'iterations': "
             "expected an integer, got 'many'");
@@ -829,7 +864,8 @@ sinks:
   EXPECT_EQ(g.threads, 3);
   EXPECT_EQ(g.max_in_flight, 6);
   // Topological, otherwise file order.
-  EXPECT_EQ(order(g), (std::vector<std::string>{"segment", "hough", "saliency", "threshold", "writer"}));
+  EXPECT_EQ(order(g),
+            (std::vector<std::string>{"segment", "hough", "saliency", "threshold", "writer"}));
   EXPECT_EQ(node(g, "threshold").after, (std::vector<std::string>{"saliency", "hough"}));
   EXPECT_EQ(node(g, "writer").after, std::vector<std::string>{"threshold"});
 
@@ -868,7 +904,8 @@ nodes:
 // ---------------------------------------------------------------------------
 
 TEST_F(GraphTest, FileWithPluginPath) {
-  const auto dir = std::filesystem::temp_directory_path() / ("dirtflow_graph_test_" + std::to_string(::getpid()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("dirtflow_graph_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir / "plugins");
   const auto file = dir / "chain.yaml";
   {
@@ -916,7 +953,8 @@ TEST_F(GraphTest, OnlyARegularGraphFileOfASensibleSizeIsRead) {
     return "accepted";
   };
   EXPECT_THAT(message("/dev/zero"), HasSubstr("/dev/zero: error: is not a regular file"));
-  const auto dir = std::filesystem::temp_directory_path() / ("graph_file_test_" + std::to_string(getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("graph_file_test_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir / "folder.yaml");
   EXPECT_THAT(message(dir / "folder.yaml"), HasSubstr("folder.yaml: error: is a folder"));
   ASSERT_EQ(::mkfifo((dir / "fifo.yaml").c_str(), 0600), 0);
@@ -926,7 +964,8 @@ TEST_F(GraphTest, OnlyARegularGraphFileOfASensibleSizeIsRead) {
     const std::string line = "# " + std::string(1000, 'x') + "\n";
     for (int i = 0; i < 5000; ++i) big << line;  // 5 MB of comments
   }
-  EXPECT_THAT(message(dir / "big.yaml"), HasSubstr("big.yaml: error: the graph file is 5015000 bytes; more than 4194304"));
+  EXPECT_THAT(message(dir / "big.yaml"),
+              HasSubstr("big.yaml: error: the graph file is 5015000 bytes; more than 4194304"));
   std::filesystem::remove_all(dir);
 }
 
@@ -967,15 +1006,15 @@ TEST_F(GraphTest, ReplaceSourceForInputErrors) {
     replace_source_for_input(g, registry_, "/data/x.empty");
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("node 'segment' reads slot 'image' (cv::Mat) but no upstream node "
-                                    "writes it (with source 'empty_source' chosen for --input)"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("node 'segment' reads slot 'image' (cv::Mat) but no upstream node "
+                          "writes it (with source 'empty_source' chosen for --input)"));
   }
   EXPECT_EQ(g.source.plugin, "synthetic_scene");
 }
 
 }  // namespace
 }  // namespace dirtflow
-
 
 namespace dirtflow {
 namespace {
@@ -998,8 +1037,9 @@ TEST_F(GraphTest, ReplaceSourceForInputKeepsSourceOverrides) {
     replace_source_for_input(h, registry_, "/data/office.seq", lost);
     ADD_FAILURE() << "source.width dropped silently";
   } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("--set 'source.width=320': error: source plugin 'folder_reader' "
-                                    "(chosen for --input '/data/office.seq') has no parameter 'width'"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("--set 'source.width=320': error: source plugin 'folder_reader' "
+                          "(chosen for --input '/data/office.seq') has no parameter 'width'"));
     EXPECT_THAT(e.what(), HasSubstr("parameters: path, scale"));
   }
   EXPECT_EQ(h.source.plugin, "synthetic_scene");  // unchanged
@@ -1010,7 +1050,9 @@ TEST_F(GraphTest, ReplaceSourceForInputKeepsSourceOverrides) {
     replace_source_for_input(k, registry_, "/data/office.seq", bad);
     ADD_FAILURE() << "bad value accepted";
   } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("--set 'source.scale=big': error: source 'folder_reader': parameter 'scale'"));
+    EXPECT_THAT(
+        e.what(),
+        HasSubstr("--set 'source.scale=big': error: source 'folder_reader': parameter 'scale'"));
   }
 }
 
@@ -1250,16 +1292,17 @@ TEST_F(GraphTest, GraphEditReportsASetLikeTheReader) {
   ASSERT_EQ(edited.size(), 4u) << dump(edited);
   ASSERT_EQ(read.size(), edited.size()) << dump(read) << dump(edited);
   for (std::size_t i = 0; i < read.size(); ++i) EXPECT_EQ(edited[i].str(), read[i].str());
-  EXPECT_EQ(edited[2].str(),
-            "--set 'segment.inlier_distance=5': error: node 'segment': parameter 'inlier_distance': "
-            "5 is above the maximum 1");
+  EXPECT_EQ(
+      edited[2].str(),
+      "--set 'segment.inlier_distance=5': error: node 'segment': parameter 'inlier_distance': "
+      "5 is above the maximum 1");
 }
 
 // An edit changes what it names and nothing else: every other value of every node stays.
 TEST_F(GraphTest, GraphEditKeepsEveryOtherParameter) {
-  const GraphConfig before = load(yaml(kChain), {parse_override("segment.iterations=7"),
-                                                 parse_override("segment.mode=exact"),
-                                                 parse_override("source.width=320")});
+  const GraphConfig before = load(
+      yaml(kChain), {parse_override("segment.iterations=7"), parse_override("segment.mode=exact"),
+                     parse_override("source.width=320")});
   GraphEdit edit(before, registry_);
   edit.set_param("segment", "inlier_distance", "0.3", {"test", 0, 0});
   const GraphConfig after = edit.finish();

@@ -38,8 +38,9 @@ TEST(PluginLoader, LoadsAPluginAndItsNodeTypes) {
 TEST(PluginLoader, RefusesAMissingFile) {
   Registry registry;
   PluginLoader loader(registry);
-  EXPECT_THAT(load_error(loader, "/nonexistent/libdirtflow_x.so"),
-              AllOf(HasSubstr("/nonexistent/libdirtflow_x.so"), HasSubstr("no such plugin library")));
+  EXPECT_THAT(
+      load_error(loader, "/nonexistent/libdirtflow_x.so"),
+      AllOf(HasSubstr("/nonexistent/libdirtflow_x.so"), HasSubstr("no such plugin library")));
 }
 
 TEST(PluginLoader, RefusesALibraryWithoutEntryPoint) {

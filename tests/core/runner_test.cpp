@@ -29,7 +29,9 @@ class RunnerTest : public ::testing::Test {
   PluginLoader loader_{registry_};
 };
 
-std::vector<std::string> reads(std::initializer_list<const char*> r) { return {r.begin(), r.end()}; }
+std::vector<std::string> reads(std::initializer_list<const char*> r) {
+  return {r.begin(), r.end()};
+}
 
 TEST_F(RunnerTest, PipelinedFanOutJoinKeepsOrderAndAccountsForEveryFrame) {
   constexpr int kFrames = 1200;
@@ -37,9 +39,12 @@ TEST_F(RunnerTest, PipelinedFanOutJoinKeepsOrderAndAccountsForEveryFrame) {
   const GraphConfig graph =
       GraphBuilder(registry_)
           .source("test_counter", {{"frames", std::int64_t(kFrames)}})
-          .node("a", "test_work", {{"writes", std::string("a")}, {"max_sleep_us", std::int64_t(300)}}, {"source"})
+          .node("a", "test_work",
+                {{"writes", std::string("a")}, {"max_sleep_us", std::int64_t(300)}}, {"source"})
           .node("b", "test_work",
-                {{"reads", reads({"a"})}, {"writes", std::string("b")}, {"max_sleep_us", std::int64_t(400)}},
+                {{"reads", reads({"a"})},
+                 {"writes", std::string("b")},
+                 {"max_sleep_us", std::int64_t(400)}},
                 {"a"})
           .node("c", "test_work",
                 {{"reads", reads({"a"})},
@@ -55,7 +60,7 @@ TEST_F(RunnerTest, PipelinedFanOutJoinKeepsOrderAndAccountsForEveryFrame) {
   const RunStats stats = runner.run();
 
   // Failures on index % 50 == 1, skips on index % 40 == 2 (never the same frame).
-  const std::uint64_t expected_failed = (kFrames - 1) / 50 + 1;  // 1, 51, ..., 1151
+  const std::uint64_t expected_failed = (kFrames - 1) / 50 + 1;   // 1, 51, ..., 1151
   const std::uint64_t expected_skipped = (kFrames - 2) / 40 + 1;  // 2, 42, ..., 1162
   EXPECT_EQ(stats.frames_in, std::uint64_t(kFrames));
   EXPECT_EQ(stats.frames_failed, expected_failed);
@@ -101,13 +106,14 @@ TEST_F(RunnerTest, PipelinedFanOutJoinKeepsOrderAndAccountsForEveryFrame) {
 }
 
 TEST_F(RunnerTest, SingleThreadRunsTheSameGraph) {
-  const GraphConfig graph = GraphBuilder(registry_)
-                                .source("test_counter", {{"frames", std::int64_t(200)}})
-                                .node("a", "test_work", {{"max_sleep_us", std::int64_t(0)}}, {"source"})
-                                .node("order", "test_order", {{"max_sleep_us", std::int64_t(0)}}, {"a"})
-                                .threads(1)
-                                .max_in_flight(4)
-                                .build();
+  const GraphConfig graph =
+      GraphBuilder(registry_)
+          .source("test_counter", {{"frames", std::int64_t(200)}})
+          .node("a", "test_work", {{"max_sleep_us", std::int64_t(0)}}, {"source"})
+          .node("order", "test_order", {{"max_sleep_us", std::int64_t(0)}}, {"a"})
+          .threads(1)
+          .max_in_flight(4)
+          .build();
   GraphRunner runner(graph, {});
   const RunStats stats = runner.run();
   EXPECT_EQ(stats.frames_done, 200u);
@@ -118,7 +124,8 @@ TEST_F(RunnerTest, FailFastStopsTakingFrames) {
   const GraphConfig graph =
       GraphBuilder(registry_)
           .source("test_counter", {{"frames", std::int64_t(5000)}})
-          .node("a", "test_work", {{"throw_every", std::int64_t(100)}, {"max_sleep_us", std::int64_t(100)}},
+          .node("a", "test_work",
+                {{"throw_every", std::int64_t(100)}, {"max_sleep_us", std::int64_t(100)}},
                 {"source"})
           .threads(4)
           .max_in_flight(4)
@@ -134,12 +141,12 @@ TEST_F(RunnerTest, FailFastStopsTakingFrames) {
 }
 
 TEST_F(RunnerTest, SourceFailureEndsTheRunWithAnErrorAndKeepsTheAccounting) {
-  const GraphConfig graph = GraphBuilder(registry_)
-                                .source("test_counter", {{"frames", std::int64_t(100)},
-                                                         {"fail_after", std::int64_t(30)}})
-                                .node("order", "test_order", {}, {"source"})
-                                .threads(2)
-                                .build();
+  const GraphConfig graph =
+      GraphBuilder(registry_)
+          .source("test_counter", {{"frames", std::int64_t(100)}, {"fail_after", std::int64_t(30)}})
+          .node("order", "test_order", {}, {"source"})
+          .threads(2)
+          .build();
   GraphRunner runner(graph, {});
   const RunStats stats = runner.run();
   EXPECT_EQ(stats.frames_in, 30u);
@@ -152,12 +159,12 @@ TEST_F(RunnerTest, SourceFailureEndsTheRunWithAnErrorAndKeepsTheAccounting) {
 // A source that fails before its first frame leaves nothing to write: no node's finish() runs,
 // so the writers cannot replace an earlier run's outputs with empty ones.
 TEST_F(RunnerTest, SourceFailingBeforeTheFirstFrameWritesNothing) {
-  const GraphConfig graph = GraphBuilder(registry_)
-                                .source("test_counter", {{"frames", std::int64_t(100)},
-                                                         {"fail_after", std::int64_t(0)}})
-                                .node("order", "test_order", {}, {"source"})
-                                .threads(2)
-                                .build();
+  const GraphConfig graph =
+      GraphBuilder(registry_)
+          .source("test_counter", {{"frames", std::int64_t(100)}, {"fail_after", std::int64_t(0)}})
+          .node("order", "test_order", {}, {"source"})
+          .threads(2)
+          .build();
   GraphRunner runner(graph, {});
   const RunStats stats = runner.run();
   EXPECT_EQ(stats.frames_in, 0u);
@@ -170,12 +177,13 @@ TEST_F(RunnerTest, SourceFailingBeforeTheFirstFrameWritesNothing) {
 }
 
 TEST_F(RunnerTest, StopRequestFromAnotherThreadDrainsTheGraph) {
-  const GraphConfig graph = GraphBuilder(registry_)
-                                .source("test_counter", {{"frames", std::int64_t(1000000)}})
-                                .node("a", "test_work", {{"max_sleep_us", std::int64_t(200)}}, {"source"})
-                                .node("order", "test_order", {}, {"a"})
-                                .threads(4)
-                                .build();
+  const GraphConfig graph =
+      GraphBuilder(registry_)
+          .source("test_counter", {{"frames", std::int64_t(1000000)}})
+          .node("a", "test_work", {{"max_sleep_us", std::int64_t(200)}}, {"source"})
+          .node("order", "test_order", {}, {"a"})
+          .threads(4)
+          .build();
   GraphRunner runner(graph, {});
   std::thread stopper([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -190,10 +198,11 @@ TEST_F(RunnerTest, StopRequestFromAnotherThreadDrainsTheGraph) {
 }
 
 TEST_F(RunnerTest, MaxFramesAndProgressCallback) {
-  const GraphConfig graph = GraphBuilder(registry_)
-                                .source("test_counter", {{"frames", std::int64_t(100)}})
-                                .node("a", "test_work", {{"max_sleep_us", std::int64_t(0)}}, {"source"})
-                                .build();
+  const GraphConfig graph =
+      GraphBuilder(registry_)
+          .source("test_counter", {{"frames", std::int64_t(100)}})
+          .node("a", "test_work", {{"max_sleep_us", std::int64_t(0)}}, {"source"})
+          .build();
   RunOptions options;
   options.max_frames = 25;
   std::uint64_t calls = 0, last = 0;
@@ -210,11 +219,12 @@ TEST_F(RunnerTest, MaxFramesAndProgressCallback) {
 }
 
 TEST_F(RunnerTest, AThrowingFrameCallbackDoesNotWedgeTheGraph) {
-  const GraphConfig graph = GraphBuilder(registry_)
-                                .source("test_counter", {{"frames", std::int64_t(50)}})
-                                .node("a", "test_work", {{"max_sleep_us", std::int64_t(0)}}, {"source"})
-                                .threads(2)
-                                .build();
+  const GraphConfig graph =
+      GraphBuilder(registry_)
+          .source("test_counter", {{"frames", std::int64_t(50)}})
+          .node("a", "test_work", {{"max_sleep_us", std::int64_t(0)}}, {"source"})
+          .threads(2)
+          .build();
   RunOptions options;
   options.on_frame = [](const Frame& f) {
     if (f.index == 3) throw std::runtime_error("callback broke");
@@ -239,12 +249,13 @@ namespace {
 // runner changes for its run (OpenCV's thread pool off) must survive runners that start and end
 // at any time, and come back when the last one ends.
 TEST_F(RunnerTest, RunnersSideBySideRestoreOpenCvsThreadsWhenTheLastEnds) {
-  const GraphConfig graph = GraphBuilder(registry_)
-                                .source("test_counter", {{"frames", std::int64_t(20)}})
-                                .node("a", "test_work", {{"max_sleep_us", std::int64_t(200)}}, {"source"})
-                                .threads(1)
-                                .max_in_flight(2)
-                                .build();
+  const GraphConfig graph =
+      GraphBuilder(registry_)
+          .source("test_counter", {{"frames", std::int64_t(20)}})
+          .node("a", "test_work", {{"max_sleep_us", std::int64_t(200)}}, {"source"})
+          .threads(1)
+          .max_in_flight(2)
+          .build();
   cv::setNumThreads(3);
   std::atomic<int> frames{0};
   auto worker = [&] {

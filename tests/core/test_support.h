@@ -23,7 +23,8 @@ class GraphBuilder {
  public:
   explicit GraphBuilder(const Registry& registry) : registry_(registry) { graph_.name = "test"; }
 
-  GraphBuilder& source(const std::string& plugin, std::initializer_list<std::pair<const char*, ParamValue>> params = {}) {
+  GraphBuilder& source(const std::string& plugin,
+                       std::initializer_list<std::pair<const char*, ParamValue>> params = {}) {
     graph_.source = make(kSourceNodeName, plugin, params, {});
     return *this;
   }
@@ -33,8 +34,14 @@ class GraphBuilder {
     graph_.nodes.push_back(make(name, plugin, params, std::move(after)));
     return *this;
   }
-  GraphBuilder& threads(int n) { graph_.threads = n; return *this; }
-  GraphBuilder& max_in_flight(int n) { graph_.max_in_flight = n; return *this; }
+  GraphBuilder& threads(int n) {
+    graph_.threads = n;
+    return *this;
+  }
+  GraphBuilder& max_in_flight(int n) {
+    graph_.max_in_flight = n;
+    return *this;
+  }
   GraphConfig build() const { return graph_; }
 
  private:

@@ -30,8 +30,8 @@ inline const std::filesystem::path& temp_dir() {
   struct Dir {
     std::filesystem::path path;
     Dir() {
-      path = std::filesystem::temp_directory_path() /
-             ("dirtflow_fuzz_" + std::to_string(::getpid()));
+      path =
+          std::filesystem::temp_directory_path() / ("dirtflow_fuzz_" + std::to_string(::getpid()));
       std::filesystem::create_directories(path);
     }
     ~Dir() {

@@ -40,7 +40,9 @@ PluginSpec source(std::string name, std::string extension, std::string input_par
   s.create_source = no_source;
   s.input_param = input_param;
   s.slots.writes = {{"image", "cv::Mat"}, {"points", "cv::Mat"}};
-  s.accepts_input = [extension](const std::filesystem::path& p) { return p.extension() == extension; };
+  s.accepts_input = [extension](const std::filesystem::path& p) {
+    return p.extension() == extension;
+  };
   return s;
 }
 
@@ -84,8 +86,8 @@ void register_plugins(Registry& registry) {
     s.create_node = no_node;
     s.stateful = true;
     s.params = {ParamSpec::real("dirt_threshold", 0.5).range(0.0, 1.0),
-                ParamSpec::required("kernel", ParamType::kInt),
-                ParamSpec::real("low", 0.1), ParamSpec::real("high", 0.9)};
+                ParamSpec::required("kernel", ParamType::kInt), ParamSpec::real("low", 0.1),
+                ParamSpec::real("high", 0.9)};
     s.check = [](const Params& p) -> std::string {
       return p.get_double("low") < p.get_double("high") ? "" : "low must be below high";
     };
@@ -132,7 +134,9 @@ void register_plugins(Registry& registry) {
     s.create_node = no_node;
     s.params = {ParamSpec::string("folder", "debug"), ParamSpec::integer("every", 1).at_least(1),
                 ParamSpec::strings("evidence", {})};
-    s.output_files = [](const Params& p) { return std::vector<std::string>{p.get_string("folder") + "/"}; };
+    s.output_files = [](const Params& p) {
+      return std::vector<std::string>{p.get_string("folder") + "/"};
+    };
     registry.add(std::move(s));
   }
 }

@@ -8,8 +8,8 @@
 #include "io/input_error.h"
 #include "io/labels.h"
 
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <string_view>
 

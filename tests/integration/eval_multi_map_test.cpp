@@ -25,7 +25,8 @@ TEST(EvalMultiThresholdMap, SameCountsAsTheGraphsOwnThresholdAndMap) {
   Registry registry;
   PluginLoader loader(registry);
   loader.load_directory(DIRTFLOW_PLUGIN_DIR);
-  const fs::path out = fs::temp_directory_path() / ("dirtflow_eval_multi_" + std::to_string(::getpid()));
+  const fs::path out =
+      fs::temp_directory_path() / ("dirtflow_eval_multi_" + std::to_string(::getpid()));
   fs::remove_all(out);
   for (const char* name : {"default", "ipa2013"}) {
     SCOPED_TRACE(name);
@@ -47,7 +48,8 @@ TEST(EvalMultiThresholdMap, SameCountsAsTheGraphsOwnThresholdAndMap) {
     const std::string cmd = std::string("'") + DIRTFLOW_EXE + "' eval --graph '" + file.string() +
                             "' --synthetic --floors office --groups paper2 --seeds 1 --frames 8 "
                             "--thresholds 0.15,0.3 --no-plots --no-pictures --out '" +
-                            (out / "eval").string() + "' > '" + (out / "log.txt").string() + "' 2>&1";
+                            (out / "eval").string() + "' > '" + (out / "log.txt").string() +
+                            "' 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     const fs::path dir = out / "eval" / name / "office-paper2";
     const auto names = stages::map_text_names("office-paper2", 0.15);
@@ -65,7 +67,8 @@ TEST(EvalMultiThresholdMap, SameCountsAsTheGraphsOwnThresholdAndMap) {
     EXPECT_GT(cv::countNonZero(obs), 0);
     EXPECT_GT(cv::countNonZero(det), 0) << "nothing detected: the comparison would be empty";
     // The higher T_d maps no more than the graph's.
-    const cv::Mat det30 = stages::read_map_text(dir / stages::map_text_names("office-paper2", 0.3).detections);
+    const cv::Mat det30 =
+        stages::read_map_text(dir / stages::map_text_names("office-paper2", 0.3).detections);
     EXPECT_LE(cv::sum(det30)[0], cv::sum(det)[0]);
   }
   fs::remove_all(out);

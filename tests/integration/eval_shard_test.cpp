@@ -56,8 +56,9 @@ TEST(EvalShardCommand, ThreeShardsMergedEqualOneRunAndBadMergesAreRefused) {
   ASSERT_EQ(run(kStudy + " --separate-reads --out '" + one.string() + "'", dir / "one.log"), 0)
       << read(dir / "one.log");
   // 4 variants x 4 scenes x 4 frames, each frame read by every variant.
-  EXPECT_THAT(read(dir / "one.log"),
-              HasSubstr("every run reads its scene)\nframes read from the sources: 64 for 64 frame runs"));
+  EXPECT_THAT(
+      read(dir / "one.log"),
+      HasSubstr("every run reads its scene)\nframes read from the sources: 64 for 64 frame runs"));
   for (int k = 1; k <= 3; ++k) {
     const fs::path log = dir / ("shard" + std::to_string(k) + ".log");
     ASSERT_EQ(
@@ -68,9 +69,10 @@ TEST(EvalShardCommand, ThreeShardsMergedEqualOneRunAndBadMergesAreRefused) {
     EXPECT_TRUE(fs::exists(shard(dir, k) / "eval_shard.json"));
     // 16 tasks, scene-major: shard 1 holds scene 1's 4 variants and scene 2's first, which
     // read each scene once.
-    if (k == 1)
+    if (k == 1) {
       EXPECT_THAT(read(log), HasSubstr("a scene's variants share its read)\nframes read from the "
                                        "sources: 8 for 20 frame runs"));
+    }
     // A shard writes only its partial results (and its scenes' map files).
     EXPECT_FALSE(fs::exists(shard(dir, k) / "summary.md"));
   }
@@ -163,14 +165,15 @@ TEST(EvalShardCommand, AShardWithAnUncountedSceneFailsAndHasNoResult) {
   fs::create_directories(out);
   std::ofstream(out / "eval_shard.json") << "an earlier attempt's result";
   const fs::path bag = dir / "kitchen-paper2.bag";
-  const int rc = run("eval --input '" + bag.string() + "' --shard 1/1 --no-plots --out '" +
-                         out.string() + "'",
-                     dir / "shard.log");
+  const int rc =
+      run("eval --input '" + bag.string() + "' --shard 1/1 --no-plots --out '" + out.string() + "'",
+          dir / "shard.log");
   const std::string log = read(dir / "shard.log");
   EXPECT_EQ(rc, 1) << log;
   EXPECT_THAT(log, HasSubstr("dirtflow eval: shard 1/1 failed: 1 scene run(s) not counted, so it "
                              "has no eval_shard.json (run it again once the cause is fixed):\n"
-                             "  default kitchen-paper2: " + bag.string() + " does not exist"));
+                             "  default kitchen-paper2: " +
+                             bag.string() + " does not exist"));
   EXPECT_FALSE(fs::exists(out / "eval_shard.json"));
   ASSERT_TRUE(fs::exists(out / "eval_shard.incomplete.json"));
 
@@ -182,8 +185,8 @@ TEST(EvalShardCommand, AShardWithAnUncountedSceneFailsAndHasNoResult) {
   EXPECT_THAT(merge_log,
               HasSubstr((out / "eval_shard.incomplete.json").string() +
                         ": shard 1/1 ran but did not count every scene; run it again once the "
-                        "cause is fixed:\n    default kitchen-paper2: " + bag.string() +
-                        " does not exist"));
+                        "cause is fixed:\n    default kitchen-paper2: " +
+                        bag.string() + " does not exist"));
   EXPECT_FALSE(fs::exists(dir / "merged" / "summary.md"));
   if (!::testing::Test::HasFailure()) fs::remove_all(dir);
 }

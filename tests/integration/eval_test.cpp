@@ -3,8 +3,8 @@
 // >= 0.5; items found >= 80 %), and bad input reported per scene (missing scene, labels outside
 // the grid, a scene whose every frame is skipped) with the rest still evaluated.
 //
-// Built twice: eval_command_test (default label, a small set) and eval_command_large_test (label `eval`,
-// more floors, groups and frames; define DIRTFLOW_EVAL_LARGE).
+// Built twice: eval_command_test (default label, a small set) and eval_command_large_test (label
+// `eval`, more floors, groups and frames; define DIRTFLOW_EVAL_LARGE).
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -24,7 +24,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("dirtflow_eval_" + name + "_" + std::to_string(::getpid()));
+  const fs::path p =
+      fs::temp_directory_path() / ("dirtflow_eval_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -53,8 +54,9 @@ const nlohmann::json& group(const nlohmann::json& graph, const std::string& kind
 
 TEST(EvalCommand, DefaultGraphOnSyntheticScenes) {
 #ifdef DIRTFLOW_EVAL_LARGE
-  const std::string scenes = "--floors carpet,corridor,kitchen,linoleum,office "
-                             "--groups paper1,fuzz,food,stones,clean --frames 60";
+  const std::string scenes =
+      "--floors carpet,corridor,kitchen,linoleum,office "
+      "--groups paper1,fuzz,food,stones,clean --frames 60";
 #else
   const std::string scenes = "--floors office,kitchen --groups paper2,leaves --frames 30";
 #endif
@@ -73,8 +75,8 @@ TEST(EvalCommand, DefaultGraphOnSyntheticScenes) {
   std::cout << "default.yaml on " << all["scenes"] << " synthetic scenes, " << all["frames"]
             << " frames, T_d 0.15, T_c " << op["cell_threshold"] << " %: IPA recall " << recall
             << ", precision " << precision << "; items found " << obj["found"] << "/"
-            << obj["items"] << " (" << found << "), false alarms/m^2 "
-            << obj["false_alarms_per_m2"] << "\n";
+            << obj["items"] << " (" << found << "), false alarms/m^2 " << obj["false_alarms_per_m2"]
+            << "\n";
   // Issue 6's targets: recall >= 0.85, precision >= 0.5, items found >= 80 %.
   EXPECT_GE(recall, 0.85);
   EXPECT_GE(precision, 0.5);
@@ -125,11 +127,10 @@ TEST(EvalCommand, BadScenesAreReportedAndTheRestEvaluated) {
       << data.string() << "\n4\noffice-paper2 0.0 0.0\nkitchen-fuzz 0.0 0.0\n"
       << "linoleum-stones 0.0 0.0\ncorridor-food 0.0 0.0\n";
 
-  const int rc = run("eval --graph graphs/default.yaml --input '" +
-                         (data / "dirt_database.txt").string() +
-                         "' --thresholds 0.15 --no-plots --no-pictures --out '" +
-                         (out / "eval").string() + "'",
-                     out / "log.txt");
+  const int rc = run(
+      "eval --graph graphs/default.yaml --input '" + (data / "dirt_database.txt").string() +
+          "' --thresholds 0.15 --no-plots --no-pictures --out '" + (out / "eval").string() + "'",
+      out / "log.txt");
   const std::string log = read(out / "log.txt");
   EXPECT_EQ(rc, 1) << log;  // some scenes were not counted
   const std::string summary = read(out / "eval" / "summary.md");
@@ -195,15 +196,16 @@ TEST(EvalCommand, EveryScenesFilesGoToAFolderOfItsOwn) {
   }
   fs::create_directories(out / "a" / "sub");
   const fs::path eval = out / "eval";
-  const int rc = run("eval --graph graphs/default.yaml --jobs 2 --thresholds 0.15 --no-plots --out '" +
-                         eval.string() + "' --input '" + (out / "a" / "kitchen-food").string() +
-                         "' '" + (out / "b" / "kitchen-food").string() + "' '" +
-                         (out / "a" / "sub" / "..").string() + "'",
-                     out / "log.txt");
+  const int rc = run(
+      "eval --graph graphs/default.yaml --jobs 2 --thresholds 0.15 --no-plots --out '" +
+          eval.string() + "' --input '" + (out / "a" / "kitchen-food").string() + "' '" +
+          (out / "b" / "kitchen-food").string() + "' '" + (out / "a" / "sub" / "..").string() + "'",
+      out / "log.txt");
   const std::string log = read(out / "log.txt");
   EXPECT_EQ(rc, 1) << log;  // the ".." scene was not counted
-  EXPECT_NE(log.find("this one (" + (out / "b" / "kitchen-food").string() + ") is called kitchen-food-2"),
-            std::string::npos)
+  EXPECT_NE(
+      log.find("this one (" + (out / "b" / "kitchen-food").string() + ") is called kitchen-food-2"),
+      std::string::npos)
       << log;
   const std::string summary = read(eval / "summary.md");
   EXPECT_NE(summary.find("2 of 3 scenes counted"), std::string::npos) << summary;
@@ -235,8 +237,10 @@ TEST(EvalCommand, BadCommandLineValuesAreUsageErrors) {
     const std::string log = read(out / "log.txt");
     EXPECT_EQ(rc, 2) << bad << "\n" << log;
     const std::string option = std::string(bad).substr(0, std::string(bad).find(' '));
-    EXPECT_NE(log.find(option == "--photo-floors" ? "tune, test or all" : option), std::string::npos)
-        << bad << "\n" << log;
+    EXPECT_NE(log.find(option == "--photo-floors" ? "tune, test or all" : option),
+              std::string::npos)
+        << bad << "\n"
+        << log;
   }
   EXPECT_FALSE(fs::exists(out / "eval" / "summary.md"));
 }

@@ -6,9 +6,9 @@
 #include <dirtflow/graph.h>
 #include <dirtflow/plugin_loader.h>
 #include <dirtflow/runner.h>
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <fcntl.h>
 #include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -239,8 +239,8 @@ struct Cli {
 };
 // `environment`: more VAR=value settings for the command ("OPENCV_IO_MAX_IMAGE_PIXELS=1000").
 Cli dirtflow_cli(const std::string& args, const std::string& environment = "") {
-  const std::string cmd = environment + " DIRTFLOW_LOG_LEVEL=warn " + std::string(DIRTFLOW_EXE) +
-                          " " + args + " 2>&1";
+  const std::string cmd =
+      environment + " DIRTFLOW_LOG_LEVEL=warn " + std::string(DIRTFLOW_EXE) + " " + args + " 2>&1";
   Cli r;
   FILE* pipe = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
@@ -446,11 +446,12 @@ TEST_F(IoPluginsTest, IndexScenesWriteOnlyIntoTheirOwnFolderInsideOut) {
   const std::string scene = g_data->folder.filename().string();
   std::ofstream(index) << ".\n3\n"
                        << scene << " 0 0\n"
-                       << scene << "/sub/.. 0 0\n"   // the same sequence, named ".."
+                       << scene << "/sub/.. 0 0\n"    // the same sequence, named ".."
                        << "./" << scene << " 0 0\n";  // the same name again
   const fs::path out = g_data->root / "out_tricky";
-  const Cli r = dirtflow_cli("run " + (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string() +
-                             " --input " + index.string() + " --out " + out.string() + " --quiet");
+  const Cli r =
+      dirtflow_cli("run " + (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string() +
+                   " --input " + index.string() + " --out " + out.string() + " --quiet");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr("scene '..'"));
   EXPECT_THAT(r.output, HasSubstr("not a folder name inside --out"));
@@ -473,7 +474,8 @@ TEST_F(IoPluginsTest, AnEmptyIndexAndAFolderWithoutListsAreUsageErrors) {
   const std::string graph = (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/ipa2013.yaml").string();
   Cli r = dirtflow_cli("run " + graph + " --input " + index.string() + " --out " + out.string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("--input '" + index.string() + "': the list names no scenes; nothing was run"));
+  EXPECT_THAT(r.output, HasSubstr("--input '" + index.string() +
+                                  "': the list names no scenes; nothing was run"));
   EXPECT_FALSE(fs::exists(out));
   const fs::path folder = g_data->root / "not_a_sequence";
   fs::create_directories(folder);
@@ -481,12 +483,12 @@ TEST_F(IoPluginsTest, AnEmptyIndexAndAFolderWithoutListsAreUsageErrors) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_THAT(r.output, HasSubstr("no source plugin reads '" + folder.string() +
                                   "' (a folder without rgb.txt, so no sequence folder)"));
-  r = dirtflow_cli("run " + graph + " --input " + (folder / "missing").string() + " --out " + out.string());
+  r = dirtflow_cli("run " + graph + " --input " + (folder / "missing").string() + " --out " +
+                   out.string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_THAT(r.output, HasSubstr("(it does not exist)"));
   EXPECT_FALSE(fs::exists(out));
 }
-
 
 // `--set source.*` with an --input that switches the source: applied to the reader of the input
 // (the graph's synthetic_scene has no max_time_difference), or refused when it has no such
@@ -629,10 +631,12 @@ sinks:
                                        "'dirt_map.pgm' into the output folder"));
   EXPECT_THAT(r.output, HasSubstr(at + "sink 'map_b' and sink 'map_a' (line 4) both write "
                                        "'<scene>-dt<T_d>-pv.map' into the output folder"));
-  EXPECT_THAT(r.output, HasSubstr(graph.string() + ":6:5: error: sink 'detections' and sink "
+  EXPECT_THAT(r.output, HasSubstr(graph.string() +
+                                  ":6:5: error: sink 'detections' and sink "
                                   "'map_b' (line 5) both write 'other.png' into the output folder; "
                                   "give one of them another file name"));
-  EXPECT_THAT(r.output, HasSubstr(graph.string() + ":7:5: error: sink 'pictures' and sink "
+  EXPECT_THAT(r.output, HasSubstr(graph.string() +
+                                  ":7:5: error: sink 'pictures' and sink "
                                   "'map_a' (line 4) both write 'dirt_map.yaml/' into the output "
                                   "folder; give one of them another folder name"));
   // One with the run's scene in its .map names, one with a fixed scene: the same files when the
@@ -646,7 +650,8 @@ sinks:
   const Cli by_scene = dirtflow_cli("validate " + graph.string());
   EXPECT_EQ(by_scene.exit_code, 2) << by_scene.output;
   EXPECT_THAT(by_scene.output,
-              HasSubstr(graph.string() + ":5:5: error: sink 'map_b' and sink 'map_a' (line 4) both "
+              HasSubstr(graph.string() +
+                        ":5:5: error: sink 'map_b' and sink 'map_a' (line 4) both "
                         "write 'b-dt<T_d>-pv.map' into the output folder when the scene is named "
                         "'b'; give both writers a fixed scene name, or another name"));
   // Told apart by their names, the same writers validate.
@@ -670,9 +675,9 @@ TEST_F(IoPluginsTest, EvalIntoALockedOutputFolderIsRefusedAtOnce) {
   const int held = ::open((out / ".dirtflow.lock").c_str(), O_RDWR | O_CREAT, 0644);
   ASSERT_GE(held, 0);
   ASSERT_EQ(::flock(held, LOCK_EX | LOCK_NB), 0);
-  const Cli r = dirtflow_cli("eval --graph " + (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/default.yaml").string() +
-                             " --synthetic --floors kitchen --groups food --frames 2 --no-plots --out " +
-                             out.string());
+  const Cli r = dirtflow_cli(
+      "eval --graph " + (fs::path(DIRTFLOW_SOURCE_DIR) / "graphs/default.yaml").string() +
+      " --synthetic --floors kitchen --groups food --frames 2 --no-plots --out " + out.string());
   ::close(held);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_THAT(r.output, HasSubstr("dirtflow eval: output folder '" + out.string() +
@@ -706,8 +711,8 @@ std::string png_claiming(std::uint32_t width, std::uint32_t height) {
   };
   const std::string header = be32(width) + be32(height) + std::string{8, 2, 0, 0, 0};  // 8-bit RGB
   const std::string one_zero_byte("\x78\x01\x01\x01\x00\xfe\xff\x00\x00\x01\x00\x01", 12);  // zlib
-  return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", header) + chunk("IDAT", one_zero_byte) +
-         chunk("IEND", "");
+  return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", header) +
+         chunk("IDAT", one_zero_byte) + chunk("IEND", "");
 }
 
 TEST_F(IoPluginsTest, AnImageDeclaringTooManyPixelsIsNotDecoded) {
@@ -734,15 +739,18 @@ TEST_F(IoPluginsTest, AnImageDeclaringTooManyPixelsIsNotDecoded) {
   r = dirtflow_cli("run " + graph + " --input " + folder.string() + " --out " + out.string() +
                    " --quiet");
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_THAT(r.output, HasSubstr(first_rgb.string() + ": the image header declares more pixels "
+  EXPECT_THAT(r.output, HasSubstr(first_rgb.string() +
+                                  ": the image header declares more pixels "
                                   "than the limit (OPENCV_IO_MAX_IMAGE_PIXELS=100000000)"));
   EXPECT_THAT(r.output, HasSubstr("no frame was processed: outputs not written"));
   EXPECT_EQ(read_file(out / "dirt_map.pgm"), good_map);
   // A limit the user sets stays: here one below a 320x240 frame.
   r = dirtflow_cli("run " + graph + " --input " + g_data->folder.string() + " --out " +
-                   out.string() + " --quiet", "OPENCV_IO_MAX_IMAGE_PIXELS=1000");
+                       out.string() + " --quiet",
+                   "OPENCV_IO_MAX_IMAGE_PIXELS=1000");
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("declares more pixels than the limit (OPENCV_IO_MAX_IMAGE_PIXELS=1000)"));
+  EXPECT_THAT(r.output,
+              HasSubstr("declares more pixels than the limit (OPENCV_IO_MAX_IMAGE_PIXELS=1000)"));
 }
 
 TEST_F(IoPluginsTest, BadParametersFailGraphValidationWithPositions) {

@@ -77,8 +77,7 @@ cv::Mat raw_saliency(const cv::Mat& bgr) {
         log_amplitude.at<double>(y, x) = std::abs(z) > 0 ? std::log(std::abs(z)) : kLogOfZero;
         phase.at<double>(y, x) = std::arg(z);
       }
-    const cv::Mat residual =
-        log_amplitude - filter3(log_amplitude, {1.0 / 3, 1.0 / 3, 1.0 / 3});
+    const cv::Mat residual = log_amplitude - filter3(log_amplitude, {1.0 / 3, 1.0 / 3, 1.0 / 3});
     cv::Mat back_in(small, CV_64FC2);
     for (int y = 0; y < small.height; ++y)
       for (int x = 0; x < small.width; ++x) {
@@ -134,8 +133,7 @@ ByHand reference_by_hand(const cv::Mat& bgr, const cv::Mat& floor_mask) {
     cv::ellipse(with_dots, box, cv::Scalar::all(white ? 255 : 0), kDotSize);
     cv::ellipse(mask_with_dots, box, cv::Scalar(255), kDotSize);
   }
-  const cv::Mat artificial =
-      restricted(raw_saliency(with_dots), restriction_of(mask_with_dots));
+  const cv::Mat artificial = restricted(raw_saliency(with_dots), restriction_of(mask_with_dots));
   double lo = 0.0, hi = 0.0;
   cv::minMaxLoc(artificial, &lo, &hi, nullptr, nullptr, mask_with_dots);
   out.normalised = (out.saliency - lo) * (std::min(1.0, hi / kMaxResponse) / (hi - lo));
@@ -158,7 +156,8 @@ struct Ipa2013Params {
 // Reads the two nodes of the shipped graph and checks they say what the spec says, so that the
 // comparison below is of the graph as shipped.
 Ipa2013Params ipa2013_params() {
-  const YAML::Node graph = YAML::LoadFile(std::string(DIRTFLOW_SOURCE_DIR) + "/graphs/ipa2013.yaml");
+  const YAML::Node graph =
+      YAML::LoadFile(std::string(DIRTFLOW_SOURCE_DIR) + "/graphs/ipa2013.yaml");
   const YAML::Node s = node_params(graph, "saliency");
   const YAML::Node n = node_params(graph, "normalise");
   EXPECT_EQ(s["variant"].as<std::string>(), "reference");
@@ -211,9 +210,9 @@ BirdseyeView birdseye_frame(FloorType floor, DirtGroup dirt, int index) {
                                                GroundSegmentationParams::reference(), seg_ws);
   EXPECT_TRUE(seg.found) << seg.reason;
   BirdseyeWorkspace warp_ws;
-  BirdseyeView view = warp_to_birdseye(frame.cloud, seg.floor_mask, seg.plane, scene.intrinsics(),
-                                       frame.world_from_camera, BirdseyeWarpParams::reference(),
-                                       warp_ws);
+  BirdseyeView view =
+      warp_to_birdseye(frame.cloud, seg.floor_mask, seg.plane, scene.intrinsics(),
+                       frame.world_from_camera, BirdseyeWarpParams::reference(), warp_ws);
   EXPECT_TRUE(view.ok) << view.reason;
   return view;
 }
@@ -258,18 +257,18 @@ TEST_P(Ipa2013Parity, SaliencyAndNormalisationMatchTheSpecToOneInTenThousandOfTh
   EXPECT_EQ(cv::countNonZero(differ), 0)
       << "of " << cv::countNonZero(expected_mask) << " pixels above T_d";
   std::cout << to_string(GetParam().floor) << " frame " << GetParam().frame
-            << ": max |D - D_spec| = " << d_error << " of the peak, max |D_s - D_s,spec| = "
-            << ds_error << ", " << cv::countNonZero(expected_mask) << " pixels above T_d, peak D_s "
-            << ds_peak << "\n";
+            << ": max |D - D_spec| = " << d_error
+            << " of the peak, max |D_s - D_s,spec| = " << ds_error << ", "
+            << cv::countNonZero(expected_mask) << " pixels above T_d, peak D_s " << ds_peak << "\n";
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    BirdseyeFrames, Ipa2013Parity,
-    ::testing::Values(ParityCase{FloorType::kOffice, DirtGroup::kPaper2, 30},
-                      ParityCase{FloorType::kKitchen, DirtGroup::kFood, 40},
-                      ParityCase{FloorType::kCarpet, DirtGroup::kLeaves, 20},
-                      ParityCase{FloorType::kCorridor, DirtGroup::kStones, 35}),
-    [](const auto& info) { return to_string(info.param.floor); });
+INSTANTIATE_TEST_SUITE_P(BirdseyeFrames, Ipa2013Parity,
+                         ::testing::Values(ParityCase{FloorType::kOffice, DirtGroup::kPaper2, 30},
+                                           ParityCase{FloorType::kKitchen, DirtGroup::kFood, 40},
+                                           ParityCase{FloorType::kCarpet, DirtGroup::kLeaves, 20},
+                                           ParityCase{FloorType::kCorridor, DirtGroup::kStones,
+                                                      35}),
+                         [](const auto& info) { return to_string(info.param.floor); });
 
 }  // namespace
 }  // namespace dirtflow::stages

@@ -91,16 +91,16 @@ TEST(NodeHarness, NormaliseRepeatsTheOpenCvSaliencyWithItsOwnRestriction) {
     stages::compute_opencv_raw_saliency(bgr, cp, sw, r);
   };
   const auto restriction_of = [&](const cv::Mat& mask, cv::Mat& r) {
-    stages::compute_restriction_mask(mask.size(), mask, cp.restriction_params(),
-                                     sw.mask_workspace, r);
+    stages::compute_restriction_mask(mask.size(), mask, cp.restriction_params(), sw.mask_workspace,
+                                     r);
   };
   stages::ArtificialDirtParams np;
   np.mode = stages::NormalisationMode::kPaper;
   np.dot_placement = stages::DotPlacement::kFixedInMask;
   stages::NormaliseWorkspace ws;
-  const cv::Mat expected = stages::normalise_saliency_with(
-      view.image, view.valid_mask, out.map, out.restriction, raw, restriction_of,
-      out.max_expected_response, np, ws);
+  const cv::Mat expected =
+      stages::normalise_saliency_with(view.image, view.valid_mask, out.map, out.restriction, raw,
+                                      restriction_of, out.max_expected_response, np, ws);
   EXPECT_EQ(out.max_expected_response, 1.0);
   EXPECT_EQ(cv::norm(frame.get(slots::kDirtSaliency), expected, cv::NORM_INF), 0.0);
 }

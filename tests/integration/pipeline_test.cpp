@@ -37,12 +37,9 @@ struct Case {
 };
 
 const Case kCases[] = {
-    {Bad::kNone, ""},
-    {Bad::kEmpty, "empty point cloud"},
-    {Bad::kAllNaN, "no floor"},
-    {Bad::kColourSize, "differs from the cloud"},
-    {Bad::kNaNPose, "pose"},
-    {Bad::kLookingUp, "no floor"},
+    {Bad::kNone, ""},           {Bad::kEmpty, "empty point cloud"},
+    {Bad::kAllNaN, "no floor"}, {Bad::kColourSize, "differs from the cloud"},
+    {Bad::kNaNPose, "pose"},    {Bad::kLookingUp, "no floor"},
     {Bad::kNone, ""},
 };
 
@@ -71,16 +68,26 @@ class BadFrameSource : public Source {
     frame.cloud = f.cloud;
     frame.intrinsics = scene().intrinsics();
     switch (c.bad) {
-      case Bad::kNone: break;
-      case Bad::kEmpty: frame.cloud = OrganizedCloud{}; break;
-      case Bad::kAllNaN: frame.cloud.points.setTo(cv::Scalar::all(kNaN)); break;
-      case Bad::kColourSize: cv::resize(f.cloud.colour, frame.cloud.colour, cv::Size(320, 240)); break;
-      case Bad::kNaNPose: frame.world_from_camera.matrix()(0, 3) = kNaN; break;
+      case Bad::kNone:
+        break;
+      case Bad::kEmpty:
+        frame.cloud = OrganizedCloud{};
+        break;
+      case Bad::kAllNaN:
+        frame.cloud.points.setTo(cv::Scalar::all(kNaN));
+        break;
+      case Bad::kColourSize:
+        cv::resize(f.cloud.colour, frame.cloud.colour, cv::Size(320, 240));
+        break;
+      case Bad::kNaNPose:
+        frame.world_from_camera.matrix()(0, 3) = kNaN;
+        break;
       case Bad::kLookingUp:
         // The same cloud seen by a camera whose pose says it looks at the ceiling:
         // no plane passes the world-frame tests.
         frame.world_from_camera.linear() =
-            frame.world_from_camera.linear() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).matrix() *
+            frame.world_from_camera.linear() *
+            Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).matrix() *
             Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).matrix();
         break;
     }
@@ -107,7 +114,8 @@ class PipelineTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(out_); }
 
   GraphConfig graph(const std::string& name) {
-    GraphConfig g = load_graph_file(fs::path(DIRTFLOW_SOURCE_DIR) / "graphs" / (name + ".yaml"), loader_);
+    GraphConfig g =
+        load_graph_file(fs::path(DIRTFLOW_SOURCE_DIR) / "graphs" / (name + ".yaml"), loader_);
     g.source.plugin = "bad_frames";
     g.source.spec = registry_.find("bad_frames");
     g.source.params = Params{};
@@ -129,7 +137,8 @@ TEST_F(PipelineTest, BadFramesAreSkippedWithReasonsAndGoodOnesMapped) {
     std::vector<std::pair<std::uint64_t, std::string>> skips;
     options.on_frame = [&](const Frame& f) {
       if (f.status() == FrameStatus::kSkipped) skips.emplace_back(f.index, f.status_reason());
-      EXPECT_NE(f.status(), FrameStatus::kFailed) << "frame " << f.index << ": " << f.status_reason();
+      EXPECT_NE(f.status(), FrameStatus::kFailed)
+          << "frame " << f.index << ": " << f.status_reason();
     };
     GraphRunner runner(g, options);
     const RunStats stats = runner.run();
@@ -163,8 +172,9 @@ TEST_F(PipelineTest, DirtThresholdOutsideTheUnitIntervalIsAValidationError) {
     load_graph_string(yaml, "t.yaml", loader_);
     FAIL() << "accepted T_d = 1.5";
   } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("t.yaml:9:30: error: node 'threshold': parameter 'dirt_threshold': "
-                                    "1.5 is above the maximum 1"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("t.yaml:9:30: error: node 'threshold': parameter 'dirt_threshold': "
+                          "1.5 is above the maximum 1"));
   }
 }
 
@@ -181,7 +191,8 @@ TEST_F(PipelineTest, CrossParameterRulesAreCheckedAtValidation) {
     load_graph_string(yaml, "t.yaml", loader_);
     FAIL() << "accepted canny_low > canny_high";
   } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("t.yaml:5:5: error: node 'lines': canny_high must be >= canny_low"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("t.yaml:5:5: error: node 'lines': canny_high must be >= canny_low"));
     EXPECT_THAT(e.what(), HasSubstr("t.yaml:1:"));
     EXPECT_THAT(e.what(), HasSubstr("max_items"));
   }
@@ -232,7 +243,8 @@ TEST_F(PipelineTest, FrameDebugWriterDrawsEveryNthFrame) {
     ASSERT_FALSE(picture.empty()) << name;
     EXPECT_EQ(picture.size(), cv::Size(2 * 640, 480)) << name;
     cv::Mat is_green;
-    cv::inRange(picture(cv::Rect(0, 0, 640, 480)), cv::Scalar(0, 250, 0), cv::Scalar(5, 255, 5), is_green);
+    cv::inRange(picture(cv::Rect(0, 0, 640, 480)), cv::Scalar(0, 250, 0), cv::Scalar(5, 255, 5),
+                is_green);
     green += cv::countNonZero(is_green) > 20 ? 1 : 0;
   }
   EXPECT_GE(green, 1) << "no label outline drawn in any picture";

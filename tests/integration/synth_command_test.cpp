@@ -30,7 +30,8 @@ struct Result {
 };
 
 Result run(const std::string& args) {
-  const std::string cmd = "DIRTFLOW_LOG_LEVEL=warn " + std::string(DIRTFLOW_EXE) + " " + args + " 2>&1";
+  const std::string cmd =
+      "DIRTFLOW_LOG_LEVEL=warn " + std::string(DIRTFLOW_EXE) + " " + args + " 2>&1";
   Result r;
   FILE* pipe = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
@@ -52,10 +53,12 @@ class SynthCommandTest : public ::testing::Test {
 
 TEST_F(SynthCommandTest, WritesASequenceFolderThatReadsBackAsTheScene) {
   const fs::path out = dir_ / "kitchen-food";
-  const Result r = run("synth --out " + out.string() +
-                       " --floor kitchen --dirt food --seed 4 --frames 6 --set texture_resolution_m=0.004");
+  const Result r =
+      run("synth --out " + out.string() +
+          " --floor kitchen --dirt food --seed 4 --frames 6 --set texture_resolution_m=0.004");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "camera.yaml", "labels.xml", "scene.yaml"})
+  for (const char* f :
+       {"rgb.txt", "depth.txt", "groundtruth.txt", "camera.yaml", "labels.xml", "scene.yaml"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
 
   stages::SynthParams p;
@@ -87,7 +90,10 @@ TEST_F(SynthCommandTest, WritesASequenceFolderThatReadsBackAsTheScene) {
     scene.render(frames, truth);
     // Colour exactly, pose to the precision of the text file, points to the depth quantum.
     EXPECT_EQ(cv::norm(sample.cloud.colour, truth.cloud.colour, cv::NORM_INF), 0.0);
-    EXPECT_LT((sample.world_from_camera.matrix() - truth.world_from_camera.matrix()).cwiseAbs().maxCoeff(), 1e-5);
+    EXPECT_LT((sample.world_from_camera.matrix() - truth.world_from_camera.matrix())
+                  .cwiseAbs()
+                  .maxCoeff(),
+              1e-5);
     cv::Mat a, b;
     cv::patchNaNs(sample.cloud.points, 0);
     cv::patchNaNs(truth.cloud.points, 0);
@@ -100,10 +106,12 @@ TEST_F(SynthCommandTest, WritesASequenceFolderThatReadsBackAsTheScene) {
 TEST_F(SynthCommandTest, BadParametersAreUsageErrors) {
   Result r = run("synth --out " + (dir_ / "x").string() + " --floor marble");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.output, HasSubstr("'marble' is not one of {carpet, corridor, kitchen, linoleum, office}"));
+  EXPECT_THAT(r.output,
+              HasSubstr("'marble' is not one of {carpet, corridor, kitchen, linoleum, office}"));
   r = run("synth --out " + (dir_ / "x").string() + " --set camera_tilt=30");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.output, HasSubstr("unknown scene parameter 'camera_tilt' (did you mean 'camera_tilt_deg'?)"));
+  EXPECT_THAT(r.output,
+              HasSubstr("unknown scene parameter 'camera_tilt' (did you mean 'camera_tilt_deg'?)"));
   r = run("synth --out " + (dir_ / "x").string() + " --set min_items=9 --set max_items=3");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.output, HasSubstr("items"));
@@ -116,7 +124,8 @@ TEST_F(SynthCommandTest, BadParametersAreUsageErrors) {
 
 TEST_F(SynthCommandTest, PreviewWritesAContactSheet) {
   const fs::path sheet = dir_ / "sheet.png";
-  const Result r = run("synth --preview " + sheet.string() + " --set texture_resolution_m=0.004 --frames 8");
+  const Result r =
+      run("synth --preview " + sheet.string() + " --set texture_resolution_m=0.004 --frames 8");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_GT(fs::file_size(sheet), 10000u);
 }
@@ -124,7 +133,8 @@ TEST_F(SynthCommandTest, PreviewWritesAContactSheet) {
 TEST_F(SynthCommandTest, PreviewNeverReplacesAFifo) {
   const fs::path fifo = dir_ / "sheet.png";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  const Result r = run("synth --preview " + fifo.string() + " --set texture_resolution_m=0.004 --frames 8");
+  const Result r =
+      run("synth --preview " + fifo.string() + " --set texture_resolution_m=0.004 --frames 8");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr(fifo.string()));
   EXPECT_THAT(r.output, HasSubstr("not a regular file"));
@@ -139,7 +149,8 @@ TEST_F(SynthCommandTest, PreviewNeverReplacesAFifo) {
 TEST_F(SynthCommandTest, PreviewNeverReplacesADevice) {
   const fs::path device = "/dev/full";
   if (!fs::is_character_file(device)) GTEST_SKIP() << "no /dev/full here";
-  const Result r = run("synth --preview " + device.string() + " --set texture_resolution_m=0.004 --frames 8");
+  const Result r =
+      run("synth --preview " + device.string() + " --set texture_resolution_m=0.004 --frames 8");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr(device.string() + ": exists and is not a regular file"));
   EXPECT_TRUE(fs::is_character_file(device));

@@ -10,7 +10,9 @@ void register_throws(dirtflow::Registry&) { throw std::runtime_error("cannot fin
 void register_duplicate(dirtflow::Registry& registry) {
   dirtflow::PluginSpec spec;
   spec.name = "test_work";  // already registered by libdirtflow_test_nodes.so
-  spec.create_node = [](const dirtflow::NodeContext&) -> std::unique_ptr<dirtflow::Node> { return nullptr; };
+  spec.create_node = [](const dirtflow::NodeContext&) -> std::unique_ptr<dirtflow::Node> {
+    return nullptr;
+  };
   registry.add(std::move(spec));
 }
 void register_nothing(dirtflow::Registry&) {}
@@ -27,7 +29,8 @@ dirtflow_plugin_descriptor() {
 extern "C" __attribute__((visibility("default"))) const DirtflowPluginDescriptor*
 dirtflow_plugin_descriptor() {
   static const DirtflowPluginDescriptor d{dirtflow::kPluginAbiMajor, dirtflow::kPluginAbiMinor + 1,
-                                          "test_newer_minor", "needs a newer engine", &register_nothing};
+                                          "test_newer_minor", "needs a newer engine",
+                                          &register_nothing};
   return &d;
 }
 #elif defined(TEST_CASE_NO_ENTRY)

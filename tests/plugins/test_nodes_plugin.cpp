@@ -26,7 +26,8 @@ class CounterSource : public Source {
   explicit CounterSource(const NodeContext& ctx)
       : frames_(ctx.params.get_int("frames")), fail_after_(ctx.params.get_int("fail_after")) {}
   bool next(Frame& frame) override {
-    if (fail_after_ >= 0 && produced_ == fail_after_) throw std::runtime_error("counter broke down");
+    if (fail_after_ >= 0 && produced_ == fail_after_)
+      throw std::runtime_error("counter broke down");
     if (produced_ >= frames_) return false;
     frame.timestamp = 0.033 * double(produced_++);
     return true;
@@ -72,8 +73,10 @@ class WorkNode : public Node {
   }
   void finish() override {
     std::this_thread::sleep_for(std::chrono::milliseconds(finish_sleep_ms_));
-    run_.scene.set(Slot<std::int64_t>{intern(name_ + ".peak_concurrency")}, std::int64_t(peak_.load()));
-    run_.scene.set(Slot<std::int64_t>{intern(name_ + ".bad_reads")}, std::int64_t(bad_reads_.load()));
+    run_.scene.set(Slot<std::int64_t>{intern(name_ + ".peak_concurrency")},
+                   std::int64_t(peak_.load()));
+    run_.scene.set(Slot<std::int64_t>{intern(name_ + ".bad_reads")},
+                   std::int64_t(bad_reads_.load()));
   }
 
   // Slot names must outlive the SlotMap entry; keep them in a static table.
@@ -100,7 +103,9 @@ class WorkNode : public Node {
 class OrderNode : public Node {
  public:
   explicit OrderNode(const NodeContext& ctx)
-      : name_(ctx.node_name), max_sleep_us_(int(ctx.params.get_int("max_sleep_us"))), run_(ctx.run) {}
+      : name_(ctx.node_name),
+        max_sleep_us_(int(ctx.params.get_int("max_sleep_us"))),
+        run_(ctx.run) {}
   void process(Frame& frame) override {
     if (++active_ > 1) ++overlaps_;
     sleep_random(frame.index, 7, max_sleep_us_);
@@ -109,7 +114,8 @@ class OrderNode : public Node {
   }
   void finish() override {
     run_.scene.set(Slot<std::vector<std::int64_t>>{WorkNode::intern(name_ + ".seen")}, seen_);
-    run_.scene.set(Slot<std::int64_t>{WorkNode::intern(name_ + ".overlaps")}, std::int64_t(overlaps_));
+    run_.scene.set(Slot<std::int64_t>{WorkNode::intern(name_ + ".overlaps")},
+                   std::int64_t(overlaps_));
   }
 
  private:
@@ -143,9 +149,13 @@ void register_plugins(Registry& registry) {
   counter.description = "Emits empty frames numbered 0..frames-1.";
   counter.params = {
       ParamSpec::integer("frames", 100).range(0, 1e9).doc("number of frames"),
-      ParamSpec::integer("fail_after", -1).at_least(-1).doc("throw when asked for this frame (-1: never)"),
+      ParamSpec::integer("fail_after", -1)
+          .at_least(-1)
+          .doc("throw when asked for this frame (-1: never)"),
   };
-  counter.create_source = [](const NodeContext& ctx) { return std::make_unique<CounterSource>(ctx); };
+  counter.create_source = [](const NodeContext& ctx) {
+    return std::make_unique<CounterSource>(ctx);
+  };
   counter.accepts_input = [](const std::filesystem::path& p) { return p.extension() == ".count"; };
   registry.add(std::move(counter));
 
@@ -153,12 +163,21 @@ void register_plugins(Registry& registry) {
   work.name = "test_work";
   work.description = "Sleeps a random time, checks the slots it reads, writes its own.";
   work.params = {
-      ParamSpec::integer("max_sleep_us", 200).range(0, 1e6).unit_of("us").doc("upper bound of the sleep"),
-      ParamSpec::integer("throw_every", 0).at_least(0).doc("throw on frames with index % n == 1 (0: never)"),
-      ParamSpec::integer("skip_every", 0).at_least(0).doc("skip frames with index % n == 2 (0: never)"),
+      ParamSpec::integer("max_sleep_us", 200)
+          .range(0, 1e6)
+          .unit_of("us")
+          .doc("upper bound of the sleep"),
+      ParamSpec::integer("throw_every", 0)
+          .at_least(0)
+          .doc("throw on frames with index % n == 1 (0: never)"),
+      ParamSpec::integer("skip_every", 0)
+          .at_least(0)
+          .doc("skip frames with index % n == 2 (0: never)"),
       ParamSpec::string("writes", "").doc("slot to write (int64 frame index)"),
       ParamSpec::strings("reads", {}).doc("slots to read and check"),
-      ParamSpec::integer("finish_sleep_ms", 0).range(0, 600000).unit_of("ms")
+      ParamSpec::integer("finish_sleep_ms", 0)
+          .range(0, 600000)
+          .unit_of("ms")
           .doc("sleep in finish(), like a slow output writer"),
   };
   work.contract = work_contract;

@@ -55,7 +55,8 @@ int assign_an_expression_in_two_threads() {
 
 int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "codecs") == 0) return encode_and_decode_a_png();
-  if (argc == 2 && std::strcmp(argv[1], "lazy-matop") == 0) return assign_an_expression_in_two_threads();
+  if (argc == 2 && std::strcmp(argv[1], "lazy-matop") == 0)
+    return assign_an_expression_in_two_threads();
   std::fprintf(stderr, "usage: %s codecs|lazy-matop\n", argv[0]);
   return 2;
 }

@@ -255,8 +255,8 @@ TEST(DirtMap, GrowthKeepsCounts) {
   EXPECT_EQ(map.detections().at<int>(c2->y(), c2->x()), 1);
   EXPECT_EQ(map.observations().at<int>(c2->y(), c2->x()), 2);
   EXPECT_EQ(cv::sum(map.observations())[0], 2 * total_obs + 400);
-  EXPECT_EQ(map.observations().at<int>(g2.cell_of({-3.0, 6.0})->y(),
-                                        g2.cell_of({-3.0, 6.0})->x()), 1);
+  EXPECT_EQ(map.observations().at<int>(g2.cell_of({-3.0, 6.0})->y(), g2.cell_of({-3.0, 6.0})->x()),
+            1);
 }
 
 TEST(DirtMap, GrowthBeyondMaxExtentIsRefused) {
@@ -354,8 +354,8 @@ TEST(DirtMap, MinObservationsLeavesRarelySeenCellsUndecided) {
     const auto a = rect(1.01, 1.01, 1.04, 1.04), b = rect(0.56, 1.01, 0.59, 1.04);
     for (int f = 0; f < 6; ++f) {
       ds::WorldDetections dets;
-      if (f % 2 == 0) dets.push_back(a);       // A in frames 0, 2, 4: 3 of 6
-      if (f < 2) dets.push_back(b);            // B in frames 0, 1: 2 of 2
+      if (f % 2 == 0) dets.push_back(a);  // A in frames 0, 2, 4: 3 of 6
+      if (f < 2) dets.push_back(b);       // B in frames 0, 1: 2 of 2
       const auto view = f < 2 ? looking_down(1.0, 1.0) : looking_down(1.5, 1.0);
       EXPECT_TRUE(map->add_frame(dets, view, all_valid()).ok);
     }
@@ -384,11 +384,13 @@ TEST(DirtMap, DetectionsNeedObservationKeepsCountsWithinTheView) {
     auto p = fixed_grid();
     p.detections_need_observation = need;
     ds::DirtMap map(p);
-    ASSERT_TRUE(map.add_frame({rect(1.42, 1.01, 1.56, 1.04)}, looking_down(1.0, 1.0), all_valid()).ok);
+    ASSERT_TRUE(
+        map.add_frame({rect(1.42, 1.01, 1.56, 1.04)}, looking_down(1.0, 1.0), all_valid()).ok);
     for (int c = 28; c <= 31; ++c) {
       const bool observed = c <= 29;
       EXPECT_EQ(map.observations().at<int>(20, c), observed ? 1 : 0) << c;
-      EXPECT_EQ(map.detections().at<int>(20, c), observed || !need ? 1 : 0) << c << " need " << need;
+      EXPECT_EQ(map.detections().at<int>(20, c), observed || !need ? 1 : 0)
+          << c << " need " << need;
     }
   }
 }

@@ -26,11 +26,11 @@ struct Scene {
     labels.push_back(item(0.275, 0.775, "fuzz"));                 // cell (5, 15), never seen
     labels.push_back(item(5.0, 5.0, "far away crumbs"));          // outside the grid
     obs(cv::Rect(0, 12, 10, 8)).setTo(0);  // cols 0-9, rows 12-19 never observed
-    dirty.at<uchar>(7, 7) = 255;     // 2 cells diagonally from the snippet: found
-    dirty.at<uchar>(10, 15) = 255;   // 5 rows from the pencil lead: a false alarm
-    dirty.at<uchar>(18, 18) = 255;   // a diagonal pair: one region, a false alarm
+    dirty.at<uchar>(7, 7) = 255;           // 2 cells diagonally from the snippet: found
+    dirty.at<uchar>(10, 15) = 255;         // 5 rows from the pencil lead: a false alarm
+    dirty.at<uchar>(18, 18) = 255;         // a diagonal pair: one region, a false alarm
     dirty.at<uchar>(19, 19) = 255;
-    dirty.at<uchar>(15, 5) = 255;    // on the fuzz, but unobserved: ignored
+    dirty.at<uchar>(15, 5) = 255;  // on the fuzz, but unobserved: ignored
   }
 };
 

@@ -132,7 +132,8 @@ TEST(CellMetric, BadInputIsRefusedWithAReason) {
   try {
     cell_curve(g.det, cv::Mat(1, 9, CV_32S, cv::Scalar(1)), g.gt);
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("observations grid is 9x1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("observations grid is 9x1"), std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(CellCurve().at(0), std::out_of_range);
   EXPECT_THROW(CellCurve().at(101), std::out_of_range);

@@ -23,9 +23,9 @@ cv::Mat plank_floor(int seed) {
       const double grain = 12.0 * std::sin(2.0 * CV_PI * (x + 7 * (y / 60)) / 23.0);
       const double base = dark_plank ? 95.0 : 140.0;
       const double v = base + grain + rng.gaussian(4.0);
-      img.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(0.55 * v),
-                                          cv::saturate_cast<uchar>(0.8 * v),
-                                          cv::saturate_cast<uchar>(1.05 * v));
+      img.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(cv::saturate_cast<uchar>(0.55 * v), cv::saturate_cast<uchar>(0.8 * v),
+                    cv::saturate_cast<uchar>(1.05 * v));
     }
   return img;
 }

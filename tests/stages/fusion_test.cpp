@@ -31,9 +31,9 @@ TEST(EvidenceFusion, GatedKeepsAShareWhereTheGateSeesNothing) {
   const cv::Mat e = (cv::Mat_<float>(1, 3) << 0.4f, 0.4f, 0.4f);
   const cv::Mat gate = (cv::Mat_<float>(1, 3) << 0.0f, 0.075f, 0.3f);
   const cv::Mat out = fuse_evidence({e, gate}, {}, FusionMode::kGated, FusionGate{0.5, 0.15});
-  EXPECT_NEAR(out.at<float>(0), 0.2, 1e-6);   // closed: half of the evidence
-  EXPECT_NEAR(out.at<float>(1), 0.3, 1e-6);   // half open: 0.4 * (0.5 + 0.5 * 0.5)
-  EXPECT_NEAR(out.at<float>(2), 0.4, 1e-6);   // fully open (0.3 >= 0.15)
+  EXPECT_NEAR(out.at<float>(0), 0.2, 1e-6);  // closed: half of the evidence
+  EXPECT_NEAR(out.at<float>(1), 0.3, 1e-6);  // half open: 0.4 * (0.5 + 0.5 * 0.5)
+  EXPECT_NEAR(out.at<float>(2), 0.4, 1e-6);  // fully open (0.3 >= 0.15)
   EXPECT_THROW(fuse_evidence({e}, {}, FusionMode::kGated), std::invalid_argument);
   EXPECT_THROW(fuse_evidence({e, gate}, {}, FusionMode::kGated, FusionGate{0.0, 0.15}),
                std::invalid_argument);

@@ -176,7 +176,8 @@ TEST(HoughMask, EdgeAlignmentOfAStraightEdgeIsOne) {
   cv::Sobel(grey, gx, CV_16S, 1, 0, 3);
   cv::Sobel(grey, gy, CV_16S, 0, 1, 3);
   // Every pixel of the vertical edge has a horizontal gradient: perpendicular to the segment.
-  for (const cv::Vec4i& l : lines) EXPECT_DOUBLE_EQ(ds::edge_alignment(l, ws.edges, gx, gy, 15), 1.0);
+  for (const cv::Vec4i& l : lines)
+    EXPECT_DOUBLE_EQ(ds::edge_alignment(l, ws.edges, gx, gy, 15), 1.0);
   // A horizontal segment crossing that edge meets one edge pixel whose gradient runs along it.
   EXPECT_DOUBLE_EQ(ds::edge_alignment({0, 100, 639, 100}, ws.edges, gx, gy, 15), 0.0);
   EXPECT_DOUBLE_EQ(ds::edge_alignment({5, 5, 5, 5}, ws.edges, gx, gy, 15), 0.0);

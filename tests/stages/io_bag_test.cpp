@@ -23,8 +23,9 @@ OrganizedCloud make_cloud(int seed) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u) {
-      c.points.at<cv::Vec3f>(v, u) = (u == v) ? cv::Vec3f(nan, nan, nan)
-                                              : cv::Vec3f(0.01f * u, -0.02f * v, 1.0f + 0.1f * seed);
+      c.points.at<cv::Vec3f>(v, u) = (u == v)
+                                         ? cv::Vec3f(nan, nan, nan)
+                                         : cv::Vec3f(0.01f * u, -0.02f * v, 1.0f + 0.1f * seed);
       c.colour.at<cv::Vec3b>(v, u) = cv::Vec3b(10 * u, 20 * v, 100 + seed);
     }
   return c;
@@ -39,12 +40,16 @@ Pose make_pose(double x, double y, double z, const Eigen::Quaterniond& q) {
 
 // map -> odom (fixed), odom -> base_link (moving: x = t - 10 m, yaw = 0.2 (t - 10) rad),
 // base_link -> cam3d_link (fixed: 1.26 m up, optical axes tilted 30 deg down).
-const Pose kMapOdom = make_pose(1.0, -2.0, 0.0, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())));
+const Pose kMapOdom =
+    make_pose(1.0, -2.0, 0.0, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())));
 Pose odom_base(double t) {
-  return make_pose(t - 10.0, 0.0, 0.0, Eigen::Quaterniond(Eigen::AngleAxisd(0.2 * (t - 10.0), Eigen::Vector3d::UnitZ())));
+  return make_pose(
+      t - 10.0, 0.0, 0.0,
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.2 * (t - 10.0), Eigen::Vector3d::UnitZ())));
 }
-const Pose kBaseCam = make_pose(0.1, 0.0, 1.26,
-                                Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2 - M_PI / 6, Eigen::Vector3d::UnitX())));
+const Pose kBaseCam = make_pose(
+    0.1, 0.0, 1.26,
+    Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2 - M_PI / 6, Eigen::Vector3d::UnitX())));
 Pose expected_pose(double t) { return kMapOdom * odom_base(t) * kBaseCam; }
 
 // tf at 10.0, 10.1, ..., 11.0; the map spelled "/map" and "map" alternately.
@@ -60,7 +65,8 @@ void write_tf(BagWriter& w, bool connected = true, bool with_map = true, bool le
   }
 }
 
-fs::path write_good_bag(const TempDir& dir, BagCompression c, const std::string& name = "scene.bag") {
+fs::path write_good_bag(const TempDir& dir, BagCompression c,
+                        const std::string& name = "scene.bag") {
   const fs::path path = dir / name;
   BagWriter w(path, c);
   write_tf(w);
@@ -79,8 +85,10 @@ void expect_same_cloud(const OrganizedCloud& a, const OrganizedCloud& b) {
     for (int u = 0; u < a.width(); ++u) {
       const cv::Vec3f p = a.points.at<cv::Vec3f>(v, u), q = b.points.at<cv::Vec3f>(v, u);
       for (int k = 0; k < 3; ++k) {
-        if (std::isnan(q[k])) EXPECT_TRUE(std::isnan(p[k]));
-        else EXPECT_EQ(p[k], q[k]);
+        if (std::isnan(q[k]))
+          EXPECT_TRUE(std::isnan(p[k]));
+        else
+          EXPECT_EQ(p[k], q[k]);
       }
     }
 }
@@ -114,7 +122,8 @@ TEST_P(IoBagCompression, RoundTripPosesAtInterpolatedStamps) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllChunkKinds, IoBagCompression,
-                         ::testing::Values(BagCompression::none, BagCompression::bz2, BagCompression::lz4),
+                         ::testing::Values(BagCompression::none, BagCompression::bz2,
+                                           BagCompression::lz4),
                          [](const auto& info) { return to_string(info.param); });
 
 TEST(IoBag, ConfigurableTopicAndNames) {
@@ -134,7 +143,8 @@ TEST(IoBag, ConfigurableTopicAndNames) {
   RgbdSample s;
   ASSERT_TRUE(reader.next(s));
   EXPECT_LT((s.world_from_camera.translation() - expected_pose(10.5).translation()).norm(), 1e-6);
-  expect_error<InputError>([&] { BagReader r(path); }, path.string() + ": ", "no messages on topic /cam3d/rgb/points");
+  expect_error<InputError>([&] { BagReader r(path); }, path.string() + ": ",
+                           "no messages on topic /cam3d/rgb/points");
   EXPECT_EQ(parse_bag_compression("bz2"), BagCompression::bz2);
   EXPECT_FALSE(parse_bag_compression("zip").has_value());
   EXPECT_EQ(labels_path_for(path), dir / "other.xml");
@@ -163,7 +173,8 @@ TEST(IoBag, SlowTfEdgeIsWaitedFor) {
   {
     BagReader reader(path);
     ASSERT_TRUE(reader.next(s));
-    EXPECT_LT((s.world_from_camera.translation() - expected_pose(10.55).translation()).norm(), 1e-6);
+    EXPECT_LT((s.world_from_camera.translation() - expected_pose(10.55).translation()).norm(),
+              1e-6);
     EXPECT_FALSE(reader.next(s));
   }
   ReaderOptions no_wait;
@@ -181,7 +192,8 @@ TEST(IoBag, StaticTreeOnTfStatic) {
   const fs::path path = dir / "static.bag";
   {
     BagWriter w(path);
-    w.write_tf("/tf_static", 1.0, {{"map", "odom", 1.0, kMapOdom}, {"odom", "cam3d_link", 1.0, kBaseCam}});
+    w.write_tf("/tf_static", 1.0,
+               {{"map", "odom", 1.0, kMapOdom}, {"odom", "cam3d_link", 1.0, kBaseCam}});
     w.write_tf("/tf", 1.0, {{"map", "elsewhere", 1.0, Pose::Identity()}});
     for (int i = 0; i < 60; ++i) w.write_cloud(kTopic, 10.0 + i, make_cloud(0), "cam3d_link");
     w.close();
@@ -192,7 +204,8 @@ TEST(IoBag, StaticTreeOnTfStatic) {
   RgbdSample s;
   int n = 0;
   while (reader.next(s)) {
-    EXPECT_LT((s.world_from_camera.translation() - (kMapOdom * kBaseCam).translation()).norm(), 1e-9);
+    EXPECT_LT((s.world_from_camera.translation() - (kMapOdom * kBaseCam).translation()).norm(),
+              1e-9);
     ++n;
   }
   EXPECT_EQ(n, 60);
@@ -210,16 +223,19 @@ TEST(IoBag, TruncatedAndMissingBags) {
     try {
       BagReader r(cut);
       RgbdSample s;
-      while (r.next(s)) {}
+      while (r.next(s)) {
+      }
     } catch (const InputError& e) {
       message = e.what();
     }
     EXPECT_EQ(message.rfind(cut.string() + ": ", 0), 0u) << message;
     EXPECT_NE(message.find("cannot read bag"), std::string::npos) << message;
   }
-  expect_error<InputError>([&] { BagReader r(dir / "missing.bag"); }, (dir / "missing.bag").string() + ": ", "does not exist");
+  expect_error<InputError>([&] { BagReader r(dir / "missing.bag"); },
+                           (dir / "missing.bag").string() + ": ", "does not exist");
   testing::write_text(dir / "text.bag", "this is not a bag\n");
-  expect_error<InputError>([&] { BagReader r(dir / "text.bag"); }, (dir / "text.bag").string() + ": ", "cannot read bag");
+  expect_error<InputError>([&] { BagReader r(dir / "text.bag"); },
+                           (dir / "text.bag").string() + ": ", "cannot read bag");
 }
 
 // Bytes of a bag, for damaging it: little-endian 32-bit value at `pos`.
@@ -243,18 +259,23 @@ std::size_t find(const std::string& bytes, const std::string& what, std::size_t 
 // reader trusts them): each damage is named, with the byte it is at.
 TEST(IoBag, DamagedStructureIsNamed) {
   TempDir dir;
-  const std::string good = testing::read_text(write_good_bag(dir, BagCompression::none, "good.bag"));
-  const std::string good_bz2 = testing::read_text(write_good_bag(dir, BagCompression::bz2, "good_bz2.bag"));
+  const std::string good =
+      testing::read_text(write_good_bag(dir, BagCompression::none, "good.bag"));
+  const std::string good_bz2 =
+      testing::read_text(write_good_bag(dir, BagCompression::bz2, "good_bz2.bag"));
   const std::string index_op = std::string("op=") + '\x04';
   const std::string chunk_op = std::string("op=") + '\x05';
   auto expect = [&](const std::string& bytes, const std::string& part) {
     const fs::path path = dir / "damaged.bag";
     testing::write_text(path, bytes);
-    expect_error<InputError>([&] {
-      BagReader r(path);
-      RgbdSample s;
-      while (r.next(s)) {}
-    }, path.string() + ": ", part);
+    expect_error<InputError>(
+        [&] {
+          BagReader r(path);
+          RgbdSample s;
+          while (r.next(s)) {
+          }
+        },
+        path.string() + ": ", part);
   };
   {
     std::string b = good;
@@ -264,7 +285,9 @@ TEST(IoBag, DamagedStructureIsNamed) {
   {
     std::string b = good;
     put_u32(b, 13, 0xfffffff0u);  // the file header's header length
-    expect(b, "cannot read bag: file header record at byte 13: a header of 4294967280 bytes runs past the end of the file");
+    expect(
+        b,
+        "cannot read bag: file header record at byte 13: a header of 4294967280 bytes runs past the end of the file");
   }
   {
     std::string b = good;
@@ -298,7 +321,8 @@ TEST(IoBag, DamagedStructureIsNamed) {
     put_u32(b, size, 0xffffffffu);
     expect(b, "4294967295 bytes uncompressed is more than 1073741824");
     put_u32(b, size, real - 1);
-    expect(b, "decompresses to more than the " + std::to_string(real - 1) + " bytes its header declares");
+    expect(b, "decompresses to more than the " + std::to_string(real - 1) +
+                  " bytes its header declares");
   }
   {
     // The first cloud's point data claims 4 GiB (point_step 32, row_step 256, then its length).
@@ -307,7 +331,9 @@ TEST(IoBag, DamagedStructureIsNamed) {
     const std::size_t at = find(b, steps) + steps.size();
     ASSERT_EQ(get_u32(b, at), 32u * kW * kH);
     put_u32(b, at, 0xfffffff0u);
-    expect(b, "message 0 on /cam3d/rgb/points is not a PointCloud2: the point data of 4294967280 bytes runs past the end of the");
+    expect(
+        b,
+        "message 0 on /cam3d/rgb/points is not a PointCloud2: the point data of 4294967280 bytes runs past the end of the");
   }
 }
 
@@ -351,7 +377,8 @@ TEST(IoBag, TfTreeWithoutPathToMap) {
   ReaderOptions strict;
   strict.strict_transforms = true;
   BagReader strict_reader(path, strict);
-  expect_error<InputError>([&] { strict_reader.next(s); }, path.string() + ": ", "no transform from map");
+  expect_error<InputError>([&] { strict_reader.next(s); }, path.string() + ": ",
+                           "no transform from map");
 
   const fs::path nomap = dir / "nomap.bag";
   {
@@ -371,7 +398,8 @@ TEST(IoBag, TfTreeWithoutPathToMap) {
     w.write_cloud(kTopic, 10.5, make_cloud(0), "cam3d_link");
     w.close();
   }
-  expect_error<InputError>([&] { BagReader r(notf); }, notf.string() + ": ", "no tf messages on /tf");
+  expect_error<InputError>([&] { BagReader r(notf); }, notf.string() + ": ",
+                           "no tf messages on /tf");
 }
 
 }  // namespace

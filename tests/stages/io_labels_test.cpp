@@ -11,7 +11,8 @@ using testing::expect_error;
 using testing::TempDir;
 using testing::write_text;
 
-DirtLabel label(double cx, double cy, double wx, double wy, double hx, double hy, std::string text) {
+DirtLabel label(double cx, double cy, double wx, double wy, double hx, double hy,
+                std::string text) {
   DirtLabel l;
   l.centre = {cx, cy, 0};
   l.width_end = {wx, wy, 0};
@@ -22,24 +23,26 @@ DirtLabel label(double cx, double cy, double wx, double wy, double hx, double hy
 
 TEST(IoLabels, WriteReadRoundTripWithSpacesAndSpecialCharacters) {
   TempDir dir;
-  const DirtLabels labels = {label(1.234, -0.5, 1.254, -0.5, 1.234, -0.47, "green paper snippet"),
-                             label(0.1 / 3, 2.0 / 7, 0.1, 0.3, 0.02, 0.35, "fuzz & \"crumbs\" <big>"),
-                             label(-3, 4, -2.9, 4, -3, 4.2, "")};
+  const DirtLabels labels = {
+      label(1.234, -0.5, 1.254, -0.5, 1.234, -0.47, "green paper snippet"),
+      label(0.1 / 3, 2.0 / 7, 0.1, 0.3, 0.02, 0.35, "fuzz & \"crumbs\" <big>"),
+      label(-3, 4, -2.9, 4, -3, 4.2, "")};
   write_labels(dir / "labels.xml", labels);
   EXPECT_EQ(read_labels(dir / "labels.xml"), labels);  // exact: numbers round-trip
 }
 
 TEST(IoLabels, ReadsLenientlyAcrossImageBlocks) {
   TempDir dir;
-  write_text(dir / "scene.xml",
-             "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<tagset>\n<image>\n <imageName>labeling image</imageName>\n"
-             "<taggedRectangles>\n"
-             "<taggedRectangle center_x=\"1.234\" center_y=\"-0.5\" center_z=\"0\" width_x=\"1.254\" width_y=\"-0.5\" "
-             "width_z=\"0\" height_x=\"1.234\" height_y=\"-0.47\" height_z=\"0\" text=\"green paper snippet\" />\n"
-             "</taggedRectangles>\n</image>\n<image>\n<taggedRectangles>\n"
-             "<taggedRectangle   text = 'pencil lead & clip'  height_z=\"0\"\n   height_y=\" 2.5 \" height_x=\"1\" "
-             "width_z=\"0\" width_y=\"2\" width_x=\"1.5\" center_z=\"0\" center_y=\"2\" center_x=\"1\" extra=\"x\"/>\n"
-             "</taggedRectangles>\n</image>\n</tagset>\n");
+  write_text(
+      dir / "scene.xml",
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<tagset>\n<image>\n <imageName>labeling image</imageName>\n"
+      "<taggedRectangles>\n"
+      "<taggedRectangle center_x=\"1.234\" center_y=\"-0.5\" center_z=\"0\" width_x=\"1.254\" width_y=\"-0.5\" "
+      "width_z=\"0\" height_x=\"1.234\" height_y=\"-0.47\" height_z=\"0\" text=\"green paper snippet\" />\n"
+      "</taggedRectangles>\n</image>\n<image>\n<taggedRectangles>\n"
+      "<taggedRectangle   text = 'pencil lead & clip'  height_z=\"0\"\n   height_y=\" 2.5 \" height_x=\"1\" "
+      "width_z=\"0\" width_y=\"2\" width_x=\"1.5\" center_z=\"0\" center_y=\"2\" center_x=\"1\" extra=\"x\"/>\n"
+      "</taggedRectangles>\n</image>\n</tagset>\n");
   const DirtLabels l = read_labels(dir / "scene.xml");
   ASSERT_EQ(l.size(), 2u);
   EXPECT_EQ(l[0], label(1.234, -0.5, 1.254, -0.5, 1.234, -0.47, "green paper snippet"));
@@ -52,18 +55,23 @@ TEST(IoLabels, ReadsLenientlyAcrossImageBlocks) {
 TEST(IoLabels, MalformedRectanglesFailWithFileAndLine) {
   TempDir dir;
   const std::string f = (dir / "bad.xml").string();
-  write_text(dir / "bad.xml",
-             "<tagset>\n<image>\n<taggedRectangles>\n"
-             "<taggedRectangle center_x=\"1\" center_y=\"2\" center_z=\"0\" width_x=\"1.5\" width_y=\"2\" "
-             "width_z=\"0\" height_x=\"1\" height_z=\"0\" text=\"no height_y\" />\n</taggedRectangles>\n</image>\n</tagset>\n");
-  expect_error<InputError>([&] { read_labels(dir / "bad.xml"); }, f + ":4: ", "lacks attribute 'height_y'");
-  write_text(dir / "bad.xml",
-             "<tagset>\n\n<taggedRectangle center_x=\"1\" center_y=\"two\" center_z=\"0\" width_x=\"1.5\" width_y=\"2\" "
-             "width_z=\"0\" height_x=\"1\" height_y=\"2.5\" height_z=\"0\" />\n</tagset>\n");
-  expect_error<InputError>([&] { read_labels(dir / "bad.xml"); }, f + ":3: ", "'center_y' is not a number");
+  write_text(
+      dir / "bad.xml",
+      "<tagset>\n<image>\n<taggedRectangles>\n"
+      "<taggedRectangle center_x=\"1\" center_y=\"2\" center_z=\"0\" width_x=\"1.5\" width_y=\"2\" "
+      "width_z=\"0\" height_x=\"1\" height_z=\"0\" text=\"no height_y\" />\n</taggedRectangles>\n</image>\n</tagset>\n");
+  expect_error<InputError>([&] { read_labels(dir / "bad.xml"); },
+                           f + ":4: ", "lacks attribute 'height_y'");
+  write_text(
+      dir / "bad.xml",
+      "<tagset>\n\n<taggedRectangle center_x=\"1\" center_y=\"two\" center_z=\"0\" width_x=\"1.5\" width_y=\"2\" "
+      "width_z=\"0\" height_x=\"1\" height_y=\"2.5\" height_z=\"0\" />\n</tagset>\n");
+  expect_error<InputError>([&] { read_labels(dir / "bad.xml"); },
+                           f + ":3: ", "'center_y' is not a number");
   write_text(dir / "bad.xml", "<tagset>\n<taggedRectangle center_x=\"1\n");
   expect_error<InputError>([&] { read_labels(dir / "bad.xml"); }, f + ":2: ", "malformed XML");
-  expect_error<InputError>([&] { read_labels(dir / "none.xml"); }, (dir / "none.xml").string() + ": ", "does not exist");
+  expect_error<InputError>([&] { read_labels(dir / "none.xml"); },
+                           (dir / "none.xml").string() + ": ", "does not exist");
 }
 
 TEST(IoLabels, CommentsEntitiesAndFilesThatAreNoLabelsAtAll) {
@@ -80,7 +88,8 @@ TEST(IoLabels, CommentsEntitiesAndFilesThatAreNoLabelsAtAll) {
   ASSERT_EQ(l.size(), 1u);
   EXPECT_EQ(l[0].text, "fuzz <big> & \xc3\xa9");
   // A clean scene: an empty container, no labels.
-  write_text(dir / "clean.xml", "<tagset><image><taggedRectangles>\n</taggedRectangles></image></tagset>\n");
+  write_text(dir / "clean.xml",
+             "<tagset><image><taggedRectangles>\n</taggedRectangles></image></tagset>\n");
   EXPECT_TRUE(read_labels(dir / "clean.xml").empty());
   // Empty, binary, some other XML, a folder: errors naming the file, never "no labels".
   const std::string e = (dir / "labels.xml").string();
@@ -89,8 +98,8 @@ TEST(IoLabels, CommentsEntitiesAndFilesThatAreNoLabelsAtAll) {
   write_text(dir / "labels.xml", std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16));
   expect_error<InputError>([&] { read_labels(dir / "labels.xml"); }, e + ":1: ", "malformed XML");
   write_text(dir / "labels.xml", "<?xml version=\"1.0\"?>\n<map><cell/></map>\n");
-  expect_error<InputError>([&] { read_labels(dir / "labels.xml"); }, e + ":2: ",
-                           "no <taggedRectangles> element");
+  expect_error<InputError>([&] { read_labels(dir / "labels.xml"); },
+                           e + ":2: ", "no <taggedRectangles> element");
   std::filesystem::create_directories(dir / "folder.xml");
   expect_error<InputError>([&] { read_labels(dir / "folder.xml"); },
                            (dir / "folder.xml").string() + ": ", "is a folder");
@@ -113,14 +122,16 @@ TEST(IoLabels, RasteriseFilledAndCross) {
   // A 45 degree square of half-diagonal 0.14 at (0.55, 0.55): its corners reach
   // into the 4-neighbours of cell (5, 5) but not the diagonal cells.
   const double h = 0.1;
-  const cv::Mat diamond = rasterise_labels({label(0.55, 0.55, 0.55 + h, 0.55 + h, 0.55 - h, 0.55 + h, "d")}, g);
+  const cv::Mat diamond =
+      rasterise_labels({label(0.55, 0.55, 0.55 + h, 0.55 + h, 0.55 - h, 0.55 + h, "d")}, g);
   EXPECT_EQ(diamond.at<int>(5, 5), 1);
   EXPECT_EQ(diamond.at<int>(5, 6), 1);
   EXPECT_EQ(diamond.at<int>(4, 5), 1);
   EXPECT_EQ(diamond.at<int>(3, 3), 0);
   EXPECT_EQ(diamond.at<int>(7, 7), 0);
   // Cross: the two axes through the centre only.
-  const cv::Mat big = rasterise_labels({label(0.55, 0.45, 0.85, 0.45, 0.55, 0.65, "b")}, g, LabelRaster::ipa_cross);
+  const cv::Mat big =
+      rasterise_labels({label(0.55, 0.45, 0.85, 0.45, 0.55, 0.65, "b")}, g, LabelRaster::ipa_cross);
   EXPECT_EQ(cv::countNonZero(big), 7 + 5 - 1);  // cols 2..8 on row 4, rows 2..6 on col 5
   EXPECT_EQ(big.at<int>(4, 2), 1);
   EXPECT_EQ(big.at<int>(6, 5), 1);
@@ -140,7 +151,9 @@ TEST(IoLabels, RasteriseLabelsFarLargerOrFartherThanTheGrid) {
   // Far outside the grid, to either side: nothing.
   for (const double x : {-1e12, 1e12})
     for (const LabelRaster mode : {LabelRaster::filled, LabelRaster::ipa_cross})
-      EXPECT_EQ(cv::countNonZero(rasterise_labels({label(x, x, x + 0.1, x, x, x + 0.1, "far")}, g, mode)), 0);
+      EXPECT_EQ(
+          cv::countNonZero(rasterise_labels({label(x, x, x + 0.1, x, x, x + 0.1, "far")}, g, mode)),
+          0);
   // Finite metres, but more cells than any count holds.
   for (const LabelRaster mode : {LabelRaster::filled, LabelRaster::ipa_cross}) {
     try {
@@ -154,7 +167,8 @@ TEST(IoLabels, RasteriseLabelsFarLargerOrFartherThanTheGrid) {
 
 TEST(IoLabels, GridCoveringPointsAndLabels) {
   const std::vector<Eigen::Vector2d> pts = {{0.12, -0.31}, {1.01, 0.2}, {std::nan(""), 5.0}};
-  const DirtLabels labels = {label(2.0, 0.0, 2.1, 0.0, 2.0, 0.1, "x")};  // reaches x 2.1, y -0.1..0.1
+  const DirtLabels labels = {
+      label(2.0, 0.0, 2.1, 0.0, 2.0, 0.1, "x")};  // reaches x 2.1, y -0.1..0.1
   const GridSpec g = grid_covering(pts, labels, 0.05);
   EXPECT_NEAR(g.origin.x(), 0.10, 1e-12);
   EXPECT_NEAR(g.origin.y(), -0.35, 1e-12);

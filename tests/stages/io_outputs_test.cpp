@@ -6,9 +6,9 @@
 #include "io/map_writers.h"
 #include "io_test_util.h"
 
+#include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <fstream>
@@ -29,11 +29,12 @@ std::vector<fs::path> files_in(const fs::path& dir) {
 TEST(IoOutputs, MapServerLoadsWithRealConsumers) {
   TempDir dir;
   const GridSpec g{Eigen::Vector2d(-2.5, 1.25), 7, 5, 0.05};
-  cv::Mat dirty(g.rows, g.cols, CV_8UC1, cv::Scalar(0)), observed(g.rows, g.cols, CV_8UC1, cv::Scalar(0));
+  cv::Mat dirty(g.rows, g.cols, CV_8UC1, cv::Scalar(0)),
+      observed(g.rows, g.cols, CV_8UC1, cv::Scalar(0));
   observed(cv::Rect(0, 0, 5, 4)).setTo(1);  // rows 0..3, cols 0..4 seen
   dirty.at<uint8_t>(0, 0) = 1;              // lowest-y, lowest-x cell: the PGM's bottom-left
   dirty.at<uint8_t>(3, 4) = 1;
-  dirty.at<uint8_t>(4, 6) = 1;              // dirty but never observed -> unknown
+  dirty.at<uint8_t>(4, 6) = 1;  // dirty but never observed -> unknown
   write_map_server(dir / "carpet-food", g, dirty, observed);
   EXPECT_EQ(files_in(dir.path()), (std::vector<fs::path>{"carpet-food.pgm", "carpet-food.yaml"}));
 
@@ -49,7 +50,8 @@ TEST(IoOutputs, MapServerLoadsWithRealConsumers) {
   EXPECT_DOUBLE_EQ(y["free_thresh"].as<double>(), 0.196);
   EXPECT_EQ(y["mode"].as<std::string>(), "trinary");
 
-  const cv::Mat pgm = cv::imread((dir / y["image"].as<std::string>()).string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat pgm =
+      cv::imread((dir / y["image"].as<std::string>()).string(), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(pgm.type(), CV_8UC1);
   ASSERT_EQ(pgm.size(), cv::Size(g.cols, g.rows));
   // map_server: pixel (x, y) with y from the top lies at world origin + res * (x, rows-1-y).
@@ -58,7 +60,9 @@ TEST(IoOutputs, MapServerLoadsWithRealConsumers) {
     for (int px = 0; px < pgm.cols; ++px) {
       const int row = g.rows - 1 - py;  // grid row of this pixel
       const int v = pgm.at<uint8_t>(py, px);
-      const int expected = !observed.at<uint8_t>(row, px) ? 205 : dirty.at<uint8_t>(row, px) ? 0 : 254;
+      const int expected = !observed.at<uint8_t>(row, px) ? 205
+                           : dirty.at<uint8_t>(row, px)   ? 0
+                                                          : 254;
       EXPECT_EQ(v, expected) << "pixel " << px << "," << py;
       // map_server's trinary interpretation (negate 0): p = (255 - v) / 255.
       const double p = (255.0 - v) / 255.0;
@@ -67,11 +71,13 @@ TEST(IoOutputs, MapServerLoadsWithRealConsumers) {
     }
   }
   // The world centre of the bottom-left pixel is the centre of grid cell (0, 0).
-  const Eigen::Vector2d bl(y["origin"][0].as<double>() + 0.5 * 0.05, y["origin"][1].as<double>() + 0.5 * 0.05);
+  const Eigen::Vector2d bl(y["origin"][0].as<double>() + 0.5 * 0.05,
+                           y["origin"][1].as<double>() + 0.5 * 0.05);
   EXPECT_LT((bl - g.centre_of(0, 0)).norm(), 1e-12);
   EXPECT_EQ(pgm.at<uint8_t>(g.rows - 1, 0), 0);
 
-  EXPECT_THROW(write_map_server(dir / "x", g, dirty(cv::Rect(0, 0, 3, 3)), observed), std::invalid_argument);
+  EXPECT_THROW(write_map_server(dir / "x", g, dirty(cv::Rect(0, 0, 3, 3)), observed),
+               std::invalid_argument);
   MapServerParams bad;
   bad.free_thresh = 0.9;
   EXPECT_FALSE(bad.validate().empty());
@@ -105,8 +111,8 @@ TEST(IoOutputs, DetectionsJsonLinesAppearOnClose) {
   const fs::path path = dir / "detections.jsonl";
   WorldDetection d;
   d.centre = {1.0, 2.0, 0.0};
-  d.corners = {Eigen::Vector3d(0.9, 1.9, 0), Eigen::Vector3d(1.1, 1.9, 0), Eigen::Vector3d(1.1, 2.1, 0),
-               Eigen::Vector3d(0.9, 2.1, 0)};
+  d.corners = {Eigen::Vector3d(0.9, 1.9, 0), Eigen::Vector3d(1.1, 1.9, 0),
+               Eigen::Vector3d(1.1, 2.1, 0), Eigen::Vector3d(0.9, 2.1, 0)};
   d.area_m2 = 0.04;
   d.score = 0.9;
   d.mean_score = 0.5;
@@ -154,7 +160,8 @@ TEST(IoOutputs, AtomicWriteReplacesAndLeavesNoTemporaries) {
   EXPECT_EQ(read_text(dir / "f.txt"), "two");
   EXPECT_EQ(files_in(dir.path()), std::vector<fs::path>{"f.txt"});
   EXPECT_THROW(write_file_atomically(dir / "no" / "such" / "f.txt", "x"), OutputError);
-  testing::expect_error<InputError>([&] { read_file_bytes(dir / "g.txt"); }, (dir / "g.txt").string() + ": ", "does not exist");
+  testing::expect_error<InputError>([&] { read_file_bytes(dir / "g.txt"); },
+                                    (dir / "g.txt").string() + ": ", "does not exist");
 }
 
 }  // namespace

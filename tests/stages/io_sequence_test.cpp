@@ -34,13 +34,16 @@ CameraConfig small_camera() {
 cv::Mat depth_image(int seed) {
   cv::Mat d(kH, kW, CV_16UC1);
   for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) d.at<uint16_t>(v, u) = static_cast<uint16_t>((u + v) % 11 == 0 ? 0 : 5000 + 13 * u + 29 * v + seed);
+    for (int u = 0; u < kW; ++u)
+      d.at<uint16_t>(v, u) =
+          static_cast<uint16_t>((u + v) % 11 == 0 ? 0 : 5000 + 13 * u + 29 * v + seed);
   return d;
 }
 cv::Mat colour_image(int seed) {
   cv::Mat c(kH, kW, CV_8UC3);
   for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) c.at<cv::Vec3b>(v, u) = cv::Vec3b(u * 5 + seed, v * 7, (u + v) * 3);
+    for (int u = 0; u < kW; ++u)
+      c.at<cv::Vec3b>(v, u) = cv::Vec3b(u * 5 + seed, v * 7, (u + v) * 3);
   return c;
 }
 Pose pose_xyz_yaw(double x, double y, double z, double yaw) {
@@ -55,8 +58,10 @@ fs::path write_sequence(const TempDir& dir) {
   const fs::path folder = dir / "seq";
   SequenceFolderWriter w(folder, small_camera());
   for (int i = 0; i < 3; ++i)
-    w.write_frame(100.0 + 0.1 * i, colour_image(i), depth_image(i), pose_xyz_yaw(i, 2.0 * i, 1.0, 0.1 * i));
-  w.write_scene(SceneInfo{"seq", "carpet", "food", GridSpec{Eigen::Vector2d(-2, -3), 100, 120, 0.05}});
+    w.write_frame(100.0 + 0.1 * i, colour_image(i), depth_image(i),
+                  pose_xyz_yaw(i, 2.0 * i, 1.0, 0.1 * i));
+  w.write_scene(
+      SceneInfo{"seq", "carpet", "food", GridSpec{Eigen::Vector2d(-2, -3), 100, 120, 0.05}});
   w.close();
   return folder;
 }
@@ -119,16 +124,19 @@ TEST(IoSequence, AssociationInterpolationAndSkipCounting) {
   write_text(folder / "rgb.txt",
              "# rgb\n100.0 rgb/100.000000.png\n100.1 rgb/100.100000.png\n"
              "100.2 rgb/100.200000.png\n100.5 rgb/100.000000.png\n");
-  write_text(folder / "depth.txt",
-             "100.0 depth/100.000000.png\n100.012 depth/100.100000.png\n100.118 depth/100.100000.png\n"
-             "100.5 depth/100.000000.png\n");
+  write_text(
+      folder / "depth.txt",
+      "100.0 depth/100.000000.png\n100.012 depth/100.100000.png\n100.118 depth/100.100000.png\n"
+      "100.5 depth/100.000000.png\n");
   // Poses 0.02 s apart around the frames; yaw 0 -> 0.2 rad, x 0 -> 1 across 100.09..100.11.
   write_text(folder / "groundtruth.txt",
              "# t tx ty tz qx qy qz qw\n"
              "99.99 0 0 1 0 0 0 1\n100.01 0 0 1 0 0 0 1\n"
              "100.09 0 0 1 0 0 0 1\n"
-             "100.11 1 0 1 0 0 " + std::to_string(std::sin(0.1)) + " " + std::to_string(std::cos(0.1)) + "\n"
-             "100.19 0 0 1 0 0 0 1\n100.21 0 0 1 0 0 0 1\n");
+             "100.11 1 0 1 0 0 " +
+                 std::to_string(std::sin(0.1)) + " " + std::to_string(std::cos(0.1)) +
+                 "\n"
+                 "100.19 0 0 1 0 0 0 1\n100.21 0 0 1 0 0 0 1\n");
   SequenceFolderReader reader(folder);
   EXPECT_EQ(reader.size(), std::optional<std::size_t>(2));
   const ReaderReport& r = reader.report();
@@ -164,32 +172,42 @@ TEST(IoSequence, BadInputsNameTheFile) {
   RgbdSample s;
 
   // Missing folder / file.
-  expect_error<InputError>([&] { SequenceFolderReader r(dir / "nope"); }, (dir / "nope").string() + ": ", "no such folder");
-  expect_error<InputError>([&] { open_reader(dir / "nope"); }, (dir / "nope").string() + ": ", "no such");
+  expect_error<InputError>([&] { SequenceFolderReader r(dir / "nope"); },
+                           (dir / "nope").string() + ": ", "no such folder");
+  expect_error<InputError>([&] { open_reader(dir / "nope"); }, (dir / "nope").string() + ": ",
+                           "no such");
 
   // camera.yaml with a missing key, then a malformed one.
-  write_text(folder / "camera.yaml", "width: 40\nheight: 30\nfx: 50\ncx: 19.5\ncy: 14.5\ndepth_scale: 5000\n");
-  expect_error<InputError>([&] { SequenceFolderReader r(folder); }, f + "/camera.yaml:1: ", "missing key 'fy'");
-  write_text(folder / "camera.yaml", "width: 40\nheight: 30\nfx: 50\nfy: fifty\ncx: 19.5\ncy: 14.5\ndepth_scale: 5000\n");
+  write_text(folder / "camera.yaml",
+             "width: 40\nheight: 30\nfx: 50\ncx: 19.5\ncy: 14.5\ndepth_scale: 5000\n");
+  expect_error<InputError>([&] { SequenceFolderReader r(folder); },
+                           f + "/camera.yaml:1: ", "missing key 'fy'");
+  write_text(folder / "camera.yaml",
+             "width: 40\nheight: 30\nfx: 50\nfy: fifty\ncx: 19.5\ncy: 14.5\ndepth_scale: 5000\n");
   expect_error<InputError>([&] { SequenceFolderReader r(folder); }, f + "/camera.yaml:4: ", "'fy'");
   write_camera_yaml(folder / "camera.yaml", small_camera());
 
   // Unsorted and duplicate timestamps.
   const std::string good_rgb = testing::read_text(folder / "rgb.txt");
   write_text(folder / "rgb.txt", "# c\n100.1 rgb/100.100000.png\n100.0 rgb/100.000000.png\n");
-  expect_error<InputError>([&] { SequenceFolderReader r(folder); }, f + "/rgb.txt:3: ", "not sorted");
+  expect_error<InputError>([&] { SequenceFolderReader r(folder); },
+                           f + "/rgb.txt:3: ", "not sorted");
   write_text(folder / "rgb.txt", "100.0 rgb/100.000000.png\n100.0 rgb/100.000000.png\n");
-  expect_error<InputError>([&] { SequenceFolderReader r(folder); }, f + "/rgb.txt:2: ", "duplicate timestamp");
+  expect_error<InputError>([&] { SequenceFolderReader r(folder); },
+                           f + "/rgb.txt:2: ", "duplicate timestamp");
   write_text(folder / "rgb.txt", "100.0\n");
-  expect_error<InputError>([&] { SequenceFolderReader r(folder); }, f + "/rgb.txt:1: ", "timestamp filename");
+  expect_error<InputError>([&] { SequenceFolderReader r(folder); },
+                           f + "/rgb.txt:1: ", "timestamp filename");
   write_text(folder / "rgb.txt", good_rgb);
   const std::string good_gt = testing::read_text(folder / "groundtruth.txt");
   write_text(folder / "groundtruth.txt", "100 0 0 1 0 0 0\n");
-  expect_error<InputError>([&] { SequenceFolderReader r(folder); }, f + "/groundtruth.txt:1: ", "qw");
+  expect_error<InputError>([&] { SequenceFolderReader r(folder); },
+                           f + "/groundtruth.txt:1: ", "qw");
   write_text(folder / "groundtruth.txt", good_gt);
 
   // A missing image, a truncated PNG, a depth image of another size, an 8-bit depth image.
-  const fs::path rgb0 = folder / "rgb" / "100.000000.png", depth0 = folder / "depth" / "100.000000.png";
+  const fs::path rgb0 = folder / "rgb" / "100.000000.png",
+                 depth0 = folder / "depth" / "100.000000.png";
   fs::remove(rgb0);
   {
     SequenceFolderReader r(folder);
@@ -250,8 +268,8 @@ TEST(IoSequence, ListsAndImagesThatAreNotRegularFilesOrTooLargeAreRefused) {
   ASSERT_EQ(::mkfifo((folder / "groundtruth.txt").c_str(), 0600), 0);
   write_text(folder / "rgb.txt", good_rgb);
   expect_no_block_on_fifo(folder / "groundtruth.txt", [&] {
-    expect_error<InputError>([&] { SequenceFolderReader r(folder); }, f + "/groundtruth.txt: ",
-                             "is not a regular file");
+    expect_error<InputError>([&] { SequenceFolderReader r(folder); },
+                             f + "/groundtruth.txt: ", "is not a regular file");
   });
   fs::remove(folder / "groundtruth.txt");
   write_sequence(dir);
@@ -321,18 +339,21 @@ TEST(IoSequence, SceneYamlAndNames) {
   EXPECT_EQ(folder.name, "office-fuzz");
   EXPECT_EQ(folder.floor, "office");  // from the name
   EXPECT_EQ(folder.dirt, "fuzz2");    // scene.yaml wins
-  write_text(dir / "scene.yaml", "floor: carpet\ngrid:\n  origin: [1.0]\n  size: [10, 10]\n  cell: 0.05\n");
-  expect_error<InputError>([&] { read_scene_yaml(dir / "scene.yaml"); }, (dir / "scene.yaml").string() + ":3: ", "grid.origin");
+  write_text(dir / "scene.yaml",
+             "floor: carpet\ngrid:\n  origin: [1.0]\n  size: [10, 10]\n  cell: 0.05\n");
+  expect_error<InputError>([&] { read_scene_yaml(dir / "scene.yaml"); },
+                           (dir / "scene.yaml").string() + ":3: ", "grid.origin");
   write_text(dir / "scene.yaml", "floor: carpet\nfloor: tiles\n");
-  expect_error<InputError>([&] { read_scene_yaml(dir / "scene.yaml"); }, (dir / "scene.yaml").string() + ":2: ", "duplicate key");
+  expect_error<InputError>([&] { read_scene_yaml(dir / "scene.yaml"); },
+                           (dir / "scene.yaml").string() + ":2: ", "duplicate key");
 }
 
 TEST(IoSequence, DatabaseIndex) {
   TempDir dir;
   write_sequence(dir);
   write_text(dir / "carpet-food.bag", "");
-  write_text(dir / "dirt_database.txt", std::string(dir.path().string()) +
-                                            "/\n2\ncarpet-food 1.0 -4.5\n\nseq 0 -2\n");
+  write_text(dir / "dirt_database.txt",
+             std::string(dir.path().string()) + "/\n2\ncarpet-food 1.0 -4.5\n\nseq 0 -2\n");
   const auto entries = read_database_index(dir / "dirt_database.txt");
   ASSERT_EQ(entries.size(), 2u);
   EXPECT_EQ(entries[0].name, "carpet-food");
@@ -355,11 +376,13 @@ TEST(IoSequence, DatabaseIndex) {
 
   const std::string idx = (dir / "bad.txt").string();
   write_text(dir / "bad.txt", dir.path().string() + "\n3\ncarpet-food 1.0 -4.5\n");
-  expect_error<InputError>([&] { read_database_index(dir / "bad.txt"); }, idx + ":2: ", "says 3 scenes, lists 1");
+  expect_error<InputError>([&] { read_database_index(dir / "bad.txt"); },
+                           idx + ":2: ", "says 3 scenes, lists 1");
   write_text(dir / "bad.txt", dir.path().string() + "\n1\ncarpet-food 1.0\n");
   expect_error<InputError>([&] { read_database_index(dir / "bad.txt"); }, idx + ":3: ", "offset_x");
   write_text(dir / "bad.txt", dir.path().string() + "\n1\nkitchen-food 1.0 2.0\n");
-  expect_error<InputError>([&] { read_database_index(dir / "bad.txt"); }, idx + ":3: ", "kitchen-food.bag");
+  expect_error<InputError>([&] { read_database_index(dir / "bad.txt"); },
+                           idx + ":3: ", "kitchen-food.bag");
 }
 
 }  // namespace

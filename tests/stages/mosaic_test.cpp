@@ -10,7 +10,8 @@ namespace ds = dirtflow::stages;
 namespace {
 
 // Camera 1 m above world (x, y) looking straight down; 100 x 100 px bird's-eye view at 100 px/m.
-// Bird's-eye column u_B <-> world x = x0 + (u_B - 50) / 100; row v_B <-> world y = y0 - (v_B - 50) / 100.
+// Bird's-eye column u_B <-> world x = x0 + (u_B - 50) / 100; row v_B <-> world y = y0 - (v_B - 50)
+// / 100.
 ds::BirdseyeMapping looking_down(double x, double y) {
   ds::BirdseyeMapping m;
   m.plane_origin = Eigen::Vector3d(0, 0, 1.0);
@@ -53,7 +54,8 @@ TEST(FloorMosaic, WarpsIntoWorldPosition) {
   ASSERT_EQ(mosaic.size(), cv::Size(200, 200));
   ASSERT_EQ(mosaic.add(halves(), {}, looking_down(1.0, 1.0)), "");
   const cv::Mat img = mosaic.image();
-  // Mosaic px (u, v) <-> world ((u + 0.5) / 100, (v + 0.5) / 100) <-> bird's-eye (u - 49.5, 149.5 - v).
+  // Mosaic px (u, v) <-> world ((u + 0.5) / 100, (v + 0.5) / 100) <-> bird's-eye (u - 49.5, 149.5 -
+  // v).
   EXPECT_EQ(img.at<cv::Vec3b>(100, 120), cv::Vec3b(0, 0, 255));  // world x 1.205: red half
   EXPECT_EQ(img.at<cv::Vec3b>(100, 80), cv::Vec3b(255, 0, 0));   // world x 0.805: blue half
   // Coverage: bird's-eye columns fully inside [0, 99] -> mosaic u in 50 ... 148.
@@ -98,8 +100,9 @@ TEST(FloorMosaic, GrowthKeepsContent) {
   };
   EXPECT_EQ(at_world(1.2, 1.0), cv::Vec3b(0, 0, 255));
   const cv::Size before = mosaic.size();
-  ASSERT_EQ(mosaic.add(cv::Mat(100, 100, CV_8UC3, cv::Scalar(0, 255, 0)), {},
-                       looking_down(-2.0, 4.0)), "");
+  ASSERT_EQ(
+      mosaic.add(cv::Mat(100, 100, CV_8UC3, cv::Scalar(0, 255, 0)), {}, looking_down(-2.0, 4.0)),
+      "");
   EXPECT_GT(mosaic.size().width, before.width);
   EXPECT_GT(mosaic.size().height, before.height);
   EXPECT_EQ(at_world(1.2, 1.0), cv::Vec3b(0, 0, 255));
@@ -123,7 +126,8 @@ TEST(FloorMosaic, BadInput) {
   small.max_extent_m = 5;
   ds::FloorMosaic limited(small);
   EXPECT_EQ(limited.add(halves(), {}, looking_down(1, 1)), "");
-  EXPECT_NE(limited.add(halves(), {}, looking_down(100, 1)).find("max_extent_m"), std::string::npos);
+  EXPECT_NE(limited.add(halves(), {}, looking_down(100, 1)).find("max_extent_m"),
+            std::string::npos);
 }
 
 TEST(MapPicture, ColoursAtDirtyCellLabelAndUnobserved) {

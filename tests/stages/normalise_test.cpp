@@ -19,8 +19,7 @@ const cv::Point kBlob(400, 300);
 cv::Mat with_blob(const cv::Mat& floor, bool dark) {
   cv::Mat img = floor.clone();
   // A ~3 cm item at 300 px/m.
-  cv::circle(img, kBlob, 4, dark ? cv::Scalar(40, 50, 60) : cv::Scalar(230, 235, 240),
-             cv::FILLED);
+  cv::circle(img, kBlob, 4, dark ? cv::Scalar(40, 50, 60) : cv::Scalar(230, 235, 240), cv::FILLED);
   return img;
 }
 
@@ -30,7 +29,7 @@ struct Outcome {
 };
 
 Outcome run_chain(const cv::Mat& img, const cv::Mat& valid, SaliencyVariant variant,
-        NormalisationMode mode) {
+                  NormalisationMode mode) {
   SpectralResidualParams sp;
   sp.variant = variant;
   ArtificialDirtParams ap;
@@ -64,11 +63,11 @@ TEST(ArtificialDirtNormalisation, BoundedInBothModes) {
         // The border band zeroes D_a somewhere on the mask: min D_a = 0 and the divisor is
         // max(max D_a, M).
         EXPECT_EQ(r.info.min_artificial, 0.0);
-        EXPECT_DOUBLE_EQ(r.info.divisor,
-                         std::max(r.info.max_artificial, default_max_response(v)));
+        EXPECT_DOUBLE_EQ(r.info.divisor, std::max(r.info.max_artificial, default_max_response(v)));
       } else {
         EXPECT_LE(r.info.cap, 1.0);
-        EXPECT_DOUBLE_EQ(r.info.cap, std::min(r.info.max_artificial / default_max_response(v), 1.0));
+        EXPECT_DOUBLE_EQ(r.info.cap,
+                         std::min(r.info.max_artificial / default_max_response(v), 1.0));
         EXPECT_LE(hi, r.info.cap + 1e-6);
       }
     }
@@ -150,10 +149,10 @@ TEST(ArtificialDirtNormalisation, FaithfulReferenceChainNeedsAHigherThreshold) {
   // inverse DFT: a clean floor reaches about half the dots' level, above T_d = 0.15. What
   // still holds: the dirt blob is clearly above everything on the clean floor.
   const cv::Mat floor = testing::periodic_floor(kSize);
-  const Outcome clean = run_chain(floor, cv::Mat(), SaliencyVariant::kReference,
-                        NormalisationMode::kReference);
+  const Outcome clean =
+      run_chain(floor, cv::Mat(), SaliencyVariant::kReference, NormalisationMode::kReference);
   const Outcome dirty = run_chain(with_blob(floor, true), cv::Mat(), SaliencyVariant::kReference,
-                        NormalisationMode::kReference);
+                                  NormalisationMode::kReference);
   EXPECT_GT(max_of(clean.normalised), kDirtThreshold);  // documents the behaviour
   EXPECT_GT(dirty.normalised.at<float>(kBlob), 1.5 * max_of(clean.normalised));
 }
@@ -178,8 +177,8 @@ TEST(ArtificialDirtNormalisation, Textureless) {
 }
 
 TEST(ArtificialDirtNormalisation, DotsAtReferencePositionsWhiteUpperLeftLowerRight) {
-  const Outcome r = run_chain(testing::representative_floor(kSize), cv::Mat(), SaliencyVariant::kReference,
-                    NormalisationMode::kReference);
+  const Outcome r = run_chain(testing::representative_floor(kSize), cv::Mat(),
+                              SaliencyVariant::kReference, NormalisationMode::kReference);
   const cv::Point expected[4] = {{280, 200}, {360, 200}, {280, 280}, {360, 280}};
   const bool white[4] = {true, false, false, true};
   for (int i = 0; i < 4; ++i) {
@@ -195,7 +194,8 @@ TEST(ArtificialDirtNormalisation, DotsMoveOntoValidFloor) {
   cv::Mat valid(kSize, CV_8U, cv::Scalar(0));
   valid(cv::Rect(0, 0, 250, 480)).setTo(255);
   const cv::Mat img = testing::representative_floor(kSize);
-  const Outcome r = run_chain(img, valid, SaliencyVariant::kReference, NormalisationMode::kReference);
+  const Outcome r =
+      run_chain(img, valid, SaliencyVariant::kReference, NormalisationMode::kReference);
   ASSERT_TRUE(r.info.reason.empty()) << r.info.reason;
   SpectralResidualParams sp;
   SaliencyWorkspace sw;
@@ -227,7 +227,8 @@ TEST(ArtificialDirtNormalisation, EnumsParseAndPrint) {
   for (NormalisationMode m :
        {NormalisationMode::kReference, NormalisationMode::kPaper, NormalisationMode::kLocal})
     EXPECT_EQ(parse_normalisation_mode(to_string(m)), m);
-  for (DotShape s : {DotShape::kDisc, DotShape::kSquare}) EXPECT_EQ(parse_dot_shape(to_string(s)), s);
+  for (DotShape s : {DotShape::kDisc, DotShape::kSquare})
+    EXPECT_EQ(parse_dot_shape(to_string(s)), s);
   EXPECT_FALSE(parse_normalisation_mode("ref").has_value());
   EXPECT_FALSE(parse_dot_shape("circle").has_value());
 }
@@ -306,7 +307,7 @@ cv::Mat two_peaks_normalised(double stats_ratio) {
 }
 
 TEST(LocalNormalisation, OutputIsSigmasAboveTheRingTimesTheScale) {
-  const cv::Mat ds = two_peaks_normalised(1.0);  // exact: statistics at full size
+  const cv::Mat ds = two_peaks_normalised(1.0);                   // exact: statistics at full size
   EXPECT_NEAR(ds.at<float>(kQuietPeak), 0.04 * 2.0 / 0.2, 1e-4);  // 10 sigma -> 0.4
   EXPECT_NEAR(ds.at<float>(kBusyPeak), 0.04 * 2.0 / 1.0, 1e-4);   // 2 sigma -> 0.08
   // Far from the peaks: a "+" pixel is 1 sigma above its ring, a "-" pixel below it (0).
@@ -440,8 +441,8 @@ TEST(ReferenceNormalisation, FormulaWithPositiveMinimumAndNoClamp) {
     EXPECT_NEAR(ds.at<float>(100, 100), (105.0 - 5.0) * factor / 255.0, 1e-6) << "M " << m;
     EXPECT_NEAR(ds.at<float>(10, 10), (1000.0 - 5.0) * factor / 255.0, 1e-5) << "M " << m;
   }
-  EXPECT_GT(normalise_saliency_with(img, cv::Mat(), d, restriction, grey_plus_five,
-                                    keep_everything, 130.0, ap, ws, &info)
+  EXPECT_GT(normalise_saliency_with(img, cv::Mat(), d, restriction, grey_plus_five, keep_everything,
+                                    130.0, ap, ws, &info)
                 .at<float>(10, 10),
             3.9f);  // 995 / 255 = 3.90: no clamp
 }

@@ -52,8 +52,10 @@ double distance_to_lattice(cv::Point2d lag, double angle_deg) {
 
 void add_spot(cv::Mat& evidence, cv::Point2d at, float peak, double sigma = 3.0) {
   const int reach = int(std::ceil(4 * sigma));
-  const int y0 = std::max(0, int(at.y) - reach), y1 = std::min(evidence.rows - 1, int(at.y) + reach);
-  const int x0 = std::max(0, int(at.x) - reach), x1 = std::min(evidence.cols - 1, int(at.x) + reach);
+  const int y0 = std::max(0, int(at.y) - reach),
+            y1 = std::min(evidence.rows - 1, int(at.y) + reach);
+  const int x0 = std::max(0, int(at.x) - reach),
+            x1 = std::min(evidence.cols - 1, int(at.x) + reach);
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x) {
       const double d2 = (x - at.x) * (x - at.x) + (y - at.y) * (y - at.y);
@@ -67,8 +69,8 @@ TEST(PeriodicTexture, FindsTheTileLatticeOfATiledFloor) {
     SCOPED_TRACE(angle);
     const cv::Mat floor = tiled_floor(angle);
     PeriodicTextureWorkspace ws;
-    const auto periods =
-        estimate_floor_periods(floor, all_valid(floor), kPixelsPerMetre, PeriodicTextureParams{}, ws);
+    const auto periods = estimate_floor_periods(floor, all_valid(floor), kPixelsPerMetre,
+                                                PeriodicTextureParams{}, ws);
     ASSERT_GE(periods.size(), 2u);
     for (const FloorPeriod& p : periods) {
       EXPECT_LT(distance_to_lattice(p.lag_px, angle), 2.0) << p.lag_px;
@@ -81,7 +83,8 @@ TEST(PeriodicTexture, FindsTheTileLatticeOfATiledFloor) {
     // are its neighbour tiles, not tiles far away).
     auto length = [](const FloorPeriod& p) { return std::hypot(p.lag_px.x, p.lag_px.y); };
     EXPECT_LE(length(periods.front()), 1.5 * kTilePx);
-    for (size_t i = 1; i < periods.size(); ++i) EXPECT_LE(length(periods[i - 1]), length(periods[i]));
+    for (size_t i = 1; i < periods.size(); ++i)
+      EXPECT_LE(length(periods[i - 1]), length(periods[i]));
   }
 }
 
@@ -97,7 +100,9 @@ TEST(PeriodicTexture, AFloorThatDoesNotRepeatHasNoPeriod) {
   // A flat floor, and a view with no floor at all, neither.
   const cv::Mat flat(480, 640, CV_8UC3, cv::Scalar(120, 120, 120));
   EXPECT_TRUE(estimate_floor_periods(flat, all_valid(flat), kPixelsPerMetre, {}, ws).empty());
-  EXPECT_TRUE(estimate_floor_periods(bgr, cv::Mat::zeros(bgr.size(), CV_8U), kPixelsPerMetre, {}, ws).empty());
+  EXPECT_TRUE(
+      estimate_floor_periods(bgr, cv::Mat::zeros(bgr.size(), CV_8U), kPixelsPerMetre, {}, ws)
+          .empty());
 }
 
 TEST(PeriodicTexture, DropsSpotsAtEveryGroutCrossingAndKeepsTheDirt) {
@@ -120,7 +125,8 @@ TEST(PeriodicTexture, DropsSpotsAtEveryGroutCrossingAndKeepsTheDirt) {
   cv::line(evidence, {60, hair_y}, {60 + 3 * kTilePx + 20, hair_y}, cv::Scalar(0.25), 3);
 
   cv::Mat echo;
-  const cv::Mat out = suppress_periodic_texture(evidence, valid, periods, kPixelsPerMetre, params, ws, &echo);
+  const cv::Mat out =
+      suppress_periodic_texture(evidence, valid, periods, kPixelsPerMetre, params, ws, &echo);
   ASSERT_EQ(out.size(), evidence.size());
   ASSERT_EQ(out.type(), CV_32F);
   // Crossings, inner and at the border of the view (only one twin in view there): dropped.
@@ -148,15 +154,17 @@ TEST(PeriodicTexture, WithoutPeriodsTheEvidencePassesUnchanged) {
   cv::Mat evidence = cv::Mat::zeros(100, 100, CV_32F);
   add_spot(evidence, {50, 50}, 0.4f);
   PeriodicTextureWorkspace ws;
-  const cv::Mat out = suppress_periodic_texture(evidence, all_valid(evidence), {}, kPixelsPerMetre, {}, ws);
+  const cv::Mat out =
+      suppress_periodic_texture(evidence, all_valid(evidence), {}, kPixelsPerMetre, {}, ws);
   EXPECT_EQ(cv::norm(out, evidence, cv::NORM_INF), 0.0);
 }
 
 TEST(PeriodicTexture, BadInputIsNamed) {
   PeriodicTextureWorkspace ws;
   const cv::Mat floor = tiled_floor(0.0);
-  EXPECT_THROW(estimate_floor_periods(floor, cv::Mat::zeros(10, 10, CV_8U), kPixelsPerMetre, {}, ws),
-               std::invalid_argument);
+  EXPECT_THROW(
+      estimate_floor_periods(floor, cv::Mat::zeros(10, 10, CV_8U), kPixelsPerMetre, {}, ws),
+      std::invalid_argument);
   EXPECT_THROW(estimate_floor_periods(floor, all_valid(floor), 0.0, {}, ws), std::invalid_argument);
   const cv::Mat doubles = cv::Mat::zeros(10, 10, CV_64F);
   EXPECT_THROW(suppress_periodic_texture(doubles, cv::Mat(), {}, kPixelsPerMetre, {}, ws),

@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <iostream>
 #include <complex>
+#include <iostream>
 #include <stdexcept>
 #include <vector>
 
@@ -119,9 +119,9 @@ cv::Mat periodic_floor(cv::Size size) {
       const double stripe = 20.0 * std::sin(2.0 * CV_PI * x / 20.0);
       const bool groove = (x % 80) < 2 || (y % 80) < 2;
       const double v = 150.0 + stripe - (groove ? 40.0 : 0.0);
-      img.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(v * 0.9),
-                                          cv::saturate_cast<uchar>(v),
-                                          cv::saturate_cast<uchar>(v * 1.1));
+      img.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(cv::saturate_cast<uchar>(v * 0.9), cv::saturate_cast<uchar>(v),
+                    cv::saturate_cast<uchar>(v * 1.1));
     }
   return img;
 }
@@ -270,7 +270,8 @@ TEST_P(SaliencyBlob, MaximumIsAtTheBlob) {
   cv::Point max_at;
   cv::minMaxLoc(sal, nullptr, &max_value, nullptr, &max_at);
   EXPECT_TRUE(std::isfinite(max_value));
-  EXPECT_LE(cv::norm(max_at - blob), 6.0) << "max at " << max_at << " for " << to_string(GetParam());
+  EXPECT_LE(cv::norm(max_at - blob), 6.0)
+      << "max at " << max_at << " for " << to_string(GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVariants, SaliencyBlob,
@@ -310,8 +311,8 @@ TEST(SpectralResidualSaliency, RestrictionZeroesOutsideErodedMaskAndBorder) {
   half_valid(cv::Rect(cv::Point(50, 40), cv::Point(270, 200))).setTo(255);
   compute_restriction_mask(half_valid.size(), half_valid, params, ws, restriction);
   cv::Mat half_expected(half_valid.size(), CV_8U, cv::Scalar(0));
-  half_expected(cv::Rect(cv::Point(50 - 1 + 13, 40 - 1 + 13 + 8),
-                         cv::Point(270 + 1 - 13, 200 + 1 - 13 - 8)))
+  half_expected(
+      cv::Rect(cv::Point(50 - 1 + 13, 40 - 1 + 13 + 8), cv::Point(270 + 1 - 13, 200 + 1 - 13 - 8)))
       .setTo(255);
   EXPECT_EQ(cv::norm(restriction, half_expected, cv::NORM_INF), 0.0);
 
@@ -402,9 +403,8 @@ TEST(SpectralResidualSaliency, BadInputThrowsWithReason) {
   expect_invalid(
       [&] { compute_saliency(img, cv::Mat(40, 64, CV_8U, cv::Scalar(255)), params, ws); },
       "size mismatch");
-  expect_invalid(
-      [&] { compute_saliency(img, cv::Mat(48, 64, CV_32F, cv::Scalar(1)), params, ws); },
-      "CV_8U");
+  expect_invalid([&] { compute_saliency(img, cv::Mat(48, 64, CV_32F, cv::Scalar(1)), params, ws); },
+                 "CV_8U");
   params.image_size_ratio = 2.0;
   expect_invalid([&] { compute_saliency(img, cv::Mat(), params, ws); }, "image_size_ratio");
   params.image_size_ratio = 0.001;
@@ -421,7 +421,6 @@ TEST(SpectralResidualSaliency, WorkspaceReuseGivesIdenticalResults) {
   const cv::Mat again = compute_saliency(a, cv::Mat(), params, ws);
   EXPECT_EQ(cv::norm(first, again, cv::NORM_INF), 0.0);
 }
-
 
 }  // namespace
 }  // namespace dirtflow::stages
@@ -456,7 +455,8 @@ TEST(SpectralResidualSaliency, AreaDownscaleLetsDirtStandOutOfPixelNoise) {
   cv::circle(img, item, 6, cv::Scalar(50, 45, 40), cv::FILLED);
 
   EXPECT_EQ(parse_downscale_method("area"), DownscaleMethod::kArea);
-  EXPECT_EQ(parse_downscale_method(to_string(DownscaleMethod::kBilinear)), DownscaleMethod::kBilinear);
+  EXPECT_EQ(parse_downscale_method(to_string(DownscaleMethod::kBilinear)),
+            DownscaleMethod::kBilinear);
   EXPECT_FALSE(parse_downscale_method("cubic").has_value());
 
   double ratio[2] = {0, 0};
@@ -475,8 +475,6 @@ TEST(SpectralResidualSaliency, AreaDownscaleLetsDirtStandOutOfPixelNoise) {
   EXPECT_GT(ratio[1], 1.5 * ratio[0]);
 }
 
-
-
 // A tiled floor whose tiles do not fit the view a whole number of times holds nothing salient:
 // phase-only saliency whitens the lattice away. But the DFT sees the image as periodic, so at
 // its left edge the lattice meets its right edge out of step (and the top its bottom): a broken
@@ -491,7 +489,8 @@ TEST(SpectralResidualSaliency, EdgePaddingRemovesTheJumpBetweenOppositeEdges) {
     for (int x = 0; x < img.cols; ++x) {
       const bool groove = x % tile_px < groove_px || y % tile_px < groove_px;
       for (int c = 0; c < 3; ++c)
-        img.at<cv::Vec3b>(y, x)[c] = cv::saturate_cast<uchar>((groove ? 70 : 160) + rng.gaussian(4));
+        img.at<cv::Vec3b>(y, x)[c] =
+            cv::saturate_cast<uchar>((groove ? 70 : 160) + rng.gaussian(4));
     }
 
   SpectralResidualParams params;
@@ -501,8 +500,7 @@ TEST(SpectralResidualSaliency, EdgePaddingRemovesTheJumpBetweenOppositeEdges) {
   const int band_y = static_cast<int>(480 * params.border_fraction);  // 24 px
   cv::Mat beside(480, 640, CV_8U, cv::Scalar(0));  // 24 px inside the band, all around
   beside(cv::Rect(band_x, band_y, 640 - 2 * band_x, 480 - 2 * band_y)).setTo(255);
-  beside(cv::Rect(band_x + 24, band_y + 24, 640 - 2 * band_x - 48, 480 - 2 * band_y - 48))
-      .setTo(0);
+  beside(cv::Rect(band_x + 24, band_y + 24, 640 - 2 * band_x - 48, 480 - 2 * band_y - 48)).setTo(0);
   cv::Mat middle(480, 640, CV_8U, cv::Scalar(0));
   middle(cv::Rect(160, 120, 320, 240)).setTo(255);
 
@@ -516,8 +514,8 @@ TEST(SpectralResidualSaliency, EdgePaddingRemovesTheJumpBetweenOppositeEdges) {
     cv::minMaxLoc(sal, nullptr, &middle_peak, nullptr, nullptr, middle);
     beside_over_middle[padding > 0] = beside_peak / middle_peak;
   }
-  std::cout << "peak inside the band / peak in the middle: unpadded " << beside_over_middle[0] << ", padded "
-            << beside_over_middle[1] << "\n";
+  std::cout << "peak inside the band / peak in the middle: unpadded " << beside_over_middle[0]
+            << ", padded " << beside_over_middle[1] << "\n";
   // Unpadded, the strongest saliency of the empty floor lies at the edge; padded, it does not.
   EXPECT_GT(beside_over_middle[0], 1.1);
   EXPECT_LT(beside_over_middle[1], 0.95);

@@ -1,11 +1,11 @@
 // The photographic floor catalogue (stages/synth/photo_floors.yaml) and its reader.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
-#include <unistd.h>
 
 #include "synth/photo_floors.h"
 
@@ -34,7 +34,8 @@ TEST(PhotoFloors, TheShippedCatalogueSplitsEveryKindAndNeverSharesAnImage) {
 }
 
 TEST(PhotoFloors, BadCataloguesAreNamedWithTheirLine) {
-  const fs::path file = fs::temp_directory_path() / ("photo_floors_" + std::to_string(getpid()) + ".yaml");
+  const fs::path file =
+      fs::temp_directory_path() / ("photo_floors_" + std::to_string(getpid()) + ".yaml");
   auto error_of = [&](const std::string& yaml) -> std::string {
     std::ofstream(file) << yaml;
     try {
@@ -44,21 +45,31 @@ TEST(PhotoFloors, BadCataloguesAreNamedWithTheirLine) {
     }
     return "accepted";
   };
-  const std::string a = "  - {name: a, kind: wood, set: tune, file: x.jpg, width_m: 0.3, material: office}\n";
-  EXPECT_NE(error_of("textures:\n" + a + a).find(":3: texture name 'a' appears twice"), std::string::npos);
-  EXPECT_NE(error_of("textures:\n" + a +
-                     "  - {name: b, kind: wood, set: test, file: x.jpg, width_m: 0.3, material: office}\n")
-                .find("'x.jpg' is in both the tune and the test set"),
+  const std::string a =
+      "  - {name: a, kind: wood, set: tune, file: x.jpg, width_m: 0.3, material: office}\n";
+  EXPECT_NE(error_of("textures:\n" + a + a).find(":3: texture name 'a' appears twice"),
             std::string::npos);
-  EXPECT_NE(error_of("textures:\n  - {name: a, kind: wood, set: both, file: x.jpg, width_m: 0.3, material: office}\n")
-                .find("set must be tune or test"),
-            std::string::npos);
-  EXPECT_NE(error_of("textures:\n  - {name: a, kind: wood, set: tune, file: x.jpg, width_m: 0, material: office}\n")
-                .find("width_m must be in"),
-            std::string::npos);
-  EXPECT_NE(error_of("textures:\n  - {name: a, kind: wood, set: tune, file: x.jpg, width_m: 0.3, material: marble}\n")
-                .find("unknown material 'marble'"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(
+          "textures:\n" + a +
+          "  - {name: b, kind: wood, set: test, file: x.jpg, width_m: 0.3, material: office}\n")
+          .find("'x.jpg' is in both the tune and the test set"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(
+          "textures:\n  - {name: a, kind: wood, set: both, file: x.jpg, width_m: 0.3, material: office}\n")
+          .find("set must be tune or test"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(
+          "textures:\n  - {name: a, kind: wood, set: tune, file: x.jpg, width_m: 0, material: office}\n")
+          .find("width_m must be in"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(
+          "textures:\n  - {name: a, kind: wood, set: tune, file: x.jpg, width_m: 0.3, material: marble}\n")
+          .find("unknown material 'marble'"),
+      std::string::npos);
   EXPECT_NE(error_of("textures: []\n").find("non-empty list"), std::string::npos);
   fs::remove(file);
   EXPECT_NE(error_of("").find("non-empty list"), std::string::npos);

@@ -39,7 +39,8 @@ bool same_frame(const SyntheticFrame& a, const SyntheticFrame& b) {
   return a.index == b.index && a.timestamp == b.timestamp &&
          a.world_from_camera.matrix() == b.world_from_camera.matrix() &&
          same_bytes(a.cloud.colour, b.cloud.colour) && same_bytes(a.cloud.points, b.cloud.points) &&
-         same_bytes(a.depth, b.depth) && same_bytes(a.surface, b.surface) && same_bytes(a.dirt_id, b.dirt_id);
+         same_bytes(a.depth, b.depth) && same_bytes(a.surface, b.surface) &&
+         same_bytes(a.dirt_id, b.dirt_id);
 }
 
 }  // namespace
@@ -153,9 +154,12 @@ TEST(SyntheticScene, FloorPixelsBackProjectToWorldZeroWithinTheNoise) {
         // error along the ray: |dz| <= z^2 (3.45 sigma_inv + q / 2) (+ 16-bit rounding),
         // projected on world z by the ray's vertical component
         const double z = pc[2];
-        const double dz = 1.1 * z * z * (3.45 * p.depth_noise_coeff + 0.5 * p.depth_quantisation) + 1.5e-4;
-        const double dwz = std::abs((R * Eigen::Vector3d((u - p.cx) / p.fx, (v - p.cy) / p.fy, 1.0)).z());
-        ASSERT_LE(std::abs(pw.z()), dz * dwz + 1e-6) << "frame " << k << " pixel " << u << "," << v << " z " << z;
+        const double dz =
+            1.1 * z * z * (3.45 * p.depth_noise_coeff + 0.5 * p.depth_quantisation) + 1.5e-4;
+        const double dwz =
+            std::abs((R * Eigen::Vector3d((u - p.cx) / p.fx, (v - p.cy) / p.fy, 1.0)).z());
+        ASSERT_LE(std::abs(pw.z()), dz * dwz + 1e-6)
+            << "frame " << k << " pixel " << u << "," << v << " z " << z;
         sum += pw.z();
         ++checked;
       }
@@ -256,7 +260,8 @@ TEST(SyntheticScene, AllGroupsPlaceSixToTenItemsTwentyCentimetresApart) {
       const DirtLabel& l = labels[i];
       EXPECT_EQ(l.group, to_string(g));
       EXPECT_FALSE(l.text.empty());
-      const double w = 2 * (l.width_end - l.centre).norm(), h = 2 * (l.height_end - l.centre).norm();
+      const double w = 2 * (l.width_end - l.centre).norm(),
+                   h = 2 * (l.height_end - l.centre).norm();
       EXPECT_GE(std::max(w, h), 0.003 - 1e-9) << l.text;
       EXPECT_LE(std::max(w, h), 0.06 + 1e-9) << l.text;
       EXPECT_NEAR((l.width_end - l.centre).dot(l.height_end - l.centre), 0.0, 1e-12);
@@ -357,8 +362,14 @@ TEST(SyntheticScene, DepthNoiseGrowsWithDistanceAndDropoutsFollowTheirKnobs) {
     for (int u = 0; u < 640; ++u) {
       const float zt = f.true_depth.at<float>(v, u);
       const double e = f.cloud.points.at<cv::Vec3f>(v, u)[2] - zt;
-      if (zt > 1.3 && zt < 1.6) { near2 += e * e; ++nn; }
-      if (zt > 3.5 && zt < 4.5) { far2 += e * e; ++nf; }
+      if (zt > 1.3 && zt < 1.6) {
+        near2 += e * e;
+        ++nn;
+      }
+      if (zt > 3.5 && zt < 4.5) {
+        far2 += e * e;
+        ++nf;
+      }
     }
   const double sn = std::sqrt(near2 / nn), sf = std::sqrt(far2 / nf);
   EXPECT_NEAR(sn, 1.5e-3 * 1.45 * 1.45, 0.25 * 1.5e-3 * 1.45 * 1.45);
@@ -379,7 +390,9 @@ TEST(SyntheticScene, ImageFloorTextureAndBadImagePath) {
   const std::string file = (dir / "checker.png").string();
   cv::Mat img(64, 64, CV_8UC3);
   for (int r = 0; r < 64; ++r)
-    for (int c = 0; c < 64; ++c) img.at<cv::Vec3b>(r, c) = ((r / 32 + c / 32) % 2) ? cv::Vec3b(200, 200, 200) : cv::Vec3b(40, 40, 40);
+    for (int c = 0; c < 64; ++c)
+      img.at<cv::Vec3b>(r, c) =
+          ((r / 32 + c / 32) % 2) ? cv::Vec3b(200, 200, 200) : cv::Vec3b(40, 40, 40);
   ASSERT_TRUE(cv::imwrite(file, img));
   SynthParams p = coarse_params();
   p.floor_image_path = file;
@@ -404,7 +417,8 @@ TEST(SyntheticScene, ImageFloorTextureAndBadImagePath) {
 TEST(SyntheticScene, ImageFlipsMirrorRepeatsAndKeepTheRestOfTheScene) {
   // An image whose left half is dark and right half bright: a repeat mirrored about y has its
   // bright half on the left, so the column pattern of the floor tells which repeats flipped.
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "dirtflow_synth_flips_test";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "dirtflow_synth_flips_test";
   std::filesystem::create_directories(dir);
   const std::string file = (dir / "halves.png").string();
   cv::Mat img(64, 64, CV_8UC3, cv::Scalar(40, 40, 40));

@@ -95,10 +95,10 @@ TEST(Threshold, ThresholdIsStrict) {
 
 TEST(Threshold, MinAreaFilter) {
   cv::Mat d(100, 100, CV_32FC1, cv::Scalar(0.0f));
-  d.at<float>(10, 10) = 1.0f;                // 1 px
-  d(cv::Rect(30, 30, 2, 1)).setTo(1.0f);     // 2 px
-  d(cv::Rect(50, 50, 2, 2)).setTo(1.0f);     // 4 px
-  d(cv::Rect(70, 70, 5, 5)).setTo(1.0f);     // 25 px
+  d.at<float>(10, 10) = 1.0f;             // 1 px
+  d(cv::Rect(30, 30, 2, 1)).setTo(1.0f);  // 2 px
+  d(cv::Rect(50, 50, 2, 2)).setTo(1.0f);  // 4 px
+  d(cv::Rect(70, 70, 5, 5)).setTo(1.0f);  // 25 px
   ds::DirtThresholdParams p;
   EXPECT_EQ(ds::find_dirt_blobs(d, {}, p).size(), 2u);  // default min 4 px
   p.min_area_px = 0;
@@ -225,7 +225,7 @@ TEST(Threshold, ToWorld) {
 TEST(Threshold, VisibleContrastKeepsTheItemAndDropsTheFaintBlotch) {
   cv::Mat grain(200, 300, CV_32F);
   cv::RNG(3).fill(grain, cv::RNG::NORMAL, 150.0, 8.0);
-  cv::circle(grain, {80, 100}, 6, cv::Scalar(60), cv::FILLED);    // the item
+  cv::circle(grain, {80, 100}, 6, cv::Scalar(60), cv::FILLED);  // the item
   cv::Mat blotch = cv::Mat::zeros(grain.size(), CV_32F);
   cv::circle(blotch, {220, 100}, 10, cv::Scalar(-2), cv::FILLED);  // the blotch
   grain += blotch;

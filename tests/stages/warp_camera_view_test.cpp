@@ -165,12 +165,12 @@ TEST(CameraView, ReusesBuffersOnlyWhenFree) {
   const RenderedScene& scene = clean_scene();
   const cv::Mat mask = floor_mask_of(scene);
   CameraViewWorkspace ws;
-  BirdseyeView first = camera_view(scene.cloud, mask, true_floor_plane(pose), CameraIntrinsics{},
-                                   pose, {}, ws);
+  BirdseyeView first =
+      camera_view(scene.cloud, mask, true_floor_plane(pose), CameraIntrinsics{}, pose, {}, ws);
   ASSERT_TRUE(first.ok);
   const cv::Mat held = first.image.clone();
-  const BirdseyeView second = camera_view(scene.cloud, mask, true_floor_plane(pose),
-                                          CameraIntrinsics{}, pose, {}, ws);
+  const BirdseyeView second =
+      camera_view(scene.cloud, mask, true_floor_plane(pose), CameraIntrinsics{}, pose, {}, ws);
   ASSERT_TRUE(second.ok);
   EXPECT_NE(first.image.data, second.image.data);  // first still held: a new buffer
   EXPECT_EQ(cv::norm(first.image, held, cv::NORM_INF), 0.0);
@@ -226,9 +226,9 @@ TEST(CameraView, BadInputGivesReasons) {
 TEST(CameraView, TheBirdseyeWarpsMappingStaysAffine) {
   const Pose pose = test::robot_camera_pose(1.26, 30.0);
   BirdseyeWorkspace ws;
-  const BirdseyeView warped = warp_to_birdseye(clean_scene().cloud, floor_mask_of(clean_scene()),
-                                               true_floor_plane(pose), CameraIntrinsics{}, pose,
-                                               {}, ws);
+  const BirdseyeView warped =
+      warp_to_birdseye(clean_scene().cloud, floor_mask_of(clean_scene()), true_floor_plane(pose),
+                       CameraIntrinsics{}, pose, {}, ws);
   ASSERT_TRUE(warped.ok) << warped.reason;
   EXPECT_FALSE(warped.mapping.projective());
 }

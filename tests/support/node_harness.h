@@ -40,7 +40,8 @@ class NodeHarness {
     for (const auto& kv : values) {
       const std::string name = kv.first.as<std::string>();
       const ParamSpec* spec = find_param(config_.spec->params, name);
-      if (!spec) throw std::invalid_argument("plugin '" + plugin + "' has no parameter '" + name + "'");
+      if (!spec)
+        throw std::invalid_argument("plugin '" + plugin + "' has no parameter '" + name + "'");
       config_.params.set(name, parse_param_value(*spec, YAML::Dump(kv.second)));
     }
     std::string errors;

@@ -44,10 +44,10 @@ namespace dirtflow {
 
 /// What the tee read, for logs and benchmarks.
 struct FrameTeeStats {
-  std::uint64_t frames_read = 0;  ///< frames taken from the source (once each)
+  std::uint64_t frames_read = 0;        ///< frames taken from the source (once each)
   std::uint64_t frames_handed_out = 0;  ///< frames given to the runs (each run counts)
-  double read_seconds = 0;        ///< time spent in the source's next()
-  std::size_t peak_buffered = 0;  ///< most frames held at once
+  double read_seconds = 0;              ///< time spent in the source's next()
+  std::size_t peak_buffered = 0;        ///< most frames held at once
 };
 
 class FrameTee {
@@ -89,13 +89,13 @@ class FrameTee {
   std::condition_variable changed_;
   const std::size_t window_;
   std::vector<std::unique_ptr<PluginSpec>> specs_;  // the consumers' source plugin copies
-  std::vector<std::uint64_t> position_;  // next frame each consumer takes
-  std::vector<bool> attached_;           // false once released
-  std::shared_ptr<Source> reader_;       // the instance whose frames everyone gets
-  bool reading_ = false;                 // a consumer is in reader_->next() (unlocked)
-  bool ended_ = false;                   // the stream ended at `first_ + buffer_.size()`
-  std::string error_;                    // ... with this source error ("" = end of stream)
-  std::uint64_t first_ = 0;              // index of buffer_.front()
+  std::vector<std::uint64_t> position_;             // next frame each consumer takes
+  std::vector<bool> attached_;                      // false once released
+  std::shared_ptr<Source> reader_;                  // the instance whose frames everyone gets
+  bool reading_ = false;                            // a consumer is in reader_->next() (unlocked)
+  bool ended_ = false;                              // the stream ended at `first_ + buffer_.size()`
+  std::string error_;        // ... with this source error ("" = end of stream)
+  std::uint64_t first_ = 0;  // index of buffer_.front()
   std::deque<std::unique_ptr<Inputs>> buffer_;
   FrameTeeStats stats_;
 };

@@ -77,7 +77,7 @@ struct NodeConfig {
   std::vector<std::string> after;    ///< upstream node names ("source" for the source)
   SlotContract slots;                ///< the contract for these params
   bool is_sink = false;
-  SourceLocation where;              ///< position of the node in the file
+  SourceLocation where;  ///< position of the node in the file
 };
 
 /// Most worker threads a run may ask for (graph `threads`, `--threads`): far above any machine
@@ -95,7 +95,7 @@ struct GraphConfig {
   std::string name;
   std::string description;
   std::filesystem::path file;
-  int threads = 0;        ///< 0 = all cores
+  int threads = 0;  ///< 0 = all cores
   int max_in_flight = 4;
   std::vector<std::filesystem::path> plugin_path;
   NodeConfig source;
@@ -125,7 +125,8 @@ GraphConfig load_graph_file(const std::filesystem::path& file, PluginLoader& loa
 /// folder (possibly empty = the working directory) as the base of `plugin_path`, and
 /// its stem as the default graph name.
 GraphConfig load_graph_string(const std::string& yaml, const std::string& display_name,
-                              PluginLoader& loader, const std::vector<ParamOverride>& overrides = {});
+                              PluginLoader& loader,
+                              const std::vector<ParamOverride>& overrides = {});
 
 /// Checks one node against its plugin as a graph file's nodes are checked once their values
 /// are read: required parameters present, the plugin's own `check`, then its slot contract for
@@ -134,9 +135,10 @@ std::vector<Diagnostic> validate_node(NodeConfig& node);
 
 /// Validates a graph changed after it was loaded (GraphEdit::finish() calls it for every
 /// rewrite: the source swapped for `--input`, an input list entry's source parameters,
-/// `dirtflow eval`'s variants and scenes) with the checks a graph file gets: validate_node() for the source and every node, then, when they pass, slots and
-/// run-scoped values along the wiring, and the output files. Throws ConfigError listing every
-/// problem. `registry` names, in an error, the plugins that publish a missing run-scoped value.
+/// `dirtflow eval`'s variants and scenes) with the checks a graph file gets: validate_node() for
+/// the source and every node, then, when they pass, slots and run-scoped values along the wiring,
+/// and the output files. Throws ConfigError listing every problem. `registry` names, in an error,
+/// the plugins that publish a missing run-scoped value.
 void validate_graph(GraphConfig& graph, const Registry& registry);
 
 /// Replaces the source of a validated graph for the command line's `--input` and applies the

@@ -41,18 +41,35 @@ struct ParamSpec {
   static ParamSpec integer(std::string name, std::int64_t value);
   static ParamSpec real(std::string name, double value);
   static ParamSpec string(std::string name, std::string value);
-  static ParamSpec enumeration(std::string name, std::string value, std::vector<std::string> choices);
+  static ParamSpec enumeration(std::string name, std::string value,
+                               std::vector<std::string> choices);
   static ParamSpec reals(std::string name, std::vector<double> value);
   static ParamSpec integers(std::string name, std::vector<std::int64_t> value);
   static ParamSpec strings(std::string name, std::vector<std::string> value);
   /// A parameter without default that every node must set.
   static ParamSpec required(std::string name, ParamType type);
 
-  ParamSpec& range(std::optional<double> lo, std::optional<double> hi) { min = lo; max = hi; return *this; }
-  ParamSpec& at_least(double lo) { min = lo; return *this; }
-  ParamSpec& size(std::size_t n) { list_size = n; return *this; }
-  ParamSpec& unit_of(std::string u) { unit = std::move(u); return *this; }
-  ParamSpec& doc(std::string d) { description = std::move(d); return *this; }
+  ParamSpec& range(std::optional<double> lo, std::optional<double> hi) {
+    min = lo;
+    max = hi;
+    return *this;
+  }
+  ParamSpec& at_least(double lo) {
+    min = lo;
+    return *this;
+  }
+  ParamSpec& size(std::size_t n) {
+    list_size = n;
+    return *this;
+  }
+  ParamSpec& unit_of(std::string u) {
+    unit = std::move(u);
+    return *this;
+  }
+  ParamSpec& doc(std::string d) {
+    description = std::move(d);
+    return *this;
+  }
 
   /// Empty if `value` is acceptable, otherwise why not ("0.7 is above the maximum 0.5").
   std::string check(const ParamValue& value) const;

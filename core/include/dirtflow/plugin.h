@@ -77,17 +77,17 @@ struct SlotContract {
 /// Run-wide context shared by every node of one run.
 struct RunContext {
   std::string graph_name;
-  std::filesystem::path graph_file;   ///< empty for graphs not read from a file
-  std::filesystem::path output_dir;   ///< where sinks write (`--out`), created by the runner
-  SlotMap scene;                      ///< scene-level data a source publishes (labels, grid...)
+  std::filesystem::path graph_file;  ///< empty for graphs not read from a file
+  std::filesystem::path output_dir;  ///< where sinks write (`--out`), created by the runner
+  SlotMap scene;                     ///< scene-level data a source publishes (labels, grid...)
   std::atomic<bool> stop_requested{false};  ///< set on SIGINT/SIGTERM or --fail-fast
 };
 
 /// What a factory gets to build one node.
 struct NodeContext {
-  std::string node_name;                 ///< the node's name in the graph
-  const Params& params;                  ///< validated, defaults merged
-  std::shared_ptr<spdlog::logger> log;   ///< named "<node_name>"
+  std::string node_name;                ///< the node's name in the graph
+  const Params& params;                 ///< validated, defaults merged
+  std::shared_ptr<spdlog::logger> log;  ///< named "<node_name>"
   RunContext& run;
 };
 
@@ -123,13 +123,13 @@ const char* to_string(PluginKind kind);
 
 /// Declaration of one node type.
 struct PluginSpec {
-  std::string name;          ///< the `plugin:` name in graphs, snake_case, unique
+  std::string name;  ///< the `plugin:` name in graphs, snake_case, unique
   PluginKind kind = PluginKind::kStage;
-  std::string description;   ///< one sentence
+  std::string description;  ///< one sentence
   ParamSchema params;
-  SlotContract slots;        ///< static contract; see `contract` for parameter-dependent ones
-  bool stateful = false;     ///< needs frames one at a time, in capture order
-  std::string example;       ///< a YAML example node, shown by `dirtflow describe`
+  SlotContract slots;     ///< static contract; see `contract` for parameter-dependent ones
+  bool stateful = false;  ///< needs frames one at a time, in capture order
+  std::string example;    ///< a YAML example node, shown by `dirtflow describe`
 
   /// Optional: rules across parameters that the schema cannot express; returns
   /// an error sentence or "" (checked when the graph is validated).
@@ -181,8 +181,8 @@ struct CommandSpec {
 
 /// One input of a list of inputs (a scene of a database index).
 struct InputEntry {
-  std::string name;                 ///< output subfolder and report name ("carpet-food")
-  std::filesystem::path path;       ///< what the source reads (bag, sequence folder)
+  std::string name;            ///< output subfolder and report name ("carpet-food")
+  std::filesystem::path path;  ///< what the source reads (bag, sequence folder)
   /// Extra source parameters for this entry, as YAML text by name (a grid offset...),
   /// applied when the source plugin declares them.
   std::vector<std::pair<std::string, std::string>> source_params;
@@ -191,12 +191,12 @@ struct InputEntry {
 /// An input that stands for several (a database index file): `dirtflow run
 /// --input` runs the graph once per entry, each into <out>/<entry name>.
 struct InputListSpec {
-  std::string name;         ///< "dirt_database_index"
+  std::string name;  ///< "dirt_database_index"
   std::string description;
   std::function<bool(const std::filesystem::path&)> accepts;
   /// Throws std::runtime_error naming the file and line on a malformed list.
   std::function<std::vector<InputEntry>(const std::filesystem::path&)> expand;
-  std::string library;      ///< filled by the loader
+  std::string library;  ///< filled by the loader
 };
 
 /// Thrown on plugin registration and loading errors.
@@ -263,10 +263,10 @@ struct DirtflowPluginDescriptor {
 
 /// Defines the entry point of a plugin library:
 ///   DIRTFLOW_PLUGIN("segmentation", "Floor plane segmentation", register_plugins)
-#define DIRTFLOW_PLUGIN(NAME, DESCRIPTION, REGISTER_FN)                                   \
-  extern "C" __attribute__((visibility("default"))) const DirtflowPluginDescriptor*      \
-  dirtflow_plugin_descriptor() {                                                          \
-    static const DirtflowPluginDescriptor descriptor{                                     \
+#define DIRTFLOW_PLUGIN(NAME, DESCRIPTION, REGISTER_FN)                                         \
+  extern "C" __attribute__((visibility("default"))) const DirtflowPluginDescriptor*             \
+  dirtflow_plugin_descriptor() {                                                                \
+    static const DirtflowPluginDescriptor descriptor{                                           \
         dirtflow::kPluginAbiMajor, dirtflow::kPluginAbiMinor, NAME, DESCRIPTION, &REGISTER_FN}; \
-    return &descriptor;                                                                   \
+    return &descriptor;                                                                         \
   }

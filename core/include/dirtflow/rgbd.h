@@ -24,8 +24,8 @@ struct CameraIntrinsics {
   /// 3x3 camera matrix K.
   cv::Matx33d matrix() const { return {fx, 0, cx, 0, fy, cy, 0, 0, 1}; }
   bool valid() const {
-    return width > 0 && height > 0 && std::isfinite(fx) && std::isfinite(fy) && fx > 0 &&
-           fy > 0 && std::isfinite(cx) && std::isfinite(cy);
+    return width > 0 && height > 0 && std::isfinite(fx) && std::isfinite(fy) && fx > 0 && fy > 0 &&
+           std::isfinite(cx) && std::isfinite(cy);
   }
 };
 

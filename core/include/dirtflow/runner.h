@@ -30,9 +30,9 @@ struct RunProgress {
 };
 
 struct RunOptions {
-  int threads = 0;              ///< > 0 overrides the graph's `threads`
-  int max_in_flight = 0;        ///< > 0 overrides the graph's `max_in_flight`
-  bool fail_fast = false;       ///< stop at the first failed frame
+  int threads = 0;                          ///< > 0 overrides the graph's `threads`
+  int max_in_flight = 0;                    ///< > 0 overrides the graph's `max_in_flight`
+  bool fail_fast = false;                   ///< stop at the first failed frame
   std::optional<std::uint64_t> max_frames;  ///< stop after this many frames
   std::filesystem::path output_dir = ".";
   /// Called from the exit node (serially) after each frame.

@@ -55,9 +55,10 @@ class SlotMap {
     if (const T* value = find(slot)) return *value;
     std::lock_guard lock(mutex_);
     auto it = values_.find(slot.name);
-    if (it == values_.end()) throw SlotError("slot '" + std::string(slot.name) + "' was never written");
-    throw SlotError("slot '" + std::string(slot.name) + "' holds " + demangle(it->second.type().name()) +
-                    ", not " + type_name<T>());
+    if (it == values_.end())
+      throw SlotError("slot '" + std::string(slot.name) + "' was never written");
+    throw SlotError("slot '" + std::string(slot.name) + "' holds " +
+                    demangle(it->second.type().name()) + ", not " + type_name<T>());
   }
 
   /// Pointer to the value, or nullptr when missing or of another type.

@@ -39,12 +39,12 @@ class LatencyRecorder {
 struct NodeStats {
   std::string name;
   std::string plugin;
-  std::uint64_t frames = 0;   ///< frames this node processed (ok on entry)
-  std::uint64_t skipped = 0;  ///< frames this node skipped
-  std::uint64_t failed = 0;   ///< frames that failed in this node
+  std::uint64_t frames = 0;          ///< frames this node processed (ok on entry)
+  std::uint64_t skipped = 0;         ///< frames this node skipped
+  std::uint64_t failed = 0;          ///< frames that failed in this node
   std::uint64_t passed_through = 0;  ///< frames already skipped/failed upstream
-  LatencySummary latency;     ///< of process() calls
-  double busy_seconds = 0;    ///< sum of process() time
+  LatencySummary latency;            ///< of process() calls
+  double busy_seconds = 0;           ///< sum of process() time
 };
 
 struct FrameFailure {
@@ -58,7 +58,7 @@ struct RunStats {
   int threads = 0;
   int max_in_flight = 0;
   std::uint64_t frames_in = 0;
-  std::uint64_t frames_done = 0;     ///< reached the end with status ok
+  std::uint64_t frames_done = 0;  ///< reached the end with status ok
   std::uint64_t frames_skipped = 0;
   std::uint64_t frames_failed = 0;
   std::uint64_t max_frames_in_flight = 0;  ///< observed
@@ -66,10 +66,10 @@ struct RunStats {
   double frames_per_second = 0;
   LatencySummary end_to_end;  ///< source -> end of graph
   std::vector<NodeStats> nodes;
-  std::vector<FrameFailure> failures;  ///< first 100 failures
+  std::vector<FrameFailure> failures;     ///< first 100 failures
   std::vector<std::string> skip_reasons;  ///< "node: reason (n frames)"
   std::vector<std::string> source_report;
-  bool aborted = false;       ///< stopped early (signal or --fail-fast)
+  bool aborted = false;  ///< stopped early (signal or --fail-fast)
   std::string abort_reason;
   /// Run-time errors that are not one frame's failure: the source failed, a
   /// node's finish() (writing outputs) failed. Non-empty = the run failed.

@@ -102,21 +102,22 @@ void GraphEdit::apply(const ParamOverride& override) {
   set_param(override.node, override.param, override.value, {"--set '" + override.text + "'", 0, 0});
 }
 
-void GraphEdit::set_value(const std::string& node, const std::string& param, ParamValue value) {
+void GraphEdit::set_value(const std::string& node, const std::string& param, ParamValue value,
+                          const std::optional<SourceLocation>& where) {
   NodeConfig* n = node_named(node);
-  const SourceLocation where{graph_.file.string(), 0, 0};
   if (!n) {
-    errors_.push_back({where, "unknown node '" + node + "'; nodes: " + join(node_names(graph_))});
+    errors_.push_back({where.value_or(SourceLocation{graph_.file.string(), 0, 0}),
+                       "unknown node '" + node + "'; nodes: " + join(node_names(graph_))});
     return;
   }
   const ParamSpec* spec = n->spec ? find_param(n->spec->params, param) : nullptr;
   if (!spec) {
-    errors_.push_back(
-        {n->where, n->spec ? unknown_param_message(label_of(*n), *n->spec, param)
-                           : label_of(*n) + ": plugin '" + n->plugin + "' is not loaded"});
+    errors_.push_back({where.value_or(n->where),
+                       n->spec ? unknown_param_message(label_of(*n), *n->spec, param)
+                               : label_of(*n) + ": plugin '" + n->plugin + "' is not loaded"});
     return;
   }
-  set_checked(*n, *spec, std::move(value), n->where);
+  set_checked(*n, *spec, std::move(value), where.value_or(n->where));
 }
 
 void GraphEdit::use_source(const std::string& plugin, const SourceLocation& where) {

@@ -124,11 +124,16 @@ void register_plugins(Registry& registry) {
       "World grid of detection and observation counters; dirty where their ratio >= T_c.";
   spec.params = param_table().schema();
   spec.contract = [](const Params& p) {
+    const DirtMapNodeParams n = param_table().read(p);
     SlotContract c;
     c.reads = {SlotUse::of(slots::kBirdseye), SlotUse::of(slots::kDetections)};
-    if (param_table().read(p).observations == stages::ObservationRule::floor_inliers)
+    if (n.observations == stages::ObservationRule::floor_inliers)
       c.reads.push_back(SlotUse::of(slots::kFloor));
-    c.scene_reads = {SlotUse::of(slots::kScene)};        // its grid, when grid_size is [0, 0]
+    // Without a grid of its own and without growing, the map is the scene's grid: the source
+    // must publish a scene. A growing map only starts from the scene's grid when there is one
+    // (a live source has none).
+    const bool own_grid = n.grid_size[0] > 0 && n.grid_size[1] > 0;
+    if (!own_grid && !n.grow_to_fit) c.scene_reads = {SlotUse::of(slots::kScene)};
     c.finish_provides = {SlotUse::of(slots::kDirtMap)};  // for the map writers
     return c;
   };

@@ -23,6 +23,7 @@
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <dirtflow/graph.h>
+#include <dirtflow/graph_edit.h>
 #include <dirtflow/log.h>
 #include <dirtflow/plugin_loader.h>
 #include <dirtflow/runner.h>
@@ -58,6 +59,9 @@ extern "C" void request_ros_shutdown(int) { ros::requestShutdown(); }
 
 // Stamps older than this (s) are of a replayed recording and left out of the latency.
 constexpr double kLiveStampAge = 60.0;
+
+// The source every graph runs with under ROS.
+constexpr const char* kRosSource = "ros_topic";
 
 template <class T>
 T private_param(const ros::NodeHandle& nh, const std::string& name, T fallback) {
@@ -193,34 +197,64 @@ class RosNode {
   std::optional<Validation> validation_;
 };
 
+// The graph file with the node's `set` overrides, its source replaced by ros_topic with the
+// node's private parameters, and every dirt_map in the robot map's cells: one GraphEdit, so the
+// graph the node runs is validated as a graph file is (ros_topic's own check included) and a
+// refused private parameter is a ConfigError that names it.
 GraphConfig RosNode::load_graph() {
   std::vector<ParamOverride> overrides;
   for (const auto& s : sets_) overrides.push_back(parse_override(s));
-  GraphConfig graph = load_graph_file(graph_file_, ctx_.loader, overrides);
+  // `source.*` overrides are for ros_topic, not for the file's own source.
+  GraphEdit edit(load_graph_file(graph_file_, ctx_.loader, without_source_overrides(overrides)),
+                 ctx_.loader.registry());
+  edit.use_source(kRosSource, {graph_file_, 0, 0});
+  const PluginSpec* source = edit.graph().source.spec;
+  if (!source || source->name != kRosSource) return edit.finish();  // throws: not registered
+
+  // ros_topic's parameters as private parameters of the same names; one not given keeps the
+  // graph's value (ros_topic's default unless the graph file's source is ros_topic).
+  ros::NodeHandle& pnh = link_->private_node();
+  for (const ParamSpec& spec : source->params) {
+    if (spec.name == "map_frame" || !pnh.hasParam(spec.name)) continue;
+    const SourceLocation where{"~" + spec.name, 0, 0};
+    switch (spec.type) {
+      case ParamType::kString:
+      case ParamType::kEnum:
+        edit.set_value(kSourceNodeName, spec.name, private_param<std::string>(pnh, spec.name, ""),
+                       where);
+        break;
+      case ParamType::kDouble:
+        edit.set_value(kSourceNodeName, spec.name, private_param(pnh, spec.name, 0.0), where);
+        break;
+      case ParamType::kInt:
+        edit.set_value(kSourceNodeName, spec.name, std::int64_t{private_param(pnh, spec.name, 0)},
+                       where);
+        break;
+      case ParamType::kBool:
+        edit.set_value(kSourceNodeName, spec.name, private_param(pnh, spec.name, false), where);
+        break;
+      default:
+        throw ConfigError({{where, "a list parameter cannot be given as a private parameter"}});
+    }
+  }
+  // The node's map frame is the source's: poses are looked up in the frame the map is kept in.
+  edit.set_value(kSourceNodeName, "map_frame", map_frame_, SourceLocation{"~map_frame", 0, 0});
+  for (const ParamOverride& o : overrides)
+    if (o.node == kSourceNodeName) edit.apply(o);
+
   if (const auto grid = grid_alignment()) {
-    // Every dirt_map node keeps its map in the robot map's cells.
-    std::vector<ParamOverride> aligned = overrides;
-    for (const auto& node : graph.nodes) {
-      if (node.plugin != "dirt_map") continue;
-      auto add = [&](const std::string& param, const std::string& value) {
-        aligned.push_back(parse_override(node.name + "." + param + "=" + value));
-      };
-      std::ostringstream origin;
-      origin.precision(17);
-      origin << "[" << grid->origin_x << ", " << grid->origin_y << "]";
-      add("grid_origin", origin.str());
-      add("grid_size", "[" + std::to_string(grid->cols) + ", " + std::to_string(grid->rows) + "]");
-      std::ostringstream cell;
-      cell.precision(17);
-      cell << grid->resolution;
-      add("cell", cell.str());
-      add("grow_to_fit", "false");
-      log_->info("node '{}': grid of {}: {} x {} cells of {} m at ({}, {})", node.name, grid->from,
+    const SourceLocation where{"grid of " + grid->from, 0, 0};
+    for (const std::string& name : edit.nodes_of_plugin("dirt_map")) {
+      edit.set_value(name, "grid_origin", std::vector<double>{grid->origin_x, grid->origin_y},
+                     where);
+      edit.set_value(name, "grid_size", std::vector<std::int64_t>{grid->cols, grid->rows}, where);
+      edit.set_value(name, "cell", grid->resolution, where);
+      edit.set_value(name, "grow_to_fit", false, where);
+      log_->info("node '{}': grid of {}: {} x {} cells of {} m at ({}, {})", name, grid->from,
                  grid->cols, grid->rows, grid->resolution, grid->origin_x, grid->origin_y);
     }
-    graph = load_graph_file(graph_file_, ctx_.loader, aligned);
   }
-  return graph;
+  return edit.finish();
 }
 
 std::optional<GridAlignment> RosNode::grid_alignment() {
@@ -249,9 +283,8 @@ std::optional<GridAlignment> RosNode::grid_alignment() {
     if (origin.size() != 2 || size.size() != 2 || size[0] <= 0 || size[1] <= 0 ||
         !(g.resolution > 0))
       throw std::runtime_error(
-          "~grid_resolution is set: ~grid_origin must be [x, y], ~grid_size [cols, rows] > 0 and "
-          "the "
-          "resolution > 0");
+          "~grid_resolution is set: ~grid_origin must be [x, y], ~grid_size [cols, rows] > 0 "
+          "and the resolution > 0");
     g = {origin[0], origin[1], g.resolution, size[0], size[1], "parameters"};
   } else {
     return std::nullopt;
@@ -562,34 +595,6 @@ int RosNode::run() {
     log_->error("{}", e.what());
     return 2;
   }
-  const PluginSpec* source = ctx_.loader.registry().find("ros_topic");
-  if (!source) throw std::runtime_error("the ros_topic source is not registered");
-  graph.source.plugin = source->name;
-  graph.source.spec = source;
-  graph.source.params = Params::defaults(source->params);
-  // The source's parameters as private parameters of the same names (defaults: the plugin's).
-  const Params defaults = Params::defaults(source->params);
-  for (const char* name :
-       {"input", "cloud_topic", "depth_topic", "colour_topic", "camera_info_topic"})
-    graph.source.params.set(name, private_param(pnh, name, defaults.get_string(name)));
-  for (const char* name : {"tf_timeout", "sync_slop"})
-    graph.source.params.set(name, private_param(pnh, name, defaults.get_double(name)));
-  for (const char* name : {"receive_queue", "waiting_frames"})
-    graph.source.params.set(name,
-                            std::int64_t{private_param(pnh, name, int(defaults.get_int(name)))});
-  // The private parameters bypass the graph file's checks: the same ranges, the same message.
-  for (const ParamSpec& spec : source->params)
-    if (const std::string why = spec.check(graph.source.params.at(spec.name)); !why.empty()) {
-      log_->error("~{}: {}", spec.name, why);
-      return 2;
-    }
-  graph.source.params.set("map_frame", map_frame_);
-  if (const std::string input = graph.source.params.get_string("input");
-      input != "cloud" && input != "images") {
-    log_->error("~input must be 'cloud' or 'images', got '{}'", input);
-    return 2;
-  }
-
   const int processing_threads = threads > 0         ? threads
                                  : graph.threads > 0 ? graph.threads
                                                      : int(std::thread::hardware_concurrency());

@@ -1335,6 +1335,16 @@ TEST_F(GraphTest, GraphEditValidatesTheWholeGraph) {
   EXPECT_THAT(c[0].str(), HasSubstr("error: node 'segment': parameter 'iterations': 0 is below "
                                     "the minimum 1"));
   EXPECT_EQ(c[0].where.line, 3);
+
+  // A value read from elsewhere (a ROS private parameter) is refused where it came from.
+  GraphEdit from_elsewhere(load(yaml(kChain)), registry_);
+  from_elsewhere.set_value("segment", "iterations", std::int64_t{0},
+                           SourceLocation{"~iterations", 0, 0});
+  const std::vector<Diagnostic> e = finish_errors(from_elsewhere);
+  ASSERT_EQ(e.size(), 1u) << dump(e);
+  EXPECT_EQ(e[0].where.file, "~iterations");
+  EXPECT_THAT(e[0].str(), HasSubstr("~iterations: error: node 'segment': parameter 'iterations': "
+                                    "0 is below the minimum 1"));
 }
 
 // A source swapped by plugin name runs that plugin's own check when the graph is finished.

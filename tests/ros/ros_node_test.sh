@@ -80,6 +80,14 @@ timeout -k 5 60 "$dirtflow" ros "$src/graphs/default.yaml" --out "$work/bad_out"
 grep -q "~waiting_frames" "$work/bad_node.log" ||
   { echo "~waiting_frames 0: the message does not name it"; cat "$work/bad_node.log"; exit 1; }
 
+echo "== a --set for the source goes to ros_topic and is checked there (exit 2, named)"
+bad_rc=0
+timeout -k 5 60 "$dirtflow" ros "$src/graphs/default.yaml" --out "$work/bad_out" \
+  --set source.receive_queue=0 __name:=dirtflow_bad >"$work/bad_set.log" 2>&1 || bad_rc=$?
+((bad_rc == 2)) || { echo "--set source.receive_queue=0: expected exit 2, got $bad_rc"; cat "$work/bad_set.log"; exit 1; }
+grep -qF -- "--set 'source.receive_queue=0'" "$work/bad_set.log" ||
+  { echo "--set source.receive_queue=0: the message does not name it"; cat "$work/bad_set.log"; exit 1; }
+
 echo "== dirtflow ros graphs/default.yaml"
 start_group "$work/node.log" "$dirtflow" ros "$src/graphs/default.yaml" --threads 2 --out "$work/node_out"
 node=${groups[-1]}

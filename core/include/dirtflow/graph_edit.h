@@ -18,6 +18,7 @@
 #include <dirtflow/graph.h>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,9 +47,11 @@ class GraphEdit {
                  const SourceLocation& where);
   /// A `--set node.param=value` argument: set_param() located at `--set '<text>'`.
   void apply(const ParamOverride& override);
-  /// Sets a value the program computed (not text a person typed), type- and range-checked
-  /// against the plugin's schema; a refused value is an error at the node.
-  void set_value(const std::string& node, const std::string& param, ParamValue value);
+  /// Sets a value the program computed or read from elsewhere (not text in a graph file),
+  /// type- and range-checked against the plugin's schema. A refused value is an error at
+  /// `where` when given (where the value came from: a ROS private parameter), else at the node.
+  void set_value(const std::string& node, const std::string& param, ParamValue value,
+                 const std::optional<SourceLocation>& where = std::nullopt);
 
   /// Makes `plugin` the source. The same plugin keeps the graph's parameters; another starts
   /// from its defaults. An unknown plugin, or one that is not a source, is an error at `where`.

@@ -9,7 +9,10 @@
 //
 // Counters: p50_ms and p99_ms (cloud stamp -> MarkerArray received), received (marker arrays),
 // dropped (the node's dropped_busy on /diagnostics), lost (its dropped_transport: header.seq
-// gaps, clouds its subscriber's queue let go), sent.
+// gaps, clouds that never reached its callback), sent. `publisher_queue` is the benchmark's own
+// outgoing queue: roscpp drops a publisher's oldest message when more than that many wait to be
+// written to a subscriber, which the node then counts as lost. The frames without detections
+// are listed on stderr as index ranges, to see when in the run they went missing.
 #include <benchmark/benchmark.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
@@ -19,6 +22,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <mutex>
 #include <string>
@@ -54,13 +58,37 @@ sensor_msgs::PointCloud2 to_message(const stages::RawPointCloud& raw) {
 struct Received {
   std::mutex mutex;
   std::vector<double> latencies;  // s
+  std::vector<ros::Time> stamps;  // of the clouds whose detections arrived
   double dropped = 0;             // the node's dropped_busy
   double lost = 0;                // the node's dropped_transport
 };
 
+// Prints the indices of the frames whose detections never arrived, as ranges ("12-14, 301").
+void report_missing_frames(const std::vector<ros::Time>& sent, std::vector<ros::Time> arrived,
+                           std::uint32_t publisher_queue) {
+  std::sort(arrived.begin(), arrived.end());
+  std::string ranges;
+  int missing = 0;
+  for (int i = 0; i < static_cast<int>(sent.size()); ++i) {
+    if (std::binary_search(arrived.begin(), arrived.end(), sent[i])) continue;
+    ++missing;
+    int last = i;
+    while (last + 1 < static_cast<int>(sent.size()) &&
+           !std::binary_search(arrived.begin(), arrived.end(), sent[last + 1]))
+      ++last;
+    ranges += (ranges.empty() ? "" : ", ") + std::to_string(i) +
+              (last > i ? "-" + std::to_string(last) : std::string());
+    missing += last - i;
+    i = last;
+  }
+  std::fprintf(stderr, "publisher queue %u: %d of %zu frames without detections%s%s\n",
+               publisher_queue, missing, sent.size(), missing ? ": " : "", ranges.c_str());
+}
+
 void BM_RosNode_LiveStream(benchmark::State& state) {
   const int frames = static_cast<int>(state.range(0));
   const double rate_hz = static_cast<double>(state.range(1));
+  const auto publisher_queue = static_cast<std::uint32_t>(state.range(2));
   const std::string node =
       std::getenv("DIRTFLOW_NODE") ? std::getenv("DIRTFLOW_NODE") : "/dirtflow";
   if (!ros::isInitialized()) {
@@ -93,9 +121,11 @@ void BM_RosNode_LiveStream(benchmark::State& state) {
       node + "/detections", 100,
       boost::function<void(const visualization_msgs::MarkerArray::ConstPtr&)>(
           [&](const visualization_msgs::MarkerArray::ConstPtr& msg) {
-            const double latency = (ros::Time::now() - msg->markers.front().header.stamp).toSec();
+            const ros::Time stamp = msg->markers.front().header.stamp;
+            const double latency = (ros::Time::now() - stamp).toSec();
             std::lock_guard lock(received.mutex);
             received.latencies.push_back(latency);
+            received.stamps.push_back(stamp);
           }));
   ros::Subscriber diagnostics = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
       "/diagnostics", 10,
@@ -111,7 +141,8 @@ void BM_RosNode_LiveStream(benchmark::State& state) {
                   received.lost = std::stod(kv.value);
                 }
           }));
-  ros::Publisher cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("/cam3d/rgb/points", 2);
+  ros::Publisher cloud_pub =
+      nh.advertise<sensor_msgs::PointCloud2>("/cam3d/rgb/points", publisher_queue);
   ros::Publisher tf_pub = nh.advertise<tf2_msgs::TFMessage>("/tf", 10);
   ros::AsyncSpinner spinner(2);
   spinner.start();
@@ -127,12 +158,15 @@ void BM_RosNode_LiveStream(benchmark::State& state) {
     dropped_before = received.dropped;
     lost_before = received.lost;
     received.latencies.clear();
+    received.stamps.clear();
   }
+  std::vector<ros::Time> sent_stamps(frames);
 
   for (auto _ : state) {
     ros::Rate rate(rate_hz);
     for (int i = 0; i < frames; ++i) {
       const ros::Time stamp = ros::Time::now();
+      sent_stamps[i] = stamp;
       tf2_msgs::TFMessage tf;
       geometry_msgs::TransformStamped t = tf2::eigenToTransform(poses[i % kRendered]);
       t.header.stamp = stamp;
@@ -162,11 +196,13 @@ void BM_RosNode_LiveStream(benchmark::State& state) {
   state.counters["p50_ms"] = 1e3 * percentile(0.50);
   state.counters["p99_ms"] = 1e3 * percentile(0.99);
   state.counters["max_ms"] = l.empty() ? 0.0 : 1e3 * l.back();
+  report_missing_frames(sent_stamps, received.stamps, publisher_queue);
 }
 
 BENCHMARK(BM_RosNode_LiveStream)
-    ->ArgNames({"frames", "rate_hz"})
-    ->Args({600, 30})
+    ->ArgNames({"frames", "rate_hz", "publisher_queue"})
+    ->Args({600, 30, 2})
+    ->Args({600, 30, 10})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

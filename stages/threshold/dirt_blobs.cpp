@@ -77,7 +77,8 @@ double visible_contrast(const cv::Mat& blob, const cv::Rect& box, const cv::Mat&
   std::array<float, 3> inv_std{};
   for (int c = 0; c < 3; ++c)
     inv_std[c] = static_cast<float>(1.0 / std::max(std_dev[c], params.contrast_min_std));
-  std::vector<float> contrasts;
+  std::vector<float>& contrasts = ws.blob_contrasts;
+  contrasts.clear();
   for (int r = 0; r < roi.height; ++r) {
     const std::uint8_t* in_blob = ws.blob_in_roi.ptr<std::uint8_t>(r);
     const cv::Vec3f* px = lab.ptr<cv::Vec3f>(r);

@@ -82,6 +82,7 @@ struct DirtThresholdWorkspace {
   std::vector<std::vector<cv::Point>> contours;
   std::vector<cv::Vec4i> hierarchy;
   cv::Mat lab, lab_float, inner, outer, ring, blob_in_roi;  ///< visible-contrast test
+  std::vector<float> blob_contrasts;  ///< visible-contrast test: one blob's pixels, in floor sigmas
 };
 
 /// Throws std::invalid_argument on an empty or non-CV_32FC1 map, a mask of another size or

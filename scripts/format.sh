@@ -47,12 +47,16 @@ if [[ "$mode" == apply ]]; then
   exit 0
 fi
 
-unformatted=()
-for f in "${files[@]}"; do
-  if ! "$clang_format" --dry-run -Werror --style=file "$f" >/dev/null 2>&1; then
-    unformatted+=("$f")
-  fi
-done
+# One clang-format over every file (one process per file costs half a minute); each
+# difference is reported as "FILE:LINE:COL: error: code should be clang-formatted".
+report=$("$clang_format" --dry-run -Werror --style=file "${files[@]}" 2>&1 >/dev/null) || true
+mapfile -t unformatted < <(printf '%s\n' "$report" |
+  sed -n 's/^\(.*\):[0-9]*:[0-9]*: error: code should be clang-formatted.*/\1/p' | sort -u)
+if [[ ${#unformatted[@]} -eq 0 ]] && grep -q "error:" <<<"$report"; then
+  echo "format: clang-format failed:" >&2
+  printf '%s\n' "$report" >&2
+  exit 1
+fi
 if [[ ${#unformatted[@]} -gt 0 ]]; then
   echo "format: ${#unformatted[@]} of ${#files[@]} C++ files are not clang-formatted:" >&2
   printf '  %s\n' "${unformatted[@]}" >&2

@@ -1,10 +1,11 @@
-// Two reports that dirtflow's eval gets under ThreadSanitizer, made here by OpenCV alone, without
-// any dirtflow code: the tsan_probe_* tests run it without and with tests/sanitizers/tsan.supp,
-// so each suppression there is shown to match a report from the library it names, and the report
-// to need no help from dirtflow.
+// Reports that dirtflow's eval gets under ThreadSanitizer, made here by OpenCV alone or with one
+// header-only dirtflow function: the tsan_probe_* tests run it without and with
+// tests/sanitizers/tsan.supp, so each suppression there is shown to match a report from the
+// library it names, in the smallest program that makes it.
 //
-//   opencv_tsan_probe codecs      encode and decode one PNG on the main thread
-//   opencv_tsan_probe lazy-matop  two threads, one after the other, assign a matrix expression
+//   opencv_tsan_probe codecs         encode and decode one PNG on the main thread
+//   opencv_tsan_probe lazy-matop     two threads, one after the other, assign a matrix expression
+//   opencv_tsan_probe shared-buffer  a worker reuses its buffer while a frame's copy is dropped
 #include <atomic>
 #include <cstdio>
 #include <cstring>
@@ -13,6 +14,8 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include "common/buffer_reuse.h"
 
 namespace {
 
@@ -51,12 +54,34 @@ int assign_an_expression_in_two_threads() {
   return rows[0] == 8 && rows[1] == 8 ? 0 : 1;
 }
 
+// A worker's buffer that a frame still shares (stages/common/buffer_reuse.h): the worker reads
+// the reference count, finds the frame's reference and lets go of the buffer; then another
+// thread drops the frame's copy, the last reference, and frees the data. The decrement that
+// orders the two is an atomic inside libopencv_core (cv::Mat::release is not inline), so TSan
+// sees the read and the free but nothing between them. The relaxed flag orders the threads
+// without telling TSan.
+int reuse_a_buffer_that_a_frame_shares() {
+  cv::Mat buffer(16, 16, CV_8U, cv::Scalar(0));
+  cv::Mat frame_copy = buffer;
+  std::atomic<bool> reused{false};
+  std::thread frame_thread([&] {
+    while (!reused.load(std::memory_order_relaxed)) std::this_thread::yield();
+    frame_copy.release();
+  });
+  dirtflow::stages::reuse_or_create(buffer, cv::Size(16, 16), CV_8U);
+  reused.store(true, std::memory_order_relaxed);
+  frame_thread.join();
+  return buffer.rows == 16 && frame_copy.empty() ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "codecs") == 0) return encode_and_decode_a_png();
   if (argc == 2 && std::strcmp(argv[1], "lazy-matop") == 0)
     return assign_an_expression_in_two_threads();
-  std::fprintf(stderr, "usage: %s codecs|lazy-matop\n", argv[0]);
+  if (argc == 2 && std::strcmp(argv[1], "shared-buffer") == 0)
+    return reuse_a_buffer_that_a_frame_shares();
+  std::fprintf(stderr, "usage: %s codecs|lazy-matop|shared-buffer\n", argv[0]);
   return 2;
 }

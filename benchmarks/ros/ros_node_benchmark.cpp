@@ -11,8 +11,10 @@
 // dropped (the node's dropped_busy on /diagnostics), lost (its dropped_transport: header.seq
 // gaps, clouds that never reached its callback), sent. `publisher_queue` is the benchmark's own
 // outgoing queue: roscpp drops a publisher's oldest message when more than that many wait to be
-// written to a subscriber, which the node then counts as lost. The frames without detections
-// are listed on stderr as index ranges, to see when in the run they went missing.
+// written to a subscriber, which the node then counts as lost. `warmup` clouds go first, at the
+// same rate, untimed; what the node dropped or lost of them is in warmup_dropped and
+// warmup_lost. The timed frames without detections are listed on stderr as index ranges, to
+// see when in the run they went missing.
 #include <benchmark/benchmark.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
@@ -64,31 +66,37 @@ struct Received {
 };
 
 // Prints the indices of the frames whose detections never arrived, as ranges ("12-14, 301").
+// The node's frames carry their stamp as seconds in a double, so a marker's stamp matches its
+// cloud's to a microsecond, not to the nanosecond.
 void report_missing_frames(const std::vector<ros::Time>& sent, std::vector<ros::Time> arrived,
                            std::uint32_t publisher_queue) {
   std::sort(arrived.begin(), arrived.end());
+  const ros::Duration tolerance(0, 1000);
+  auto has_arrived = [&](const ros::Time& stamp) {
+    const auto it = std::lower_bound(arrived.begin(), arrived.end(), stamp - tolerance);
+    return it != arrived.end() && *it <= stamp + tolerance;
+  };
+  const int count = static_cast<int>(sent.size());
   std::string ranges;
   int missing = 0;
-  for (int i = 0; i < static_cast<int>(sent.size()); ++i) {
-    if (std::binary_search(arrived.begin(), arrived.end(), sent[i])) continue;
-    ++missing;
-    int last = i;
-    while (last + 1 < static_cast<int>(sent.size()) &&
-           !std::binary_search(arrived.begin(), arrived.end(), sent[last + 1]))
-      ++last;
-    ranges += (ranges.empty() ? "" : ", ") + std::to_string(i) +
-              (last > i ? "-" + std::to_string(last) : std::string());
-    missing += last - i;
-    i = last;
+  for (int first = 0; first < count; ++first) {
+    if (has_arrived(sent[first])) continue;
+    int last = first;
+    while (last + 1 < count && !has_arrived(sent[last + 1])) ++last;
+    missing += last - first + 1;
+    ranges += (ranges.empty() ? "" : ", ") + std::to_string(first) +
+              (last > first ? "-" + std::to_string(last) : std::string());
+    first = last;
   }
-  std::fprintf(stderr, "publisher queue %u: %d of %zu frames without detections%s%s\n",
-               publisher_queue, missing, sent.size(), missing ? ": " : "", ranges.c_str());
+  std::fprintf(stderr, "publisher queue %u: %d of %d frames without detections%s%s\n",
+               publisher_queue, missing, count, missing ? ": " : "", ranges.c_str());
 }
 
 void BM_RosNode_LiveStream(benchmark::State& state) {
   const int frames = static_cast<int>(state.range(0));
   const double rate_hz = static_cast<double>(state.range(1));
   const auto publisher_queue = static_cast<std::uint32_t>(state.range(2));
+  const int warmup_frames = static_cast<int>(state.range(3));
   const std::string node =
       std::getenv("DIRTFLOW_NODE") ? std::getenv("DIRTFLOW_NODE") : "/dirtflow";
   if (!ros::isInitialized()) {
@@ -151,35 +159,50 @@ void BM_RosNode_LiveStream(benchmark::State& state) {
     ros::WallDuration(0.1).sleep();
   if (cloud_pub.getNumSubscribers() == 0)
     return state.SkipWithError(("no node subscribed: " + node).c_str());
-  double dropped_before = 0, lost_before = 0;
-  ros::WallDuration(1.5).sleep();  // a diagnostics message with the count before this run
-  {
-    std::lock_guard lock(received.mutex);
-    dropped_before = received.dropped;
-    lost_before = received.lost;
-    received.latencies.clear();
-    received.stamps.clear();
-  }
-  std::vector<ros::Time> sent_stamps(frames);
-
-  for (auto _ : state) {
+  // Publishes `count` clouds at rate_hz, numbered from `first_seq` as a driver numbers its
+  // clouds, each after its camera pose at the same stamp.
+  auto stream = [&](int count, int first_seq, std::vector<ros::Time>& stamps) {
     ros::Rate rate(rate_hz);
-    for (int i = 0; i < frames; ++i) {
+    for (int i = 0; i < count; ++i) {
+      const int seq = first_seq + i;
       const ros::Time stamp = ros::Time::now();
-      sent_stamps[i] = stamp;
+      stamps.push_back(stamp);
       tf2_msgs::TFMessage tf;
-      geometry_msgs::TransformStamped t = tf2::eigenToTransform(poses[i % kRendered]);
+      geometry_msgs::TransformStamped t = tf2::eigenToTransform(poses[seq % kRendered]);
       t.header.stamp = stamp;
       t.header.frame_id = "map";
       t.child_frame_id = "cam3d_link";
       tf.transforms.push_back(t);
       tf_pub.publish(tf);
-      sensor_msgs::PointCloud2& cloud = clouds[i % kRendered];
+      sensor_msgs::PointCloud2& cloud = clouds[seq % kRendered];
       cloud.header.stamp = stamp;
-      cloud.header.seq = static_cast<std::uint32_t>(i);  // as a driver numbers its clouds
+      cloud.header.seq = static_cast<std::uint32_t>(seq);
       cloud_pub.publish(cloud);
       rate.sleep();
     }
+  };
+  // The node's counts as its last /diagnostics message (1 Hz) gave them; clears the arrivals.
+  auto counts_after_a_diagnostics_message = [&] {
+    ros::WallDuration(1.5).sleep();
+    std::lock_guard lock(received.mutex);
+    const std::pair<double, double> dropped_lost{received.dropped, received.lost};
+    received.latencies.clear();
+    received.stamps.clear();
+    return dropped_lost;
+  };
+
+  // Warm-up (not timed, counted apart): a node's first second is slower than the rest (its
+  // threads, buffers and caches start cold), and what it loses then is not its steady state.
+  const auto [dropped_at_start, lost_at_start] = counts_after_a_diagnostics_message();
+  std::vector<ros::Time> warmup_stamps;
+  stream(warmup_frames, 0, warmup_stamps);
+  const auto [dropped_before, lost_before] = counts_after_a_diagnostics_message();
+  state.counters["warmup_dropped"] = dropped_before - dropped_at_start;
+  state.counters["warmup_lost"] = lost_before - lost_at_start;
+
+  std::vector<ros::Time> sent_stamps;
+  for (auto _ : state) {
+    stream(frames, warmup_frames, sent_stamps);
     ros::WallDuration(3.0).sleep();  // the last frames and a diagnostics message
   }
   spinner.stop();
@@ -200,9 +223,9 @@ void BM_RosNode_LiveStream(benchmark::State& state) {
 }
 
 BENCHMARK(BM_RosNode_LiveStream)
-    ->ArgNames({"frames", "rate_hz", "publisher_queue"})
-    ->Args({600, 30, 2})
-    ->Args({600, 30, 10})
+    ->ArgNames({"frames", "rate_hz", "publisher_queue", "warmup"})
+    ->Args({600, 30, 2, 90})
+    ->Args({600, 30, 10, 90})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

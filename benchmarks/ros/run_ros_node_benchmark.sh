@@ -32,7 +32,9 @@ for i in $(seq 300); do rosparam get /rosdistro >/dev/null 2>&1 && break; sleep 
 setsid "$build/bin/dirtflow" ros "$graph" --threads "$threads" --out "$work/out" "${@:4}" >"$work/node.log" 2>&1 &
 node=$!
 groups+=($node)
-"$build/bin/ros_node_benchmark" --benchmark_counters_tabular=true
+# BENCHMARK_FILTER (a regex of benchmark names) runs only some cases, e.g. 'publisher_queue:10'.
+"$build/bin/ros_node_benchmark" --benchmark_counters_tabular=true \
+  ${BENCHMARK_FILTER:+"--benchmark_filter=$BENCHMARK_FILTER"}
 kill -INT "$node"
 for i in $(seq 300); do kill -0 "$node" 2>/dev/null || break; sleep 0.1; done
 grep "cloud stamp -> detections published" "$work/node.log" || tail -n 20 "$work/node.log"

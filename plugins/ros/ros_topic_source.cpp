@@ -85,11 +85,12 @@ struct RosTopicParams {
   double sync_slop = 0.02;
   std::string map_frame = "map";
   double tf_timeout = 0.1;
-  // One each: measured at 30 Hz on the idle machine, 4 and 4 dropped no fewer clouds than 1 and
-  // 1 (0 busy, 10-14 lost either way) and doubled the p99 latency (290-570 ms against 166 ms).
-  // Deeper queues are for drivers that send in bursts.
-  std::int64_t receive_queue = 1;   // messages the subscriber holds for the callback
-  std::int64_t waiting_frames = 1;  // frames that wait here for the graph
+  // Four each: at 30 Hz on 2 processing threads (ros_node_benchmark, a driver's queue of 10,
+  // after a warm-up) no cloud was dropped or lost in 2 runs of 600, against 4-5 lost with one
+  // each; the price is the p99 latency, 210-250 ms against 105-140 ms
+  // (benchmarks/results/ros_node/README.md).
+  std::int64_t receive_queue = 4;   // messages the subscriber holds for the callback
+  std::int64_t waiting_frames = 4;  // frames that wait here for the graph
 };
 
 const ParamTable<RosTopicParams>& param_table() {

@@ -1,12 +1,14 @@
 // Single nodes of the real plugins, run by NodeHarness on hand-made frames (no graph, no TBB):
 // the saliency plugins hand normalisation their settings as data, and normalisation repeats
 // the saliency with them exactly as the stage functions do; the threshold node publishes its
-// T_d and finds a hand-drawn blob; bad parameters are refused with their name.
+// T_d and finds a hand-drawn blob; bad parameters are refused with their name; the dirt map
+// declares the scene only when its grid must come from it.
 #include <dirtflow/plugin_loader.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 
 #include "../support/node_harness.h"
@@ -141,6 +143,21 @@ TEST(NodeHarness, RefusesBadParametersByName) {
   } catch (const std::invalid_argument& e) {
     EXPECT_THAT(e.what(), HasSubstr("output 'a' is also the input"));
   }
+}
+
+// The dirt map declares the scene as a run value it needs only when its grid can come from
+// nowhere else: a growing map (a live source publishes no scene) or a fixed grid of its own
+// validates without one.
+TEST(NodeHarness, TheDirtMapNeedsTheScenesGridOnlyWhenItHasNoOtherGrid) {
+  auto needs_scene = [](const char* params) {
+    const NodeHarness map(registry(), "dirt_map", params);
+    const auto& reads = map.contract().scene_reads;
+    return std::any_of(reads.begin(), reads.end(),
+                       [](const SlotUse& use) { return use.name == slots::kScene.name; });
+  };
+  EXPECT_FALSE(needs_scene("{}"));  // grows; starts from the scene's grid when there is one
+  EXPECT_TRUE(needs_scene("{grow_to_fit: false}"));
+  EXPECT_FALSE(needs_scene("{grow_to_fit: false, grid_size: [40, 30]}"));
 }
 
 }  // namespace

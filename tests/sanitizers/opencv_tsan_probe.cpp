@@ -6,6 +6,7 @@
 //   opencv_tsan_probe codecs         encode and decode one PNG on the main thread
 //   opencv_tsan_probe lazy-matop     two threads, one after the other, assign a matrix expression
 //   opencv_tsan_probe shared-buffer  a worker reuses its buffer while a frame's copy is dropped
+//   opencv_tsan_probe two-encoders   two threads, one after the other, encode a PNG
 #include <atomic>
 #include <cstdio>
 #include <cstring>
@@ -74,6 +75,33 @@ int reuse_a_buffer_that_a_frame_shares() {
   return buffer.rows == 16 && frame_copy.empty() ? 0 : 1;
 }
 
+// The first codec call of a process makes libopencv_imgcodecs' codec list (a function-local
+// static), each encoder with its description string. cv::imencode copies every encoder's
+// description to find the one for the extension; a second thread that encodes later finds the
+// list made and copies those strings without the guard check TSan could see (inlined in the
+// uninstrumented library). No codec call may come first on the main thread: the list would then
+// be made before the threads start, which TSan sees.
+int encode_a_png_in_two_threads() {
+  std::atomic<bool> first_done{false};
+  std::size_t bytes[2] = {0, 0};
+  auto encode = [&bytes](int index) {
+    std::vector<unsigned char> png;
+    cv::imencode(".png", cv::Mat(8, 8, CV_8UC3, cv::Scalar(1, 2, 3)), png);
+    bytes[index] = png.size();
+  };
+  std::thread first([&] {
+    encode(0);
+    first_done.store(true, std::memory_order_relaxed);
+  });
+  std::thread second([&] {
+    while (!first_done.load(std::memory_order_relaxed)) std::this_thread::yield();
+    encode(1);
+  });
+  first.join();
+  second.join();
+  return bytes[0] > 0 && bytes[0] == bytes[1] ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -82,6 +110,7 @@ int main(int argc, char** argv) {
     return assign_an_expression_in_two_threads();
   if (argc == 2 && std::strcmp(argv[1], "shared-buffer") == 0)
     return reuse_a_buffer_that_a_frame_shares();
-  std::fprintf(stderr, "usage: %s codecs|lazy-matop|shared-buffer\n", argv[0]);
+  if (argc == 2 && std::strcmp(argv[1], "two-encoders") == 0) return encode_a_png_in_two_threads();
+  std::fprintf(stderr, "usage: %s codecs|lazy-matop|shared-buffer|two-encoders\n", argv[0]);
   return 2;
 }

@@ -53,8 +53,9 @@ if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=thread")
   set_tests_properties(tsan_runner_test PROPERTIES LABELS tsan TIMEOUT 900
     ENVIRONMENT "${dirtflow_tsan_env}")
 
-  # The OpenCV and GDAL reports of the eval, made by OpenCV alone (opencv_tsan_probe.cpp): each
-  # appears without tsan.supp, and tsan.supp silences it.
+  # The OpenCV and GDAL reports of the eval, made by OpenCV alone or with one header-only
+  # dirtflow function (opencv_tsan_probe.cpp): each appears without tsan.supp, and tsan.supp
+  # silences it.
   find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
   add_executable(opencv_tsan_probe opencv_tsan_probe.cpp)
   target_link_libraries(opencv_tsan_probe PRIVATE opencv_core opencv_imgcodecs Threads::Threads)

@@ -375,6 +375,17 @@ TEST(RosNode, BadInputIsCountedWithItsReasonAndTheNodeKeepsRunning) {
     clouds.publish(cloud);
     ros::WallDuration(0.3).sleep();  // one at a time: none is dropped as busy
   };
+  // The publisher sees the node's subscription before the connection carries messages for
+  // sure (on a loaded machine a first message was lost): send clouds without rgb until the node
+  // counts one, then wait a diagnostics period so that the counts below start after all of them.
+  const std::uint64_t before_contact = counter("rejected_cloud_layout");
+  ASSERT_TRUE(wait_until(
+      [&] {
+        send(small_cloud(false, 4, 3, "cam3d_link"));
+        return counter("rejected_cloud_layout") > before_contact;
+      },
+      10));
+  ros::WallDuration(1.5).sleep();
   const std::uint64_t layout = counter("rejected_cloud_layout");
   const std::uint64_t unorganised = counter("rejected_unorganised_cloud");
   const std::uint64_t no_tf = counter("rejected_no_tf");

@@ -56,13 +56,13 @@ double visible_contrast(const cv::Mat& blob, const cv::Rect& box, const cv::Mat&
   ws.blob_in_roi.create(roi.size(), CV_8UC1);
   ws.blob_in_roi.setTo(0);
   blob.copyTo(ws.blob_in_roi(box - roi.tl()));
-  auto grow = [](const cv::Mat& in, int px, cv::Mat& out) {
-    if (px <= 0) return in.copyTo(out);
-    cv::dilate(in, out, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * px + 1, 2 * px + 1}));
-  };
-  grow(ws.blob_in_roi, params.contrast_gap_px, ws.inner);
-  grow(ws.blob_in_roi, reach, ws.outer);
-  cv::bitwise_and(ws.outer, ~ws.inner, ws.ring);
+  if (params.contrast_gap_px > 0)
+    cv::dilate(ws.blob_in_roi, ws.inner, ws.gap_kernel);
+  else
+    ws.blob_in_roi.copyTo(ws.inner);
+  cv::dilate(ws.blob_in_roi, ws.outer, ws.reach_kernel);  // reach >= contrast_ring_px >= 1
+  cv::bitwise_not(ws.inner, ws.ring);
+  cv::bitwise_and(ws.outer, ws.ring, ws.ring);
   if (!valid.empty()) cv::bitwise_and(ws.ring, valid(roi), ws.ring);
   if (cv::countNonZero(ws.ring) < params.contrast_ring_px)
     return std::numeric_limits<double>::infinity();
@@ -129,6 +129,14 @@ std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
       throw std::invalid_argument(
           "threshold: the visible-contrast test needs the bird's-eye colour image (CV_8UC3 of "
           "the saliency's size)");
+    // The ring's disc kernels, made once for every blob of the frame (and kept while the
+    // parameters stay the same).
+    auto disc = [](cv::Mat& kernel, int radius) {
+      const cv::Size size(2 * radius + 1, 2 * radius + 1);
+      if (kernel.size() != size) kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, size);
+    };
+    disc(ws.gap_kernel, params.contrast_gap_px);
+    disc(ws.reach_kernel, params.contrast_gap_px + params.contrast_ring_px);
   }
 
   // NaN > T_d is false, so NaN never becomes dirt.

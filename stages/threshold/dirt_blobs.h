@@ -83,6 +83,7 @@ struct DirtThresholdWorkspace {
   std::vector<cv::Vec4i> hierarchy;
   cv::Mat lab, lab_float, inner, outer, ring, blob_in_roi;  ///< visible-contrast test
   std::vector<float> blob_contrasts;  ///< visible-contrast test: one blob's pixels, in floor sigmas
+  cv::Mat gap_kernel, reach_kernel;   ///< visible-contrast test: the floor ring's discs
 };
 
 /// Throws std::invalid_argument on an empty or non-CV_32FC1 map, a mask of another size or

@@ -85,8 +85,9 @@ bad_rc=0
 timeout -k 5 60 "$dirtflow" ros "$src/graphs/default.yaml" --out "$work/bad_out" \
   --set source.receive_queue=0 __name:=dirtflow_bad >"$work/bad_set.log" 2>&1 || bad_rc=$?
 ((bad_rc == 2)) || { echo "--set source.receive_queue=0: expected exit 2, got $bad_rc"; cat "$work/bad_set.log"; exit 1; }
-grep -qF -- "--set 'source.receive_queue=0'" "$work/bad_set.log" ||
-  { echo "--set source.receive_queue=0: the message does not name it"; cat "$work/bad_set.log"; exit 1; }
+# ros_topic's own range: the graph file's source (synthetic) has no such parameter at all.
+grep -F -- "--set 'source.receive_queue=0'" "$work/bad_set.log" | grep -qF "below the minimum 1" ||
+  { echo "--set source.receive_queue=0: not refused by ros_topic's range, by name"; cat "$work/bad_set.log"; exit 1; }
 
 echo "== dirtflow ros graphs/default.yaml"
 start_group "$work/node.log" "$dirtflow" ros "$src/graphs/default.yaml" --threads 2 --out "$work/node_out"

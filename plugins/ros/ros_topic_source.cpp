@@ -19,6 +19,11 @@
 // never queued without bound. Deeper queues absorb a driver's bursts at the cost of latency; at
 // a steady rate above the graph's own, frames are dropped whatever their depth.
 //
+// The camera's messages have a callback queue and a spinner thread of their own. On the node's
+// shared multi-threaded spinner, the other threads retry a cloud callback that is still running
+// (one subscription's callbacks never run concurrently) in a busy loop: a tenth of the node's
+// CPU in its first seconds, when the callbacks are slow (benchmarks/results/ros_node).
+//
 // next() blocks until a frame is ready; it ends the stream when ROS shuts down (Ctrl-C,
 // rosnode kill) or the run is asked to stop.
 //
@@ -34,6 +39,7 @@
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/approximate_time.h>
 #include <message_filters/synchronizer.h>
+#include <ros/callback_queue.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
@@ -143,9 +149,13 @@ class RosTopicSource : public Source {
         map_frame_(without_leading_slash(p.map_frame)),
         tf_timeout_(p.tf_timeout),
         receive_queue_(static_cast<std::uint32_t>(p.receive_queue)),
-        waiting_frames_(static_cast<std::size_t>(p.waiting_frames)) {
+        waiting_frames_(static_cast<std::size_t>(p.waiting_frames)),
+        camera_node_(link_->node()),
+        camera_spinner_(1, &camera_queue_) {
+    camera_node_.setCallbackQueue(&camera_queue_);
+    camera_spinner_.start();
     if (p.input == RosInput::kImages) {
-      ros::NodeHandle& nh = link_->node();
+      ros::NodeHandle& nh = camera_node_;
       const auto hints = ros::TransportHints().tcpNoDelay();
       depth_sub_.subscribe(nh, p.depth_topic, receive_queue_ + 1, hints);
       colour_sub_.subscribe(nh, p.colour_topic, receive_queue_ + 1, hints);
@@ -159,8 +169,8 @@ class RosTopicSource : public Source {
                         map_frame_);
       return;
     }
-    subscriber_ = link_->node().subscribe(cloud_topic_, receive_queue_, &RosTopicSource::on_cloud,
-                                          this, ros::TransportHints().tcpNoDelay());
+    subscriber_ = camera_node_.subscribe(cloud_topic_, receive_queue_, &RosTopicSource::on_cloud,
+                                         this, ros::TransportHints().tcpNoDelay());
     link_->log().info("source: subscribed to {} (sensor_msgs/PointCloud2), poses in '{}' from tf",
                       subscriber_.getTopic(), map_frame_);
   }
@@ -170,6 +180,7 @@ class RosTopicSource : public Source {
     depth_sub_.unsubscribe();
     colour_sub_.unsubscribe();
     info_sub_.unsubscribe();
+    camera_spinner_.stop();  // waits for a callback that is running
   }
 
   bool next(Frame& frame) override {
@@ -302,8 +313,11 @@ class RosTopicSource : public Source {
   std::string cloud_topic_;
   std::string map_frame_;
   double tf_timeout_;
-  std::uint32_t receive_queue_;  // messages the subscriber holds for the callback
-  std::size_t waiting_frames_;   // frames that wait here for the graph
+  std::uint32_t receive_queue_;      // messages the subscriber holds for the callback
+  std::size_t waiting_frames_;       // frames that wait here for the graph
+  ros::CallbackQueue camera_queue_;  // the camera's messages only, for camera_spinner_
+  ros::NodeHandle camera_node_;      // the link's node handle, with camera_queue_
+  ros::AsyncSpinner camera_spinner_;
   ros::Subscriber subscriber_;
   message_filters::Subscriber<sensor_msgs::Image> depth_sub_, colour_sub_;
   message_filters::Subscriber<sensor_msgs::CameraInfo> info_sub_;

@@ -8,8 +8,8 @@
 
 namespace dirtflow::plugins {
 
-/// min_area_px, include_holes, pixel_area_rect and the visible-contrast test, bound to the fields
-/// of `S` (a DirtThresholdParams or a struct derived from it).
+/// min_area_px, include_holes, pixel_area_rect, the visible-contrast test and the spot's colour,
+/// bound to the fields of `S` (a DirtThresholdParams or a struct derived from it).
 template <class S>
 void add_dirt_blob_params(ParamTable<S>& t) {
   t.real("min_area_px", &S::min_area_px)
@@ -40,6 +40,10 @@ void add_dirt_blob_params(ParamTable<S>& t) {
       .doc(
           "visible-contrast test: smallest floor standard deviation per Lab channel (8-bit "
           "units), so a flat floor's noise is not a contrast");
+  t.boolean("describe_colour", &S::describe_colour)
+      .doc(
+          "give each blob its L*a*b* colour difference to the floor ring around it (the "
+          "contrast_gap_px / contrast_ring_px ring), for dirt_map's common-spot test");
 }
 
 /// The schema of those parameters alone (a rewrite that copies them from one node to another).

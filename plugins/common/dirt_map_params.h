@@ -10,8 +10,8 @@
 namespace dirtflow::plugins {
 
 /// cell, grow_to_fit, grow_margin, max_extent, footprint, observations, min_observations,
-/// detections_need_observation, view_margin, bound to the fields of `S` (a DirtMapParams or a
-/// struct derived from it).
+/// detections_need_observation, view_margin, the common-spot test, bound to the fields of `S` (a
+/// DirtMapParams or a struct derived from it).
 template <class S>
 void add_dirt_map_common_params(ParamTable<S>& t) {
   t.real("cell", &S::cell).range(0.005, 10).unit_of("m").doc("cell edge (reference 0.05)");
@@ -45,6 +45,21 @@ void add_dirt_map_common_params(ParamTable<S>& t) {
       .doc(
           "band along each frame's view edge that neither observes nor detects (visible_view); "
           "0 = off");
+  t.real("common_spot_density", &S::common_spot_density)
+      .range(0, 10000)
+      .unit_of("spots/m^2")
+      .doc(
+          "common-spot test: a cell's detections do not count when the floor seen so far has "
+          "this many other spots of the same colour per m^2 (needs dirt_threshold's "
+          "describe_colour); 0 = off");
+  t.real("spot_colour_distance", &S::spot_colour_distance)
+      .range(0.1, 100)
+      .unit_of("delta E")
+      .doc("common-spot test: two spots are of the same colour within this L*a*b* distance");
+  t.real("spot_separation", &S::spot_separation_m)
+      .range(0, 10)
+      .unit_of("m")
+      .doc("common-spot test: spots nearer than this to a cell are its own, not others");
 }
 
 /// The schema of those parameters alone (a rewrite that copies them from one node to another).

@@ -432,7 +432,7 @@ stages::SceneEval evaluate_run(stages::SceneEval scene, const EvalGraph& g, cons
     for (std::size_t i = 0; i < (*maps)->maps.size(); ++i) {
       const auto& m = *(*maps)->maps[i];
       grids.push_back(
-          {(*maps)->dirt_thresholds[i], m.grid(), m.detections(), m.decided_observations()});
+          {(*maps)->dirt_thresholds[i], m.grid(), m.dirt_detections(), m.decided_observations()});
     }
     scene = stages::evaluate_scene(scene, grids, labels, g.raster, g.eval.params);
     if (write_maps) {

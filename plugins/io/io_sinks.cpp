@@ -153,7 +153,7 @@ class MapWriterNode : public Node {
     if (p_.text_maps) {
       const double t_d = run_.scene.get(slots::kDirtThreshold);
       const stages::MapTextNames names = stages::map_text_names(scene_name, t_d);
-      stages::write_map_text(out / names.detections, map.detections());
+      stages::write_map_text(out / names.detections, map.dirt_detections());
       stages::write_map_text(out / names.observations, decided);
       written.push_back(names.detections);
       written.push_back(names.observations);

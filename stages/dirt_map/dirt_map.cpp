@@ -52,6 +52,12 @@ std::string DirtMapParams::validate() const {
   if (!(std::isfinite(history_dirty_fraction) && history_dirty_fraction >= 0 &&
         history_dirty_fraction < 1))
     err << "history_dirty_fraction must be in [0, 1) (got " << history_dirty_fraction << "); ";
+  if (!(std::isfinite(common_spot_density) && common_spot_density >= 0))
+    err << "common_spot_density must be >= 0 per m^2 (got " << common_spot_density << "); ";
+  if (!finite_pos(spot_colour_distance))
+    err << "spot_colour_distance must be > 0 (got " << spot_colour_distance << "); ";
+  if (!(std::isfinite(spot_separation_m) && spot_separation_m >= 0))
+    err << "spot_separation_m must be >= 0 m (got " << spot_separation_m << "); ";
   std::string s = err.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
   return s;
@@ -86,6 +92,8 @@ void DirtMap::allocate(const GridSpec& g) {
   const int rows = std::max(g.rows, 0), cols = std::max(g.cols, 0);
   detections_ = cv::Mat::zeros(rows, cols, CV_32S);
   observations_ = cv::Mat::zeros(rows, cols, CV_32S);
+  spot_colour_sum_ = cv::Mat::zeros(rows, cols, CV_32FC3);
+  spot_colour_count_ = cv::Mat::zeros(rows, cols, CV_32S);
   const size_t n = static_cast<size_t>(rows) * cols;
   history_bits_.assign(params_.history_frames > 0 ? n : 0, 0);
   history_len_.assign(params_.history_frames > 0 ? n : 0, 0);
@@ -224,6 +232,7 @@ bool DirtMap::ensure_contains(double minx, double miny, double maxx, double maxy
   }
   const GridSpec old = grid_;
   const cv::Mat old_det = detections_, old_obs = observations_;
+  const cv::Mat old_colour_sum = spot_colour_sum_, old_colour_count = spot_colour_count_;
   const std::vector<std::uint64_t> old_bits = history_bits_;
   const std::vector<std::uint8_t> old_len = history_len_;
   allocate(g);
@@ -231,6 +240,8 @@ bool DirtMap::ensure_contains(double minx, double miny, double maxx, double maxy
     const cv::Rect roi(shift_c, shift_r, old.cols, old.rows);
     old_det.copyTo(detections_(roi));
     old_obs.copyTo(observations_(roi));
+    old_colour_sum.copyTo(spot_colour_sum_(roi));
+    old_colour_count.copyTo(spot_colour_count_(roi));
     if (params_.history_frames > 0) {
       for (int r = 0; r < old.rows; ++r) {
         const size_t src = static_cast<size_t>(r) * old.cols;
@@ -396,6 +407,15 @@ DirtMapUpdate DirtMap::add_frame(const WorldDetections& detections, const Birdse
       continue;
     }
     ++up.detections_used;
+    const Eigen::Vector3f& colour = detections[i].colour_difference;
+    const auto centre_cell = grid_.cell_of(detections[i].centre.head<2>());
+    if (colour.allFinite() && centre_cell &&
+        (!detections_need_observation ||
+         observed_stamp_[centre_cell->y() * grid_.cols + centre_cell->x()] == stamp)) {
+      spot_colour_sum_.at<cv::Vec3f>(centre_cell->y(), centre_cell->x()) +=
+          cv::Vec3f(colour.x(), colour.y(), colour.z());
+      ++spot_colour_count_.at<int>(centre_cell->y(), centre_cell->x());
+    }
     for (const auto& c : cells) {
       const int idx = c.y() * grid_.cols + c.x();
       if (detections_need_observation && observed_stamp_[idx] != stamp) continue;
@@ -424,13 +444,65 @@ cv::Mat DirtMap::decided_observations() const {
   return decided;
 }
 
+cv::Mat DirtMap::common_spots() const {
+  cv::Mat common = cv::Mat::zeros(detections_.size(), CV_8U);
+  if (params_.common_spot_density <= 0 || detections_.empty()) return common;
+  // Each cell's spot colour: the colours centred within two cells of it, averaged (a
+  // detection's footprint reaches a few cells beyond the cell of its centre).
+  cv::Mat colour_sum, colour_count;
+  spot_colour_count_.convertTo(colour_count, CV_32F);
+  cv::boxFilter(spot_colour_sum_, colour_sum, -1, {5, 5}, {-1, -1}, false, cv::BORDER_CONSTANT);
+  cv::boxFilter(colour_count, colour_count, -1, {5, 5}, {-1, -1}, false, cv::BORDER_CONSTANT);
+  struct Spot {
+    int col, row;
+    cv::Vec3f colour;
+  };
+  std::vector<Spot> spots;  // the cells with a colour of their own
+  for (int row = 0; row < detections_.rows; ++row)
+    for (int col = 0; col < detections_.cols; ++col) {
+      const int n = spot_colour_count_.at<int>(row, col);
+      if (n > 0) spots.push_back({col, row, spot_colour_sum_.at<cv::Vec3f>(row, col) * (1.0f / n)});
+    }
+  const cv::Mat decided = decided_observations();
+  const double floor_m2 = cv::countNonZero(decided) * grid_.cell * grid_.cell;
+  const double needed = params_.common_spot_density * floor_m2;
+  if (spots.empty() || needed <= 0) return common;
+  const double separation_cells = params_.spot_separation_m / grid_.cell;
+  const double separation2 = separation_cells * separation_cells;
+  const float distance2 =
+      static_cast<float>(params_.spot_colour_distance * params_.spot_colour_distance);
+  for (int row = 0; row < detections_.rows; ++row)
+    for (int col = 0; col < detections_.cols; ++col) {
+      const float n = colour_count.at<float>(row, col);
+      if (detections_.at<int>(row, col) == 0 || n <= 0) continue;
+      const cv::Vec3f colour = colour_sum.at<cv::Vec3f>(row, col) * (1.0f / n);
+      int similar = 0;
+      for (const Spot& s : spots) {
+        const double dc = s.col - col, dr = s.row - row;
+        if (dc * dc + dr * dr <= separation2) continue;
+        const cv::Vec3f d = s.colour - colour;
+        if (d.dot(d) <= distance2 && ++similar >= needed) break;
+      }
+      if (similar >= needed) common.at<std::uint8_t>(row, col) = 255;
+    }
+  return common;
+}
+
+cv::Mat DirtMap::dirt_detections() const {
+  if (params_.common_spot_density <= 0) return detections_.clone();
+  cv::Mat counted = detections_.clone();
+  counted.setTo(0, common_spots());
+  return counted;
+}
+
 cv::Mat DirtMap::ratio() const {
+  const cv::Mat counted = dirt_detections();
   cv::Mat r(detections_.size(), CV_32F);
   for (int row = 0; row < r.rows; ++row)
     for (int col = 0; col < r.cols; ++col) {
       const int o = observations_.at<int>(row, col);
       r.at<float>(row, col) = o > 0 && o >= params_.min_observations
-                                  ? static_cast<float>(detections_.at<int>(row, col)) / o
+                                  ? static_cast<float>(counted.at<int>(row, col)) / o
                                   : std::numeric_limits<float>::quiet_NaN();
     }
   return r;
@@ -461,11 +533,12 @@ cv::Mat DirtMap::dirty() const {
       }
     return d;
   }
+  const cv::Mat counted = dirt_detections();
   for (int row = 0; row < d.rows; ++row)
     for (int col = 0; col < d.cols; ++col) {
       const int o = observations_.at<int>(row, col);
       if (o > 0 && o >= params_.min_observations &&
-          detections_.at<int>(row, col) >= params_.dirty_ratio * o)
+          counted.at<int>(row, col) >= params_.dirty_ratio * o)
         d.at<std::uint8_t>(row, col) = 255;
     }
   return d;

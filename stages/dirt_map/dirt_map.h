@@ -25,6 +25,15 @@
 // compare a spot with, and the cells at the fringe of the path are judged on those views alone.
 // A cell there waits for a frame that sees it well inside the view (or stays undecided).
 //
+// Common-spot test (common_spot_density > 0): a floor's own specks and blotches are many spots
+// of one kind spread over the floor, an item is one of few. Every detection with a colour
+// (WorldDetection::colour_difference, from dirt_threshold's describe_colour) adds that colour
+// to the cell of its centre. At query time a cell's spot colour is the mean of the colours
+// centred within two cells of it; the cell's detections do not count (dirt_detections(), and so
+// ratio() and dirty()) when the cells more than spot_separation_m away whose mean colour lies
+// within spot_colour_distance of it number at least common_spot_density per m^2 of the floor
+// decided so far. The counters themselves (detections()) are kept as they were.
+//
 // Optional sliding history (later reference versions, for online use): with history_frames
 // N > 0, each cell keeps the last N frames in which it was observed or detected, one bit each
 // (detected in that frame or not); the cell is dirty when more than history_dirty_fraction of
@@ -90,6 +99,9 @@ struct DirtMapParams {
   double view_margin = 0.0;  ///< band along the view's edge not observed (m; visible_view)
   int history_frames = 0;    ///< sliding window length (frames, 0 = off, max 64)
   double history_dirty_fraction = 0.25;  ///< dirty when > this fraction of the window ([0, 1])
+  double common_spot_density = 0.0;      ///< common-spot test: similar spots per m^2 (0 = off)
+  double spot_colour_distance = 6.0;     ///< common-spot test: same colour within (delta E)
+  double spot_separation_m = 0.15;       ///< common-spot test: nearer spots are the cell's own (m)
 
   std::string validate() const;
   /// The reference implementation: cross footprint, floor-inlier observations, 5 cm cells.
@@ -127,8 +139,13 @@ class DirtMap {
   const GridSpec& grid() const { return grid_; }
   const DirtMapParams& params() const { return params_; }
   int frames() const { return frames_; }
-  /// CV_32S rows x cols.
+  /// CV_32S rows x cols: every detection counted.
   const cv::Mat& detections() const { return detections_; }
+  /// CV_32S: detections() without the cells the common-spot test finds common (the same as
+  /// detections() when the test is off). What ratio() and dirty() use.
+  cv::Mat dirt_detections() const;
+  /// CV_8U, 255 where the common-spot test finds the cell's spots common; all 0 when off.
+  cv::Mat common_spots() const;
   /// CV_32S rows x cols.
   const cv::Mat& observations() const { return observations_; }
   /// CV_32S: observations() where a cell was observed at least min_observations times, else 0
@@ -157,6 +174,8 @@ class DirtMap {
   int frames_ = 0;
   cv::Mat detections_;
   cv::Mat observations_;
+  cv::Mat spot_colour_sum_;    ///< CV_32FC3: colours of the detections centred in each cell
+  cv::Mat spot_colour_count_;  ///< CV_32S: how many were added to spot_colour_sum_
   std::vector<std::uint64_t> history_bits_;
   std::vector<std::uint8_t> history_len_;
   // Per-frame scratch (serial use): frame stamp of the last observation / detection per cell.

@@ -42,16 +42,14 @@ DirtThresholdParams DirtThresholdParams::reference() {
 
 namespace {
 
-// The visible contrast of one blob (see the header): `blob` is its mask inside `box` of the
-// view `bgr`. Returns +inf when the ring has too little valid floor to compare with. Only the
-// blob's neighbourhood is converted to Lab: a frame has tens of blobs, and the evaluation
-// thresholds each frame at many T_d.
-double visible_contrast(const cv::Mat& blob, const cv::Rect& box, const cv::Mat& bgr,
-                        const cv::Mat& valid, const DirtThresholdParams& params,
-                        DirtThresholdWorkspace& ws) {
+// The floor ring of one blob (see the header): `blob` is its mask inside `box` of the view
+// `bgr`. Fills ws.blob_in_roi (the blob) and ws.ring (the valid floor around it) over the
+// returned region of the view; false when the ring has too little valid floor to compare with.
+bool floor_ring(const cv::Mat& blob, const cv::Rect& box, const cv::Mat& bgr, const cv::Mat& valid,
+                const DirtThresholdParams& params, DirtThresholdWorkspace& ws, cv::Rect& roi) {
   const int reach = params.contrast_gap_px + params.contrast_ring_px;
   const cv::Rect image(0, 0, bgr.cols, bgr.rows);
-  const cv::Rect roi =
+  roi =
       cv::Rect(box.x - reach, box.y - reach, box.width + 2 * reach, box.height + 2 * reach) & image;
   ws.blob_in_roi.create(roi.size(), CV_8UC1);
   ws.blob_in_roi.setTo(0);
@@ -64,9 +62,47 @@ double visible_contrast(const cv::Mat& blob, const cv::Rect& box, const cv::Mat&
   cv::bitwise_not(ws.inner, ws.ring);
   cv::bitwise_and(ws.outer, ws.ring, ws.ring);
   if (!valid.empty()) cv::bitwise_and(ws.ring, valid(roi), ws.ring);
-  if (cv::countNonZero(ws.ring) < params.contrast_ring_px)
-    return std::numeric_limits<double>::infinity();
+  return cv::countNonZero(ws.ring) >= params.contrast_ring_px;
+}
 
+// The spot's colour (see the header), over the ring floor_ring() made: in CIE L*a*b* (L*
+// 0-100), the mean difference to the ring's mean colour of the contrast_top_px blob pixels that
+// differ most from it. A blob of the saliency is wider than what made it (the saliency is
+// blurred and at a quarter of the view's resolution); the mean over the whole blob would be
+// mostly floor.
+cv::Vec3f colour_difference(const cv::Rect& roi, const cv::Mat& bgr,
+                            const DirtThresholdParams& params, DirtThresholdWorkspace& ws) {
+  bgr(roi).convertTo(ws.bgr_float, CV_32F, 1.0 / 255.0);
+  cv::cvtColor(ws.bgr_float, ws.lab_float, cv::COLOR_BGR2Lab);
+  const cv::Scalar floor = cv::mean(ws.lab_float, ws.ring);
+  const cv::Vec3f floor_colour(static_cast<float>(floor[0]), static_cast<float>(floor[1]),
+                               static_cast<float>(floor[2]));
+  std::vector<std::pair<float, cv::Vec3f>>& differences = ws.blob_differences;
+  differences.clear();
+  for (int r = 0; r < roi.height; ++r) {
+    const std::uint8_t* in_blob = ws.blob_in_roi.ptr<std::uint8_t>(r);
+    const cv::Vec3f* px = ws.lab_float.ptr<cv::Vec3f>(r);
+    for (int x = 0; x < roi.width; ++x) {
+      if (!in_blob[x]) continue;
+      const cv::Vec3f d = px[x] - floor_colour;
+      differences.emplace_back(d.dot(d), d);
+    }
+  }
+  const size_t top = std::min(differences.size(), static_cast<size_t>(params.contrast_top_px));
+  if (top == 0) return cv::Vec3f::all(std::numeric_limits<float>::quiet_NaN());
+  std::partial_sort(differences.begin(), differences.begin() + static_cast<std::ptrdiff_t>(top),
+                    differences.end(),
+                    [](const auto& a, const auto& b) { return a.first > b.first; });
+  cv::Vec3f sum(0, 0, 0);
+  for (size_t i = 0; i < top; ++i) sum += differences[i].second;
+  return sum * (1.0f / static_cast<float>(top));
+}
+
+// The visible contrast of one blob (see the header), over the ring floor_ring() made. Only the
+// blob's neighbourhood is converted to Lab: a frame has tens of blobs, and the evaluation
+// thresholds each frame at many T_d.
+double visible_contrast(const cv::Rect& roi, const cv::Mat& bgr, const DirtThresholdParams& params,
+                        DirtThresholdWorkspace& ws) {
   // Lab (8-bit scale), box-smoothed so one noisy pixel is not a contrast.
   cv::cvtColor(bgr(roi), ws.lab, cv::COLOR_BGR2Lab);
   ws.lab.convertTo(ws.lab_float, CV_32F);
@@ -124,11 +160,12 @@ std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
   }
 
   const bool contrast_test = params.min_contrast_sigma > 0.0;
-  if (contrast_test) {
+  const bool needs_ring = contrast_test || params.describe_colour;
+  if (needs_ring) {
     if (bgr.type() != CV_8UC3 || bgr.size() != d.size())
       throw std::invalid_argument(
-          "threshold: the visible-contrast test needs the bird's-eye colour image (CV_8UC3 of "
-          "the saliency's size)");
+          "threshold: the visible-contrast test and describe_colour need the bird's-eye colour "
+          "image (CV_8UC3 of the saliency's size)");
     // The ring's disc kernels, made once for every blob of the frame (and kept while the
     // parameters stay the same).
     auto disc = [](cv::Mat& kernel, int radius) {
@@ -173,8 +210,12 @@ std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
     double peak = 0.0;
     cv::minMaxLoc(d(box), nullptr, &peak, nullptr, nullptr, ws.blob_mask);
     const double mean = cv::mean(d(box), ws.blob_mask)[0];
-    const double contrast =
-        contrast_test ? visible_contrast(ws.blob_mask, box, bgr, valid, params, ws) : 0.0;
+    cv::Rect roi;
+    const bool has_ring = needs_ring && floor_ring(ws.blob_mask, box, bgr, valid, params, ws, roi);
+    // A blob without enough floor around it passes the test: nothing to compare with.
+    const double contrast = !contrast_test ? 0.0
+                            : has_ring     ? visible_contrast(roi, bgr, params, ws)
+                                           : std::numeric_limits<double>::infinity();
     if (contrast_test && contrast < params.min_contrast_sigma) continue;
 
     DirtBlob b;
@@ -188,6 +229,8 @@ std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
     b.mean = mean;
     b.hole = hole;
     b.contrast = std::isfinite(contrast) ? contrast : 0.0;
+    if (params.describe_colour && has_ring)
+      b.colour_difference = colour_difference(roi, bgr, params, ws);
     blobs.push_back(b);
   }
   return blobs;
@@ -235,6 +278,8 @@ WorldDetection to_world(const DirtBlob& blob, const BirdseyeMapping& m) {
   }
   w.score = blob.peak;
   w.mean_score = blob.mean;
+  w.colour_difference = {blob.colour_difference[0], blob.colour_difference[1],
+                         blob.colour_difference[2]};
   return w;
 }
 

@@ -30,6 +30,12 @@
 // contrast. A blob whose ring has fewer than contrast_ring_px valid pixels is kept (nothing to
 // compare with).
 //
+// The spot's colour (describe_colour): in CIE L*a*b* (L* 0-100; a difference of 1 is about the
+// smallest a person sees), the mean difference between the contrast_top_px blob pixels most
+// different from the same floor ring and that ring's mean colour, for dirt_map's common-spot
+// test: a floor's own specks and blotches are many spots of one colour difference, an item is
+// one of few. NaN when the ring has too little valid floor.
+//
 // Reentrant: scratch in DirtThresholdWorkspace (one per thread).
 //
 // YAML example:
@@ -43,7 +49,9 @@
 
 #include <opencv2/core.hpp>
 
+#include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dirtflow::stages {
@@ -58,6 +66,7 @@ struct DirtThresholdParams {
   int contrast_ring_px = 12;        ///< width of the floor ring (px)
   int contrast_top_px = 5;          ///< blob pixels whose contrast is averaged (the largest)
   double contrast_min_std = 2.0;    ///< smallest floor std per Lab channel (8-bit units)
+  bool describe_colour = false;     ///< each blob's L*a*b* difference to its floor ring
 
   /// Empty when valid, else a description of every problem.
   std::string validate() const;
@@ -73,6 +82,9 @@ struct DirtBlob {
   double mean = 0.0;      ///< mean D_s over the blob's pixels
   double contrast = 0.0;  ///< visible contrast in floor sigmas (0 when the test is off)
   bool hole = false;      ///< true for a hole contour (only with include_holes)
+  /// Mean L*a*b* of the blob minus that of its floor ring (describe_colour); NaN when not
+  /// described or the ring has too little valid floor.
+  cv::Vec3f colour_difference = cv::Vec3f::all(std::numeric_limits<float>::quiet_NaN());
 };
 
 /// Scratch buffers, reused across frames.
@@ -83,13 +95,16 @@ struct DirtThresholdWorkspace {
   std::vector<cv::Vec4i> hierarchy;
   cv::Mat lab, lab_float, inner, outer, ring, blob_in_roi;  ///< visible-contrast test
   std::vector<float> blob_contrasts;  ///< visible-contrast test: one blob's pixels, in floor sigmas
-  cv::Mat gap_kernel, reach_kernel;   ///< visible-contrast test: the floor ring's discs
+  cv::Mat bgr_float;                  ///< describe_colour: the blob's neighbourhood, BGR in [0, 1]
+  /// describe_colour: one blob's pixels, squared distance and L*a*b* difference to the floor
+  std::vector<std::pair<float, cv::Vec3f>> blob_differences;
+  cv::Mat gap_kernel, reach_kernel;  ///< visible-contrast test: the floor ring's discs
 };
 
 /// Throws std::invalid_argument on an empty or non-CV_32FC1 map, a mask of another size or
 /// type, or invalid params. NaN in D_s counts as no dirt. `bgr` is the bird's-eye colour image
-/// (CV_8UC3 of the map's size) the visible-contrast test needs; it may be empty when the test
-/// is off.
+/// (CV_8UC3 of the map's size) the visible-contrast test and describe_colour need; it may be
+/// empty when both are off.
 std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& normalised, const cv::Mat& valid_mask,
                                       const DirtThresholdParams& params,
                                       DirtThresholdWorkspace& workspace, const cv::Mat& bgr = {});

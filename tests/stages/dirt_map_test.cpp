@@ -442,3 +442,74 @@ TEST(DirtMap, ViewMarginIsCheckedAndNeedsTheVisibleViewRule) {
   EXPECT_NE(p.validate().find("view_margin needs observations: visible_view"), std::string::npos)
       << p.validate();
 }
+
+TEST(DirtMap, CommonSpotsDoNotCountAndARareOneDoes) {
+  // One square metre of floor seen in 5 frames: 12 spots of the floor's own dark-brown speck
+  // colour, 20 cm apart, and one yellow item.
+  auto spot = [](double x, double y, const Eigen::Vector3f& colour) {
+    ds::WorldDetection d = rect(x - 0.01, y - 0.01, x + 0.01, y + 0.01);
+    d.colour_difference = colour;
+    return d;
+  };
+  const Eigen::Vector3f speck(-8.0f, -1.0f, -4.0f), yellow(20.0f, -15.0f, 25.0f);
+  ds::WorldDetections frame;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 3; ++j) frame.push_back(spot(0.625 + 0.2 * i, 0.625 + 0.25 * j, speck));
+  frame.push_back(spot(1.375, 1.375, yellow));
+  const ds::WorldDetection item = frame.back();
+
+  auto map_with = [&](double density) {
+    ds::DirtMapParams p = fixed_grid();
+    p.dirty_ratio = 0.5;
+    p.common_spot_density = density;  // per m^2; the floor seen is 1 m^2
+    p.spot_colour_distance = 6.0;
+    p.spot_separation_m = 0.15;
+    auto map = std::make_unique<ds::DirtMap>(p);
+    for (int f = 0; f < 5; ++f) {
+      const auto up = map->add_frame(frame, looking_down(1.0, 1.0), all_valid());
+      EXPECT_TRUE(up.ok) << up.reason;
+    }
+    return map;
+  };
+  auto dirty_at = [](const ds::DirtMap& map, const ds::WorldDetection& d) {
+    const auto cell = map.grid().cell_of(d.centre.head<2>());
+    return map.dirty().at<std::uint8_t>(cell->y(), cell->x()) != 0;
+  };
+
+  const auto off = map_with(0.0);
+  EXPECT_EQ(cv::countNonZero(off->dirty()), 13);
+  EXPECT_EQ(cv::countNonZero(off->common_spots()), 0);
+
+  // Each speck has 11 of its colour elsewhere: common when 5 per m^2 are, the item is not.
+  const auto on = map_with(5.0);
+  EXPECT_EQ(cv::countNonZero(on->dirty()), 1);
+  EXPECT_TRUE(dirty_at(*on, item));
+  EXPECT_FALSE(dirty_at(*on, frame.front()));
+  EXPECT_EQ(cv::countNonZero(on->common_spots()), 12);
+  // The counters are kept; only what counts as dirt changes.
+  EXPECT_EQ(cv::countNonZero(on->detections()), 13);
+  EXPECT_EQ(cv::countNonZero(on->dirt_detections()), 1);
+  EXPECT_EQ(cv::countNonZero(on->ratio() > 0), 1);
+
+  // Needing 12 per m^2, 11 others are not common.
+  EXPECT_EQ(cv::countNonZero(map_with(12.0)->dirty()), 13);
+}
+
+TEST(DirtMap, CommonSpotTestLeavesDetectionsWithoutAColourAndIsChecked) {
+  ds::DirtMapParams p = fixed_grid();
+  p.common_spot_density = 0.5;
+  ds::DirtMap map(p);
+  ds::WorldDetections frame;
+  for (int i = 0; i < 4; ++i) frame.push_back(rect(0.61 + 0.2 * i, 0.61, 0.63 + 0.2 * i, 0.63));
+  ASSERT_TRUE(map.add_frame(frame, looking_down(1.0, 1.0), all_valid()).ok);
+  EXPECT_EQ(cv::countNonZero(map.dirty()), 4);  // no colours: nothing to call common
+
+  ds::DirtMapParams bad = fixed_grid();
+  bad.common_spot_density = -1;
+  bad.spot_colour_distance = 0;
+  bad.spot_separation_m = std::nan("");
+  const std::string e = bad.validate();
+  EXPECT_NE(e.find("common_spot_density must be >= 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("spot_colour_distance must be > 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("spot_separation_m must be >= 0"), std::string::npos) << e;
+}

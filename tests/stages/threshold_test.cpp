@@ -266,3 +266,56 @@ TEST(Threshold, VisibleContrastNeedsTheColourImageAndValidParameters) {
   EXPECT_NE(e.find("contrast_ring_px must be >= 1"), std::string::npos) << e;
   EXPECT_NE(e.find("contrast_min_std must be > 0"), std::string::npos) << e;
 }
+
+TEST(Threshold, DescribesTheSpotsColourAgainstTheFloorAroundIt) {
+  // A grey floor with a small dark-blue item; the saliency blob is wider than the item, as a
+  // blurred quarter-resolution saliency is.
+  const cv::Vec3b floor_bgr(128, 128, 128), item_bgr(120, 40, 30);
+  cv::Mat bgr(120, 160, CV_8UC3, cv::Scalar(floor_bgr[0], floor_bgr[1], floor_bgr[2]));
+  cv::circle(bgr, {60, 60}, 4, cv::Scalar(item_bgr[0], item_bgr[1], item_bgr[2]), cv::FILLED);
+  cv::Mat saliency = cv::Mat::zeros(bgr.size(), CV_32F);
+  cv::circle(saliency, {60, 60}, 10, cv::Scalar(0.5), cv::FILLED);
+
+  ds::DirtThresholdParams p;
+  ds::DirtThresholdWorkspace ws;
+  const auto plain = ds::find_dirt_blobs(saliency, {}, p, ws, bgr);
+  ASSERT_EQ(plain.size(), 1u);
+  EXPECT_TRUE(std::isnan(plain[0].colour_difference[0]));  // not asked for
+
+  p.describe_colour = true;
+  const auto described = ds::find_dirt_blobs(saliency, {}, p, ws, bgr);
+  ASSERT_EQ(described.size(), 1u);
+  // The known answer: L*a*b* of the item's colour minus the floor's (the item's 5 most
+  // different pixels are all item; the ring all floor).
+  auto lab = [](const cv::Vec3b& c) {
+    cv::Mat px(1, 1, CV_32FC3, cv::Scalar(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0));
+    cv::cvtColor(px, px, cv::COLOR_BGR2Lab);
+    return px.at<cv::Vec3f>(0, 0);
+  };
+  const cv::Vec3f expected = lab(item_bgr) - lab(floor_bgr);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(described[0].colour_difference[c], expected[c], 0.5) << "channel " << c;
+  EXPECT_LT(expected[0], -20.0f);  // darker than the floor
+  EXPECT_LT(expected[2], -20.0f);  // bluer
+
+  // Carried to the world detection.
+  ds::BirdseyeMapping m;
+  m.plane_rotation = Eigen::Matrix3d::Identity();
+  m.plane_origin = Eigen::Vector3d(0, 0, 1.0);
+  m.view_centre = Eigen::Vector2d(0.0, 0.0);
+  m.pixels_per_metre = 300.0;
+  m.size = bgr.size();
+  m.world_from_camera = Eigen::Isometry3d::Identity();
+  const ds::WorldDetection w = ds::to_world(described[0], m);
+  EXPECT_FLOAT_EQ(w.colour_difference.z(), described[0].colour_difference[2]);
+
+  // No floor around the blob: nothing to compare with, no colour.
+  cv::Mat valid = cv::Mat::zeros(bgr.size(), CV_8UC1);
+  cv::circle(valid, {60, 60}, 11, cv::Scalar(255), cv::FILLED);
+  const auto alone = ds::find_dirt_blobs(saliency, valid, p, ws, bgr);
+  ASSERT_EQ(alone.size(), 1u);
+  EXPECT_TRUE(std::isnan(alone[0].colour_difference[0]));
+
+  // It needs the colour image.
+  EXPECT_THROW(ds::find_dirt_blobs(saliency, {}, p, ws), std::invalid_argument);
+}

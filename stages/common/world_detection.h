@@ -17,8 +17,8 @@ struct WorldDetection {
   double area_m2 = 0.0;                              ///< blob area on the floor (m^2)
   double score = 0.0;       ///< peak normalised saliency inside the blob, [0, 1]
   double mean_score = 0.0;  ///< mean normalised saliency inside the blob, [0, 1]
-  /// Mean L*a*b* of the blob minus that of the floor around it (dirt_threshold's
-  /// describe_colour); NaN when not described.
+  /// L*a*b* difference of the blob's most different pixels to the floor around it
+  /// (dirt_threshold's describe_colour); NaN when not described.
   Eigen::Vector3f colour_difference =
       Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
 };

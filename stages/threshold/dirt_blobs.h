@@ -82,8 +82,8 @@ struct DirtBlob {
   double mean = 0.0;      ///< mean D_s over the blob's pixels
   double contrast = 0.0;  ///< visible contrast in floor sigmas (0 when the test is off)
   bool hole = false;      ///< true for a hole contour (only with include_holes)
-  /// Mean L*a*b* of the blob minus that of its floor ring (describe_colour); NaN when not
-  /// described or the ring has too little valid floor.
+  /// L*a*b* difference of the blob's most different pixels to its floor ring (describe_colour,
+  /// above); NaN when not described or the ring has too little valid floor.
   cv::Vec3f colour_difference = cv::Vec3f::all(std::numeric_limits<float>::quiet_NaN());
 };
 

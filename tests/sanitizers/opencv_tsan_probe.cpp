@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <thread>
 #include <vector>
 
@@ -30,28 +31,34 @@ int encode_and_decode_a_png() {
   return back.rows == 8 ? 0 : 1;
 }
 
-// cv::Mat::zeros returns an expression whose operation object libopencv_core makes on first use
-// (a function-local static). The second thread finds it made and reads it without taking the
-// static's guard; that read is inline in dirtflow's code, the guard check in the library that
-// TSan does not see. The relaxed flag orders the two threads without telling TSan.
-int assign_an_expression_in_two_threads() {
+// Runs `work(0)` in one thread, then `work(1)` in a second one that starts its work only after
+// the first has finished. The relaxed flag orders the two threads without telling TSan, so a
+// library's lazily made state that the second reads is reported as TSan sees it in the eval.
+void in_two_threads_one_after_the_other(const std::function<void(int)>& work) {
   std::atomic<bool> first_done{false};
-  int rows[2] = {0, 0};
-  auto assign = [&rows](int index) {
-    cv::Mat ids;
-    ids = cv::Mat::zeros(cv::Size(16, 8), CV_8U);
-    rows[index] = ids.rows;
-  };
   std::thread first([&] {
-    assign(0);
+    work(0);
     first_done.store(true, std::memory_order_relaxed);
   });
   std::thread second([&] {
     while (!first_done.load(std::memory_order_relaxed)) std::this_thread::yield();
-    assign(1);
+    work(1);
   });
   first.join();
   second.join();
+}
+
+// cv::Mat::zeros returns an expression whose operation object libopencv_core makes on first use
+// (a function-local static). The second thread finds it made and reads it without taking the
+// static's guard; that read is inline in dirtflow's code, the guard check in the library that
+// TSan does not see.
+int assign_an_expression_in_two_threads() {
+  int rows[2] = {0, 0};
+  in_two_threads_one_after_the_other([&rows](int index) {
+    cv::Mat ids;
+    ids = cv::Mat::zeros(cv::Size(16, 8), CV_8U);
+    rows[index] = ids.rows;
+  });
   return rows[0] == 8 && rows[1] == 8 ? 0 : 1;
 }
 
@@ -82,23 +89,12 @@ int reuse_a_buffer_that_a_frame_shares() {
 // uninstrumented library). No codec call may come first on the main thread: the list would then
 // be made before the threads start, which TSan sees.
 int encode_a_png_in_two_threads() {
-  std::atomic<bool> first_done{false};
   std::size_t bytes[2] = {0, 0};
-  auto encode = [&bytes](int index) {
+  in_two_threads_one_after_the_other([&bytes](int index) {
     std::vector<unsigned char> png;
     cv::imencode(".png", cv::Mat(8, 8, CV_8UC3, cv::Scalar(1, 2, 3)), png);
     bytes[index] = png.size();
-  };
-  std::thread first([&] {
-    encode(0);
-    first_done.store(true, std::memory_order_relaxed);
   });
-  std::thread second([&] {
-    while (!first_done.load(std::memory_order_relaxed)) std::this_thread::yield();
-    encode(1);
-  });
-  first.join();
-  second.join();
   return bytes[0] > 0 && bytes[0] == bytes[1] ? 0 : 1;
 }
 

@@ -217,6 +217,53 @@ BENCHMARK(BM_Pipeline_Default_PlainLoop)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
+// A graph's first frames, cold and warm: the default graph at 30 Hz on 2 threads
+// (max_in_flight 4), first in a fresh process, then a second instance of it in the same
+// process (what stays warm across instances: worker threads, libraries initialised lazily, the
+// allocator's pools; not what each instance allocates for itself). Counters: the end-to-end
+// latency of each instance's first 3 frames and of its last 5. Cold only when it runs first
+// in the process:
+//   build/bin/pipeline_benchmark --benchmark_filter=ColdStart
+void BM_Pipeline_Default_ColdStart(benchmark::State& state) {
+  constexpr std::int64_t kFrames = 15;
+  GraphConfig g;
+  try {
+    recorded_frames();
+    g = graph_with_memory_source("default");
+    g.source.params.set("rate_hz", 30.0);
+    g.source.params.set("frames", kFrames);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  auto mean_ms = [](const std::vector<double>& seconds, std::size_t from, std::size_t count) {
+    double sum = 0;
+    for (std::size_t i = from; i < from + count; ++i) sum += seconds.at(i);
+    return sum / double(count) * 1e3;
+  };
+  for (auto _ : state) {
+    for (const char* instance : {"first", "second"}) {
+      std::vector<double> latency;  // seconds, in the order the frames leave the graph
+      RunOptions options;
+      options.threads = 2;
+      options.max_in_flight = 4;
+      options.output_dir = fs::temp_directory_path() / "dirtflow_pipeline_benchmark";
+      options.on_frame = [&](const Frame& f) {
+        latency.push_back(
+            std::chrono::duration<double>(Frame::Clock::now() - f.created_at).count());
+      };
+      GraphRunner(g, options).run();
+      if (latency.size() != std::size_t(kFrames)) {
+        state.SkipWithError("frames went missing");
+        return;
+      }
+      state.counters[std::string(instance) + "_run_first3_ms"] = mean_ms(latency, 0, 3);
+      state.counters[std::string(instance) + "_run_last5_ms"] = mean_ms(latency, kFrames - 5, 5);
+    }
+  }
+}
+BENCHMARK(BM_Pipeline_Default_ColdStart)->Unit(benchmark::kMillisecond)->Iterations(1);
+
 void BM_Pipeline_Ipa2013(benchmark::State& state) { run_graph(state, "ipa2013"); }
 // Sensor rate (30 Hz): what matters is the latency, not the throughput.
 void BM_Pipeline_Default_30Hz(benchmark::State& state) { run_graph(state, "default", 30.0); }

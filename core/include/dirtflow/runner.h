@@ -49,7 +49,10 @@ class RunError : public std::runtime_error {
 
 class GraphRunner {
  public:
+  /// Keeps a reference to `graph`, which must outlive the runner.
   GraphRunner(const GraphConfig& graph, RunOptions options);
+  /// A temporary graph would be gone before run(): keep it in a variable.
+  GraphRunner(GraphConfig&& graph, RunOptions options) = delete;
   ~GraphRunner();
 
   /// Creates the nodes, runs every frame of the source, calls finish() on every

@@ -60,6 +60,11 @@ void add_dirt_map_common_params(ParamTable<S>& t) {
       .range(0, 10)
       .unit_of("m")
       .doc("common-spot test: spots nearer than this to a cell are its own, not others");
+  t.real("spot_area_ratio", &S::spot_area_ratio)
+      .range(0, 100)
+      .doc(
+          "common-spot test: another spot counts as like a cell's only when its mean area is at "
+          "least this fraction of the cell's; 0 = any size");
 }
 
 /// The schema of those parameters alone (a rewrite that copies them from one node to another).

@@ -58,6 +58,8 @@ std::string DirtMapParams::validate() const {
     err << "spot_colour_distance must be > 0 (got " << spot_colour_distance << "); ";
   if (!(std::isfinite(spot_separation_m) && spot_separation_m >= 0))
     err << "spot_separation_m must be >= 0 m (got " << spot_separation_m << "); ";
+  if (!(std::isfinite(spot_area_ratio) && spot_area_ratio >= 0))
+    err << "spot_area_ratio must be >= 0 (got " << spot_area_ratio << "); ";
   std::string s = err.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
   return s;
@@ -92,8 +94,8 @@ void DirtMap::allocate(const GridSpec& g) {
   const int rows = std::max(g.rows, 0), cols = std::max(g.cols, 0);
   detections_ = cv::Mat::zeros(rows, cols, CV_32S);
   observations_ = cv::Mat::zeros(rows, cols, CV_32S);
-  spot_colour_sum_ = cv::Mat::zeros(rows, cols, CV_32FC3);
-  spot_colour_count_ = cv::Mat::zeros(rows, cols, CV_32S);
+  spot_sum_ = cv::Mat::zeros(rows, cols, CV_32FC4);
+  spot_count_ = cv::Mat::zeros(rows, cols, CV_32S);
   const size_t n = static_cast<size_t>(rows) * cols;
   history_bits_.assign(params_.history_frames > 0 ? n : 0, 0);
   history_len_.assign(params_.history_frames > 0 ? n : 0, 0);
@@ -232,7 +234,7 @@ bool DirtMap::ensure_contains(double minx, double miny, double maxx, double maxy
   }
   const GridSpec old = grid_;
   const cv::Mat old_det = detections_, old_obs = observations_;
-  const cv::Mat old_colour_sum = spot_colour_sum_, old_colour_count = spot_colour_count_;
+  const cv::Mat old_spot_sum = spot_sum_, old_spot_count = spot_count_;
   const std::vector<std::uint64_t> old_bits = history_bits_;
   const std::vector<std::uint8_t> old_len = history_len_;
   allocate(g);
@@ -240,8 +242,8 @@ bool DirtMap::ensure_contains(double minx, double miny, double maxx, double maxy
     const cv::Rect roi(shift_c, shift_r, old.cols, old.rows);
     old_det.copyTo(detections_(roi));
     old_obs.copyTo(observations_(roi));
-    old_colour_sum.copyTo(spot_colour_sum_(roi));
-    old_colour_count.copyTo(spot_colour_count_(roi));
+    old_spot_sum.copyTo(spot_sum_(roi));
+    old_spot_count.copyTo(spot_count_(roi));
     if (params_.history_frames > 0) {
       for (int r = 0; r < old.rows; ++r) {
         const size_t src = static_cast<size_t>(r) * old.cols;
@@ -412,9 +414,9 @@ DirtMapUpdate DirtMap::add_frame(const WorldDetections& detections, const Birdse
     if (colour.allFinite() && centre_cell &&
         (!detections_need_observation ||
          observed_stamp_[centre_cell->y() * grid_.cols + centre_cell->x()] == stamp)) {
-      spot_colour_sum_.at<cv::Vec3f>(centre_cell->y(), centre_cell->x()) +=
-          cv::Vec3f(colour.x(), colour.y(), colour.z());
-      ++spot_colour_count_.at<int>(centre_cell->y(), centre_cell->x());
+      spot_sum_.at<cv::Vec4f>(centre_cell->y(), centre_cell->x()) +=
+          cv::Vec4f(colour.x(), colour.y(), colour.z(), float(detections[i].area_m2));
+      ++spot_count_.at<int>(centre_cell->y(), centre_cell->x());
     }
     for (const auto& c : cells) {
       const int idx = c.y() * grid_.cols + c.x();
@@ -447,21 +449,24 @@ cv::Mat DirtMap::decided_observations() const {
 cv::Mat DirtMap::common_spots() const {
   cv::Mat common = cv::Mat::zeros(detections_.size(), CV_8U);
   if (params_.common_spot_density <= 0 || detections_.empty()) return common;
-  // Each cell's spot colour: the colours centred within two cells of it, averaged (a
+  // Each cell's spot: the colours and areas centred within two cells of it, averaged (a
   // detection's footprint reaches a few cells beyond the cell of its centre).
-  cv::Mat colour_sum, colour_count;
-  spot_colour_count_.convertTo(colour_count, CV_32F);
-  cv::boxFilter(spot_colour_sum_, colour_sum, -1, {5, 5}, {-1, -1}, false, cv::BORDER_CONSTANT);
-  cv::boxFilter(colour_count, colour_count, -1, {5, 5}, {-1, -1}, false, cv::BORDER_CONSTANT);
+  cv::Mat near_sum, near_count;
+  spot_count_.convertTo(near_count, CV_32F);
+  cv::boxFilter(spot_sum_, near_sum, -1, {5, 5}, {-1, -1}, false, cv::BORDER_CONSTANT);
+  cv::boxFilter(near_count, near_count, -1, {5, 5}, {-1, -1}, false, cv::BORDER_CONSTANT);
   struct Spot {
     int col, row;
     cv::Vec3f colour;
+    float area_m2;
   };
-  std::vector<Spot> spots;  // the cells with a colour of their own
+  std::vector<Spot> spots;  // the cells with a spot of their own
   for (int row = 0; row < detections_.rows; ++row)
     for (int col = 0; col < detections_.cols; ++col) {
-      const int n = spot_colour_count_.at<int>(row, col);
-      if (n > 0) spots.push_back({col, row, spot_colour_sum_.at<cv::Vec3f>(row, col) * (1.0f / n)});
+      const int n = spot_count_.at<int>(row, col);
+      if (n <= 0) continue;
+      const cv::Vec4f mean = spot_sum_.at<cv::Vec4f>(row, col) * (1.0f / n);
+      spots.push_back({col, row, {mean[0], mean[1], mean[2]}, mean[3]});
     }
   const cv::Mat decided = decided_observations();
   const double floor_m2 = cv::countNonZero(decided) * grid_.cell * grid_.cell;
@@ -471,15 +476,18 @@ cv::Mat DirtMap::common_spots() const {
   const double separation2 = separation_cells * separation_cells;
   const float distance2 =
       static_cast<float>(params_.spot_colour_distance * params_.spot_colour_distance);
+  const auto area_ratio = static_cast<float>(params_.spot_area_ratio);
   for (int row = 0; row < detections_.rows; ++row)
     for (int col = 0; col < detections_.cols; ++col) {
-      const float n = colour_count.at<float>(row, col);
+      const float n = near_count.at<float>(row, col);
       if (detections_.at<int>(row, col) == 0 || n <= 0) continue;
-      const cv::Vec3f colour = colour_sum.at<cv::Vec3f>(row, col) * (1.0f / n);
+      const cv::Vec4f mean = near_sum.at<cv::Vec4f>(row, col) * (1.0f / n);
+      const cv::Vec3f colour(mean[0], mean[1], mean[2]);
+      const float smallest_similar_area = area_ratio * mean[3];
       int similar = 0;
       for (const Spot& s : spots) {
         const double dc = s.col - col, dr = s.row - row;
-        if (dc * dc + dr * dr <= separation2) continue;
+        if (dc * dc + dr * dr <= separation2 || s.area_m2 < smallest_similar_area) continue;
         const cv::Vec3f d = s.colour - colour;
         if (d.dot(d) <= distance2 && ++similar >= needed) break;
       }

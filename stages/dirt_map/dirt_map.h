@@ -32,7 +32,9 @@
 // centred within two cells of it; the cell's detections do not count (dirt_detections(), and so
 // ratio() and dirty()) when the cells more than spot_separation_m away whose mean colour lies
 // within spot_colour_distance of it number at least common_spot_density per m^2 of the floor
-// decided so far. The counters themselves (detections()) are kept as they were.
+// decided so far. With spot_area_ratio > 0 only spots at least that fraction of the cell's
+// spot's mean area count: a floor's specks make a sheet of paper of their colour no commoner.
+// The counters themselves (detections()) are kept as they were.
 //
 // Optional sliding history (later reference versions, for online use): with history_frames
 // N > 0, each cell keeps the last N frames in which it was observed or detected, one bit each
@@ -102,6 +104,9 @@ struct DirtMapParams {
   double common_spot_density = 0.0;      ///< common-spot test: similar spots per m^2 (0 = off)
   double spot_colour_distance = 6.0;     ///< common-spot test: same colour within (delta E)
   double spot_separation_m = 0.15;       ///< common-spot test: nearer spots are the cell's own (m)
+  /// common-spot test: another spot is like the cell's only when its mean area is at least
+  /// this fraction of the cell's (0 = any size)
+  double spot_area_ratio = 0.0;
 
   std::string validate() const;
   /// The reference implementation: cross footprint, floor-inlier observations, 5 cm cells.
@@ -174,8 +179,10 @@ class DirtMap {
   int frames_ = 0;
   cv::Mat detections_;
   cv::Mat observations_;
-  cv::Mat spot_colour_sum_;    ///< CV_32FC3: colours of the detections centred in each cell
-  cv::Mat spot_colour_count_;  ///< CV_32S: how many were added to spot_colour_sum_
+  /// CV_32FC4: colour differences (L*, a*, b*) and areas (m^2) of the detections centred in
+  /// each cell, summed
+  cv::Mat spot_sum_;
+  cv::Mat spot_count_;  ///< CV_32S: how many were added to spot_sum_
   std::vector<std::uint64_t> history_bits_;
   std::vector<std::uint8_t> history_len_;
   // Per-frame scratch (serial use): frame stamp of the last observation / detection per cell.

@@ -495,6 +495,54 @@ TEST(DirtMap, CommonSpotsDoNotCountAndARareOneDoes) {
   EXPECT_EQ(cv::countNonZero(map_with(12.0)->dirty()), 13);
 }
 
+TEST(DirtMap, CommonSpotTestWithAreasKeepsALargeItemOfTheSpecksColour) {
+  // One square metre seen in 5 frames: 12 specks of 2 x 2 cm and one 6 x 6 cm item of the same
+  // colour (a brown paper snippet on wood with brown specks), at least 20 cm from every speck.
+  auto spot = [](double x, double y, double half_size) {
+    ds::WorldDetection d = rect(x - half_size, y - half_size, x + half_size, y + half_size);
+    d.area_m2 = 4 * half_size * half_size;
+    d.colour_difference = Eigen::Vector3f(-8.0f, -1.0f, -4.0f);
+    return d;
+  };
+  ds::WorldDetections frame;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 3; ++j) frame.push_back(spot(0.625 + 0.2 * i, 0.625 + 0.25 * j, 0.01));
+  frame.push_back(spot(1.35, 1.38, 0.03));
+  const ds::WorldDetection item = frame.back();
+
+  auto map_with = [&](double area_ratio) {
+    ds::DirtMapParams p = fixed_grid();
+    p.dirty_ratio = 0.5;
+    p.common_spot_density = 5.0;
+    p.spot_area_ratio = area_ratio;
+    auto map = std::make_unique<ds::DirtMap>(p);
+    for (int f = 0; f < 5; ++f)
+      EXPECT_TRUE(map->add_frame(frame, looking_down(1.0, 1.0), all_valid()).ok);
+    return map;
+  };
+  auto common_at = [](const ds::DirtMap& map, const ds::WorldDetection& d) {
+    const auto cell = map.grid().cell_of(d.centre.head<2>());
+    return map.common_spots().at<std::uint8_t>(cell->y(), cell->x()) != 0;
+  };
+
+  // By colour alone the item is one more speck.
+  const auto any_size = map_with(0.0);
+  EXPECT_TRUE(common_at(*any_size, item));
+  EXPECT_TRUE(common_at(*any_size, frame.front()));
+  // Specks of a ninth of its area are not like it; the specks stay common among themselves.
+  const auto sized = map_with(0.5);
+  EXPECT_FALSE(common_at(*sized, item));
+  EXPECT_TRUE(common_at(*sized, frame.front()));
+  const auto cell = sized->grid().cell_of(item.centre.head<2>());
+  EXPECT_NE(sized->dirty().at<std::uint8_t>(cell->y(), cell->x()), 0);
+  // Up to their own area, the specks are like each other.
+  EXPECT_TRUE(common_at(*map_with(0.9), frame.front()));
+
+  ds::DirtMapParams bad = fixed_grid();
+  bad.spot_area_ratio = -0.5;
+  EXPECT_NE(bad.validate().find("spot_area_ratio must be >= 0"), std::string::npos);
+}
+
 TEST(DirtMap, CommonSpotTestLeavesDetectionsWithoutAColourAndIsChecked) {
   ds::DirtMapParams p = fixed_grid();
   p.common_spot_density = 0.5;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <thread>
+#include <type_traits>
 
 namespace dirtflow {
 namespace {
@@ -28,6 +29,11 @@ class RunnerTest : public ::testing::Test {
   Registry registry_;
   PluginLoader loader_{registry_};
 };
+
+// The runner keeps a reference to its graph: a temporary one would dangle before run() (a
+// node's parameters then read freed memory), so it does not compile.
+static_assert(std::is_constructible_v<GraphRunner, const GraphConfig&, RunOptions>);
+static_assert(!std::is_constructible_v<GraphRunner, GraphConfig&&, RunOptions>);
 
 std::vector<std::string> reads(std::initializer_list<const char*> r) {
   return {r.begin(), r.end()};

@@ -91,3 +91,30 @@ BENCHMARK(BM_HoughMask_Default)
     ->Args({1, 0})
     ->Args({1, 50})
     ->Unit(benchmark::kMillisecond);
+
+// The default graph's settings on a 900 x 900 view (300 px/m, 3 m), the lines looked for at
+// full and at half scale (detect_scale 1 / 0.5). These floors' pixel noise gives Canny edges
+// everywhere at 40/90, far more than a rendered view has, and the downscale averages most of it
+// away: the gap here is much wider than in the graph (pipeline_benchmark's lines_ms).
+static void BM_HoughMask_DefaultScale(benchmark::State& state) {
+  const cv::Mat img = state.range(0) == 0 ? tiled_floor(900, 900) : speckled_floor(900, 900);
+  ds::LineMaskParams p = default_graph_params(50);
+  p.detect_scale = static_cast<double>(state.range(1)) / 100.0;
+  ds::LineMaskWorkspace ws;
+  size_t lines = 0;
+  cv::Mat mask;
+  for (auto _ : state) {
+    const auto found = ds::detect_lines(img, p, ws);
+    ds::line_mask(img.size(), found, p.thickness_px, mask);
+    lines = found.size();
+    benchmark::DoNotOptimize(mask.data);
+  }
+  state.counters["lines"] = static_cast<double>(lines);
+}
+BENCHMARK(BM_HoughMask_DefaultScale)
+    ->ArgNames({"speckled", "scale_percent"})
+    ->Args({0, 100})
+    ->Args({0, 50})
+    ->Args({1, 100})
+    ->Args({1, 50})
+    ->Unit(benchmark::kMillisecond);

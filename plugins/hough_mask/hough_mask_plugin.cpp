@@ -50,6 +50,11 @@ const ParamTable<stages::LineMaskParams>& param_table() {
         .range(0.1, 90)
         .unit_of("deg")
         .doc("angle between an edge's gradient and the segment's normal that counts as aligned");
+    t.real("detect_scale", &S::detect_scale)
+        .range(0.1, 1)
+        .doc(
+            "look for the lines in the image downscaled by this factor and scale them back "
+            "(0.5: a quarter of the pixels; lengths and votes stay in full-size pixels)");
     return t;
   }();
   return table;

@@ -32,6 +32,8 @@ std::string LineMaskParams::validate() const {
     err << "min_alignment must be in [0, 1] (got " << min_alignment << "); ";
   if (!(alignment_tolerance_deg > 0 && alignment_tolerance_deg <= 90))
     err << "alignment_tolerance_deg must be in (0, 90] (got " << alignment_tolerance_deg << "); ";
+  if (!(detect_scale > 0 && detect_scale <= 1))
+    err << "detect_scale must be in (0, 1] (got " << detect_scale << "); ";
   std::string s = err.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
   return s;
@@ -57,18 +59,31 @@ std::vector<cv::Vec4i> detect_lines(const cv::Mat& image, const LineMaskParams& 
           "hough_mask: the input image must be CV_8UC1, CV_8UC3 or CV_8UC4 (got type " +
           std::to_string(image.type()) + ")");
   }
-  cv::Canny(ws.grey, ws.edges, params.canny_low, params.canny_high, params.canny_aperture);
+  const double scale = params.detect_scale;
+  const cv::Mat* grey = &ws.grey;
+  if (scale < 1) {
+    cv::resize(ws.grey, ws.grey_scaled, cv::Size(), scale, scale, cv::INTER_AREA);
+    grey = &ws.grey_scaled;
+  }
+  cv::Canny(*grey, ws.edges, params.canny_low, params.canny_high, params.canny_aperture);
   std::vector<cv::Vec4i> lines;
-  cv::HoughLinesP(ws.edges, lines, params.rho_px, params.theta_deg * CV_PI / 180.0, params.votes,
-                  params.min_length_px, params.max_gap_px);
+  // The Hough transform's lengths and votes, given in full-resolution pixels, shrink with it.
+  const int votes = std::max(1, static_cast<int>(std::lround(params.votes * scale)));
+  cv::HoughLinesP(ws.edges, lines, params.rho_px, params.theta_deg * CV_PI / 180.0, votes,
+                  params.min_length_px * scale, params.max_gap_px * scale);
   if (params.min_alignment > 0 && !lines.empty()) {
     // The same Sobel aperture as Canny's, so "edge" and "its gradient" agree.
-    cv::Sobel(ws.grey, ws.gradient_x, CV_16S, 1, 0, params.canny_aperture);
-    cv::Sobel(ws.grey, ws.gradient_y, CV_16S, 0, 1, params.canny_aperture);
+    cv::Sobel(*grey, ws.gradient_x, CV_16S, 1, 0, params.canny_aperture);
+    cv::Sobel(*grey, ws.gradient_y, CV_16S, 0, 1, params.canny_aperture);
     std::erase_if(lines, [&](const cv::Vec4i& l) {
       return edge_alignment(l, ws.edges, ws.gradient_x, ws.gradient_y,
                             params.alignment_tolerance_deg) < params.min_alignment;
     });
+  }
+  if (scale < 1) {
+    // Pixel centres: full-resolution x = (scaled x + 0.5) / scale - 0.5.
+    auto to_full = [&](int v) { return static_cast<int>(std::lround((v + 0.5) / scale - 0.5)); };
+    for (cv::Vec4i& l : lines) l = {to_full(l[0]), to_full(l[1]), to_full(l[2]), to_full(l[3])};
   }
   // Drop the reference to the caller's image so the workspace does not keep it alive.
   if (image.type() == CV_8UC1) ws.grey = cv::Mat();

@@ -30,6 +30,11 @@
 //                        transform also chains random edges into "lines", whose gradients
 //                        point every way -- painting those out wipes whole areas of floor.
 //   alignment_tolerance_deg 15  the angle allowed between an edge's gradient and the normal
+//   detect_scale   1     look for the lines in the grey image downscaled by this factor (area
+//                        averaging) and scale the segments back: 0.5 runs Canny, Hough and the
+//                        alignment test on a quarter of the pixels. votes, min_length_px and
+//                        max_gap_px stay in full-resolution pixels (scaled with the image);
+//                        the band is painted at full resolution. 1 = the reference.
 //
 // Reentrant: all scratch lives in the LineMaskWorkspace the caller passes (one per thread).
 //
@@ -60,6 +65,7 @@ struct LineMaskParams {
   /// fraction of a segment's pixels that must have a perpendicular-gradient edge (0 = off)
   double min_alignment = 0.0;
   double alignment_tolerance_deg = 15.0;  ///< gradient-to-normal angle counted as aligned
+  double detect_scale = 1.0;              ///< image scale the lines are looked for at, (0, 1]
 
   /// Empty string when all values are in range, else a description of every problem.
   std::string validate() const;
@@ -68,6 +74,7 @@ struct LineMaskParams {
 /// Per-thread scratch buffers; reused across frames so nothing image-sized is reallocated.
 struct LineMaskWorkspace {
   cv::Mat grey;
+  cv::Mat grey_scaled;  // only with detect_scale < 1
   cv::Mat edges;
   cv::Mat gradient_x, gradient_y;  // CV_16S Sobel, only with min_alignment > 0
 };

@@ -219,3 +219,42 @@ TEST(HoughMask, AlignmentDropsLinesChainedFromTextureAndKeepsTheGroove) {
   p.alignment_tolerance_deg = 0;
   EXPECT_NE(p.validate().find("alignment_tolerance_deg"), std::string::npos);
 }
+
+// At half scale the lines come back in full-resolution pixels: the edge of the two halves where
+// it is at full scale, the groove in the speckle kept and the texture's chained lines dropped.
+TEST(HoughMask, HalfScaleFindsTheSameLinesInFullResolutionPixels) {
+  ds::LineMaskParams p;
+  p.detect_scale = 0.5;
+  ds::LineMaskWorkspace ws;
+  const auto edge = ds::detect_lines(two_halves(), p, ws);
+  ASSERT_FALSE(edge.empty());
+  for (const cv::Vec4i& l : edge) {
+    EXPECT_NEAR(l[0], 319.5, 1.5);
+    EXPECT_NEAR(l[2], 319.5, 1.5);
+    EXPECT_GE(std::abs(l[3] - l[1]), 30);
+  }
+  // A floor of one grey: nothing.
+  cv::Mat uniform(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
+  EXPECT_TRUE(ds::detect_lines(uniform, p, ws).empty());
+
+  p.canny_low = 40;
+  p.canny_high = 90;
+  p.min_length_px = 60;
+  p.min_alignment = 0.5;
+  const auto kept = ds::detect_lines(speckle_with_groove(), p, ws);
+  const long grooves = std::count_if(kept.begin(), kept.end(), is_the_groove);
+  EXPECT_GE(grooves, 1);
+  EXPECT_LE(long(kept.size()) - grooves, 2);
+  // Along the groove's row, the columns its segments cover (in pieces, as at full scale).
+  std::vector<bool> covered(640, false);
+  for (const cv::Vec4i& l : kept)
+    if (is_the_groove(l))
+      for (int x = std::max(0, std::min(l[0], l[2])); x <= std::min(639, std::max(l[0], l[2])); ++x)
+        covered[x] = true;
+  EXPECT_GE(std::count(covered.begin(), covered.end(), true), 600);
+
+  p.detect_scale = 0;
+  EXPECT_NE(p.validate().find("detect_scale"), std::string::npos);
+  p.detect_scale = 1.5;
+  EXPECT_NE(p.validate().find("detect_scale"), std::string::npos);
+}

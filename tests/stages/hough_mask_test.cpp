@@ -245,7 +245,7 @@ TEST(HoughMask, HalfScaleFindsTheSameLinesInFullResolutionPixels) {
   const long grooves = std::count_if(kept.begin(), kept.end(), is_the_groove);
   EXPECT_GE(grooves, 1);
   EXPECT_LE(long(kept.size()) - grooves, 2);
-  // Along the groove's row, the columns its segments cover (in pieces, as at full scale).
+  // Along the groove's row, the columns its segments cover (the Hough transform gives pieces).
   std::vector<bool> covered(640, false);
   for (const cv::Vec4i& l : kept)
     if (is_the_groove(l))

@@ -220,7 +220,7 @@ BENCHMARK(BM_Pipeline_Default_PlainLoop)
 // A graph's first frames, cold and warm: the default graph at 30 Hz on 2 threads
 // (max_in_flight 4), first in a fresh process, then a second instance of it in the same
 // process (what stays warm across instances: worker threads, libraries initialised lazily, the
-// allocator's pools; not what each instance allocates for itself). Counters: the end-to-end
+// allocator's pools). Counters: the end-to-end
 // latency of each instance's first 3 frames and of its last 5. Cold only when it runs first
 // in the process:
 //   build/bin/pipeline_benchmark --benchmark_filter=ColdStart

@@ -26,3 +26,8 @@ dirtflow_plugin(ros
   DEPS dirtflow_plugin_common dirtflow::stage_io dirtflow::stage_dirt_map dirtflow_ros_msgs
        ${DIRTFLOW_ROS_LIBRARIES} yaml-cpp CLI11::CLI11)
 set_target_properties(dirtflow_plugin_ros PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+# The node tells the scalable allocator to keep freed large blocks (ros_node.cpp).
+if(DIRTFLOW_SCALABLE_MALLOC)
+  target_link_libraries(dirtflow_plugin_ros PRIVATE TBB::tbbmalloc)
+  target_compile_definitions(dirtflow_plugin_ros PRIVATE DIRTFLOW_SCALABLE_MALLOC)
+endif()

@@ -34,12 +34,17 @@
 #include <std_srvs/Trigger.h>
 #include <yaml-cpp/yaml.h>
 
+#ifdef DIRTFLOW_SCALABLE_MALLOC
+#include <oneapi/tbb/scalable_allocator.h>
+#endif
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <csignal>
+#include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <thread>
@@ -536,7 +541,25 @@ bool RosNode::validate(dirtflow_msgs::ValidateCleaningResult::Request& req,
   return true;
 }
 
+// Every cloud from the camera arrives in fresh memory: roscpp reads each message into a new
+// buffer, and the PointCloud2 and the frame made from it are new too, megabytes each, 30 times
+// a second. The scalable allocator keeps a freed large block for reuse only for a while, then
+// gives it back to the system, and the next block of that size is faulted in again page by page
+// (12-15 us a page on the development VM: up to 2 s of CPU in a 23 s run at 30 Hz). Blocks of
+// `kKeepFreedBlocksFrom` and more are kept instead, given back only by the allocator's hard
+// clean-up when memory runs short: the node's faults halve and its p99 latency falls to a
+// quarter (benchmarks/results/ros_node), and with a camera of one resolution its peak memory
+// stays the same. TBB_MALLOC_SET_HUGE_SIZE_THRESHOLD, where set, decides instead.
+void keep_freed_large_blocks() {
+#ifdef DIRTFLOW_SCALABLE_MALLOC
+  constexpr std::size_t kKeepFreedBlocksFrom = std::size_t{1} << 20;
+  if (std::getenv("TBB_MALLOC_SET_HUGE_SIZE_THRESHOLD")) return;
+  scalable_allocation_mode(TBBMALLOC_SET_HUGE_SIZE_THRESHOLD, kKeepFreedBlocksFrom);
+#endif
+}
+
 int RosNode::run() {
+  keep_freed_large_blocks();
   CLI::App app{"Runs a graph live as a ROS 1 node (ROS remappings and _param:=value work too)",
                "dirtflow ros"};
   std::string out = "out/ros";

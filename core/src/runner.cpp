@@ -5,11 +5,16 @@
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/info.h>
 #include <oneapi/tbb/task_arena.h>
+#include <oneapi/tbb/task_scheduler_observer.h>
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -58,6 +63,47 @@ class OpenCvThreadsOff {
     static int threads = 0;
     return threads;
   }
+};
+
+// The nice value of the calling thread: on Linux, setpriority and getpriority on a thread id
+// concern that thread alone.
+int this_thread_nice() {
+  errno = 0;
+  const int nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+  return errno == 0 ? nice : 0;
+}
+
+void set_this_thread_nice(int nice) {
+  setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), nice);
+}
+
+// RunOptions::worker_nice: every thread that joins the graph's arena (its workers and the thread
+// that runs the graph) runs `nicer_by` steps nicer than the thread that started the run, and
+// gets its own value back when it leaves, where the process may raise a priority again
+// (CAP_SYS_NICE, RLIMIT_NICE); elsewhere the threads stay nicer after the run.
+class NicerThreads : public oneapi::tbb::task_scheduler_observer {
+ public:
+  NicerThreads(oneapi::tbb::task_arena& arena, int nicer_by)
+      : task_scheduler_observer(arena), nice_(std::min(kNicest, this_thread_nice() + nicer_by)) {
+    if (nicer_by > 0) observe(true);
+  }
+  ~NicerThreads() override { observe(false); }
+  NicerThreads(const NicerThreads&) = delete;
+  NicerThreads& operator=(const NicerThreads&) = delete;
+
+  void on_scheduler_entry(bool) override {
+    own_nice() = this_thread_nice();
+    set_this_thread_nice(nice_);
+  }
+  void on_scheduler_exit(bool) override { set_this_thread_nice(own_nice()); }
+
+ private:
+  static constexpr int kNicest = 19;
+  static int& own_nice() {
+    thread_local int nice = 0;
+    return nice;
+  }
+  const int nice_;
 };
 
 double seconds_since(Clock::time_point t0) {
@@ -382,6 +428,7 @@ RunStats GraphRunner::run() {
       parallelism.emplace(oneapi::tbb::global_control::max_allowed_parallelism,
                           static_cast<std::size_t>(threads));
     oneapi::tbb::task_arena arena(threads);
+    NicerThreads nicer(arena, m.options.worker_nice);
     arena.execute([&] { m.run_flow_graph(threads, max_in_flight, start); });
   }
   const double wall = seconds_since(start);

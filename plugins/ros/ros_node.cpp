@@ -606,6 +606,14 @@ int RosNode::run() {
   out = private_param(pnh, "out", out);
   map_frame_ = private_param<std::string>(pnh, "map_frame", "map");
   publish_birdseye_ = private_param(pnh, "publish_birdseye", false);
+  const int processing_nice = private_param(pnh, "processing_nice", 10);
+  if (processing_nice < 0 || processing_nice > 19) {
+    log_->error(
+        "~processing_nice must be in [0, 19] (steps of nice the graph's threads run "
+        "below the node's), got {}",
+        processing_nice);
+    return 2;
+  }
 
   GraphConfig graph;
   try {
@@ -625,6 +633,10 @@ int RosNode::run() {
   // One more worker than asked: the source's next() waits for the next cloud on one of them.
   options.threads = processing_threads + 1;
   options.output_dir = out;
+  // While the graph falls behind (its first second, mostly), the threads that read the clouds
+  // must not: a cloud they do not take in time is lost in the transport, where a frame that
+  // waits for the graph is not (benchmarks/results/ros_node).
+  options.worker_nice = processing_nice;
   options.on_frame = [this](const Frame& frame) { on_frame(frame); };
   GraphRunner runner(graph, options);
   runner.context().scene.set(kRosLink, link_);

@@ -17,7 +17,11 @@
 // and up to `receive_queue` messages wait in the subscriber for the callback. A cloud that finds
 // both full is dropped and counted (dropped_busy here, dropped_transport in the subscriber),
 // never queued without bound. Deeper queues absorb a driver's bursts at the cost of latency; at
-// a steady rate above the graph's own, frames are dropped whatever their depth.
+// a steady rate above the graph's own, frames are dropped whatever their depth. The 32 frames
+// waiting by default (about a second at 30 Hz) are for the stream's first second, when memory
+// is touched for the first time and the graph's threads, which `dirtflow ros` runs nicer than
+// the reader, fall behind: the frames wait instead of being lost in the transport, and the queue
+// is nearly empty once the graph is warm (benchmarks/results/ros_node).
 //
 // The camera's messages have a callback queue and a spinner thread of their own. On the node's
 // shared multi-threaded spinner, the other threads retry a cloud callback that is still running
@@ -95,8 +99,8 @@ struct RosTopicParams {
   // after a warm-up) no cloud was dropped or lost in 2 runs of 600, against 4-5 lost with one
   // each; the price is the p99 latency, 210-250 ms against 105-140 ms
   // (benchmarks/results/ros_node/README.md).
-  std::int64_t receive_queue = 4;   // messages the subscriber holds for the callback
-  std::int64_t waiting_frames = 4;  // frames that wait here for the graph
+  std::int64_t receive_queue = 4;    // messages the subscriber holds for the callback
+  std::int64_t waiting_frames = 32;  // frames that wait here for the graph
 };
 
 const ParamTable<RosTopicParams>& param_table() {

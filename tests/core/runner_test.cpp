@@ -7,6 +7,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <mutex>
 #include <thread>
 #include <type_traits>
 
@@ -124,6 +130,33 @@ TEST_F(RunnerTest, SingleThreadRunsTheSameGraph) {
   const RunStats stats = runner.run();
   EXPECT_EQ(stats.frames_done, 200u);
   EXPECT_EQ(seen(runner, "order").size(), 200u);
+}
+
+int this_thread_nice() { return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); }
+
+TEST_F(RunnerTest, WorkerNiceRunsEveryFrameOnANicerThread) {
+  const GraphConfig graph =
+      GraphBuilder(registry_)
+          .source("test_counter", {{"frames", std::int64_t(200)}})
+          .node("a", "test_work", {{"max_sleep_us", std::int64_t(200)}}, {"source"})
+          .threads(2)
+          .max_in_flight(4)
+          .build();
+  const int caller_nice = this_thread_nice();
+  std::mutex mutex;
+  std::vector<int> nice_at_exit;
+  RunOptions options;
+  options.worker_nice = 5;
+  options.on_frame = [&](const Frame&) {
+    std::lock_guard lock(mutex);
+    nice_at_exit.push_back(this_thread_nice());
+  };
+  GraphRunner runner(graph, options);
+  const RunStats stats = runner.run();
+  EXPECT_EQ(stats.frames_done, 200u);
+  ASSERT_EQ(nice_at_exit.size(), 200u);
+  const int expected = std::min(19, caller_nice + 5);
+  EXPECT_EQ(std::count(nice_at_exit.begin(), nice_at_exit.end(), expected), 200);
 }
 
 TEST_F(RunnerTest, FailFastStopsTakingFrames) {

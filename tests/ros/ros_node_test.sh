@@ -80,6 +80,13 @@ timeout -k 5 60 "$dirtflow" ros "$src/graphs/default.yaml" --out "$work/bad_out"
 grep -q "~waiting_frames" "$work/bad_node.log" ||
   { echo "~waiting_frames 0: the message does not name it"; cat "$work/bad_node.log"; exit 1; }
 
+bad_rc=0
+timeout -k 5 60 "$dirtflow" ros "$src/graphs/default.yaml" --out "$work/bad_out" \
+  __name:=dirtflow_bad_nice _processing_nice:=-1 >"$work/bad_node.log" 2>&1 || bad_rc=$?
+((bad_rc == 2)) || { echo "~processing_nice -1: expected exit 2, got $bad_rc"; cat "$work/bad_node.log"; exit 1; }
+grep -q "~processing_nice" "$work/bad_node.log" ||
+  { echo "~processing_nice -1: the message does not name it"; cat "$work/bad_node.log"; exit 1; }
+
 echo "== a --set for the source goes to ros_topic and is checked there (exit 2, named)"
 bad_rc=0
 timeout -k 5 60 "$dirtflow" ros "$src/graphs/default.yaml" --out "$work/bad_out" \

@@ -35,6 +35,11 @@ struct RunOptions {
   bool fail_fast = false;                   ///< stop at the first failed frame
   std::optional<std::uint64_t> max_frames;  ///< stop after this many frames
   std::filesystem::path output_dir = ".";
+  /// > 0: the graph's threads run this many steps nicer (Linux nice, at most 19) than the
+  /// thread that calls run(), so that threads outside the graph, such as a live source's
+  /// reader, get the cores first when the graph falls behind. Where the process may not raise
+  /// a priority again (no CAP_SYS_NICE or RLIMIT_NICE), the threads stay nicer after the run.
+  int worker_nice = 0;
   /// Called from the exit node (serially) after each frame.
   std::function<void(const RunProgress&)> progress;
   /// Called from the exit node (serially) for every frame leaving the graph.

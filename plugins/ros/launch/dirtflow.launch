@@ -18,7 +18,8 @@
     <param name="map_frame" value="$(arg map_frame)"/>
     <param name="tf_timeout" value="0.1"/>
     <param name="receive_queue" value="4"/>
-    <param name="waiting_frames" value="4"/>
+    <param name="waiting_frames" value="32"/>
+    <param name="processing_nice" value="10"/>
     <param name="map_topic" value="$(arg map_topic)"/>
     <param name="exclusion_mask" value="$(arg exclusion_mask)"/>
     <param name="threads" value="$(arg threads)"/>

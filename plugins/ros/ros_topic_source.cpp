@@ -95,10 +95,10 @@ struct RosTopicParams {
   double sync_slop = 0.02;
   std::string map_frame = "map";
   double tf_timeout = 0.1;
-  // Four each: at 30 Hz on 2 processing threads (ros_node_benchmark, a driver's queue of 10,
-  // after a warm-up) no cloud was dropped or lost in 2 runs of 600, against 4-5 lost with one
-  // each; the price is the p99 latency, 210-250 ms against 105-140 ms
-  // (benchmarks/results/ros_node/README.md).
+  // At 30 Hz on 2 processing threads (ros_node_benchmark, a driver's queue of 10): 4 messages
+  // and 4 frames lost no cloud in 2 runs of 600 after a warm-up, where one each lost 4-5; 32
+  // frames, with the graph's threads nicer than the reader, cut the clouds lost in the stream's
+  // first 3 s from a median of 19 of 90 to 3 (benchmarks/results/ros_node/README.md).
   std::int64_t receive_queue = 4;    // messages the subscriber holds for the callback
   std::int64_t waiting_frames = 32;  // frames that wait here for the graph
 };

@@ -40,14 +40,20 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <thread>
+
+#include <sys/mman.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include "common/slots.h"
 #include "ros_link.h"
@@ -558,6 +564,33 @@ void keep_freed_large_blocks() {
 #endif
 }
 
+// A page the process touches for the first time costs a fault (12-15 us on the development VM);
+// a page mapped with its memory filled in at once costs about 1 us. With ~lock_memory the node
+// locks its memory, now and from then on (mlockall MCL_CURRENT | MCL_FUTURE): every mapping is
+// filled in when it is made, so the first seconds of the stream, whose clouds and frames all
+// land in new memory, do not fault page by page, and nothing the node holds is ever paged out
+// (the usual practice for a real-time process). Measured: the first second's latency tail about
+// halves, the peak resident memory about doubles (benchmarks/results/ros_node), so it is opt-in.
+// Locking needs an unlimited RLIMIT_MEMLOCK or root (CAP_IPC_LOCK): under a finite limit later
+// allocations would fail once the node outgrew it, so the node then does not lock and says why.
+void lock_memory(spdlog::logger& log) {
+  rlimit limit{};
+  const bool may_lock =
+      geteuid() == 0 || (getrlimit(RLIMIT_MEMLOCK, &limit) == 0 && limit.rlim_cur == RLIM_INFINITY);
+  if (!may_lock) {
+    log.warn(
+        "~lock_memory: not locked: RLIMIT_MEMLOCK is finite ({} bytes) and the node is not root; "
+        "`ulimit -l unlimited` or CAP_IPC_LOCK allows it",
+        limit.rlim_cur);
+    return;
+  }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    log.warn("~lock_memory: mlockall failed: {}", std::strerror(errno));
+    return;
+  }
+  log.info("memory locked (mlockall): new memory is filled in when it is mapped");
+}
+
 int RosNode::run() {
   keep_freed_large_blocks();
   CLI::App app{"Runs a graph live as a ROS 1 node (ROS remappings and _param:=value work too)",
@@ -614,6 +647,7 @@ int RosNode::run() {
         processing_nice);
     return 2;
   }
+  if (private_param(pnh, "lock_memory", false)) lock_memory(*log_);
 
   GraphConfig graph;
   try {

@@ -115,8 +115,10 @@ rosparam set /dirtflow_aligned/grid_origin "[-1.0, -3.0]"
 rosparam set /dirtflow_aligned/grid_size "[100, 120]"
 rosparam set /dirtflow_aligned/grid_resolution 0.05
 rosparam set /dirtflow_aligned/exclusion_mask "$work/mask.yaml"
+# This one also locks its memory (~lock_memory), checked below.
 start_group "$work/aligned_node.log" "$dirtflow" ros "$src/graphs/default.yaml" --threads 1 \
-  --out "$work/aligned_out" __name:=dirtflow_aligned
+  --out "$work/aligned_out" __name:=dirtflow_aligned _lock_memory:=true
+aligned=${groups[-1]}
 start_group "$work/images_node.log" "$dirtflow" ros "$src/graphs/default.yaml" --threads 1 \
   --out "$work/images_out" __name:=dirtflow_images _input:=images
 
@@ -128,6 +130,19 @@ client_rc=0
 wait "${groups[-1]}" || client_rc=$?
 cat "$work/client.log"
 ((client_rc == 0)) || { echo "client failed with $client_rc"; exit 1; }
+
+echo "== ~lock_memory: the node's memory is locked (root), or it says why not"
+if [ "$(id -u)" = 0 ]; then
+  grep -q "memory locked" "$work/aligned_node.log" ||
+    { echo "~lock_memory as root: no 'memory locked' in the log"; cat "$work/aligned_node.log"; exit 1; }
+  locked_kb=$(awk '/^VmLck/ {print $2}' "/proc/$aligned/status")
+  resident_kb=$(awk '/^VmRSS/ {print $2}' "/proc/$aligned/status")
+  ((locked_kb > 0 && 2 * locked_kb >= resident_kb)) ||
+    { echo "~lock_memory: $locked_kb kB locked of $resident_kb kB resident"; exit 1; }
+else
+  grep -Eq "memory locked|~lock_memory: (not locked|mlockall failed)" "$work/aligned_node.log" ||
+    { echo "~lock_memory: the log says neither that it locked nor why not"; exit 1; }
+fi
 
 echo "== a problem is logged once, however often it happens"
 count=$(grep -c "lacks the 'rgb' field" "$work/node.log" || true)

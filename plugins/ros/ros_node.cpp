@@ -569,7 +569,7 @@ void keep_freed_large_blocks() {
 // locks its memory, now and from then on (mlockall MCL_CURRENT | MCL_FUTURE): every mapping is
 // filled in when it is made, so the first seconds of the stream, whose clouds and frames all
 // land in new memory, do not fault page by page, and nothing the node holds is ever paged out
-// (the usual practice for a real-time process). Measured: the first second's latency tail about
+// (the usual practice for a real-time process). Measured: the start-up's latency tail about
 // halves, the peak resident memory about doubles (benchmarks/results/ros_node), so it is opt-in.
 // Locking needs an unlimited RLIMIT_MEMLOCK or root (CAP_IPC_LOCK): under a finite limit later
 // allocations would fail once the node outgrew it, so the node then does not lock and says why.

@@ -6,12 +6,13 @@
 namespace ds = dirtflow::stages;
 
 // Normalised saliency of a floor: low noise plus `blobs` dirt spots of 3-8 px radius; with
-// `describe` 1, each blob's colour against its floor ring too (describe_colour), on a grey
-// noise floor.
+// `ring_test` 1, each blob's colour against its floor ring too (describe_colour), with 2 the
+// bounded-spot test (spot_reach_px 20, spot_like_fraction 0.7), on a grey noise floor (where
+// a spot's region is the noise's: the test's worst case).
 static void BM_Threshold_FindBlobs(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   const int n = static_cast<int>(state.range(2));
-  const bool describe = state.range(3) != 0;
+  const int ring_test = static_cast<int>(state.range(3));
   cv::Mat d(h, w, CV_32FC1);
   cv::RNG rng(3);
   rng.fill(d, cv::RNG::UNIFORM, 0.0, 0.12);
@@ -23,7 +24,11 @@ static void BM_Threshold_FindBlobs(benchmark::State& state) {
   rng.fill(bgr, cv::RNG::NORMAL, 128.0, 10.0);
   ds::DirtThresholdWorkspace ws;
   ds::DirtThresholdParams p;
-  p.describe_colour = describe;
+  p.describe_colour = ring_test == 1;
+  if (ring_test == 2) {
+    p.spot_reach_px = 20;
+    p.spot_like_fraction = 0.7;
+  }
   size_t found = 0;
   for (auto _ : state) {
     const auto blobs = ds::find_dirt_blobs(d, valid, p, ws, bgr);
@@ -35,9 +40,11 @@ static void BM_Threshold_FindBlobs(benchmark::State& state) {
       benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Threshold_FindBlobs)
-    ->ArgNames({"width", "height", "blobs", "describe"})
+    ->ArgNames({"width", "height", "blobs", "ring_test"})
     ->Args({640, 480, 20, 0})
     ->Args({900, 900, 20, 0})
     ->Args({900, 900, 20, 1})
     ->Args({900, 900, 100, 1})
+    ->Args({900, 900, 20, 2})
+    ->Args({900, 900, 100, 2})
     ->Unit(benchmark::kMicrosecond);

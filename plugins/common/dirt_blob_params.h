@@ -8,7 +8,8 @@
 
 namespace dirtflow::plugins {
 
-/// min_area_px, include_holes, pixel_area_rect, the visible-contrast test and the spot's colour,
+/// min_area_px, include_holes, pixel_area_rect, the visible-contrast test, the spot's colour and
+/// the bounded-spot test,
 /// bound to the fields of `S` (a DirtThresholdParams or a struct derived from it).
 template <class S>
 void add_dirt_blob_params(ParamTable<S>& t) {
@@ -44,6 +45,22 @@ void add_dirt_blob_params(ParamTable<S>& t) {
       .doc(
           "give each blob its L*a*b* colour difference to the floor ring around it (the "
           "contrast_gap_px / contrast_ring_px ring), for dirt_map's common-spot test");
+  t.integer("spot_reach_px", &S::spot_reach_px)
+      .range(0, 1000)
+      .unit_of("px")
+      .doc(
+          "bounded-spot test: drop a blob whose spot (the region like its most different pixels) "
+          "reaches this far beyond it, a piece of grout, inlay or crack; 0 = off");
+  t.real("spot_like_fraction", &S::spot_like_fraction)
+      .range(1e-3, 1)
+      .doc(
+          "bounded-spot test: a pixel is like the spot when its difference from the floor ring, "
+          "projected on the spot's, is at least this share of it");
+  t.real("spot_min_difference", &S::spot_min_difference)
+      .range(0, 442)
+      .doc(
+          "bounded-spot test: a spot that differs from its floor ring by less (BGR, 8-bit units) "
+          "is kept untested");
 }
 
 /// The schema of those parameters alone (a rewrite that copies them from one node to another).

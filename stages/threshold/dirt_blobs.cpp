@@ -26,6 +26,11 @@ std::string DirtThresholdParams::validate() const {
   if (contrast_top_px < 1) err << "contrast_top_px must be >= 1 (got " << contrast_top_px << "); ";
   if (!(std::isfinite(contrast_min_std) && contrast_min_std > 0.0))
     err << "contrast_min_std must be > 0 (got " << contrast_min_std << "); ";
+  if (spot_reach_px < 0) err << "spot_reach_px must be >= 0 (got " << spot_reach_px << "); ";
+  if (!(std::isfinite(spot_like_fraction) && spot_like_fraction > 0.0 && spot_like_fraction <= 1.0))
+    err << "spot_like_fraction must be in (0, 1] (got " << spot_like_fraction << "); ";
+  if (!(std::isfinite(spot_min_difference) && spot_min_difference >= 0.0))
+    err << "spot_min_difference must be >= 0 (got " << spot_min_difference << "); ";
   std::string s = err.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
   return s;
@@ -137,6 +142,75 @@ double visible_contrast(const cv::Rect& roi, const cv::Mat& bgr, const DirtThres
   return sum / static_cast<double>(top);
 }
 
+// The bounded-spot test (see the header), over the ring floor_ring() made for the blob whose
+// bounding box in the view is `box`: false when the spot reaches params.spot_reach_px beyond it.
+bool spot_is_bounded(const cv::Rect& box, const cv::Rect& roi, const cv::Mat& bgr,
+                     const cv::Mat& valid, const DirtThresholdParams& params,
+                     DirtThresholdWorkspace& ws) {
+  const cv::Scalar ring_mean = cv::mean(bgr(roi), ws.ring);
+  const cv::Vec3f floor_colour(static_cast<float>(ring_mean[0]), static_cast<float>(ring_mean[1]),
+                               static_cast<float>(ring_mean[2]));
+  // The spot's core: the blob pixels most different from the floor, in view coordinates.
+  std::vector<std::pair<float, cv::Point>>& core = ws.spot_core;
+  core.clear();
+  for (int r = 0; r < roi.height; ++r) {
+    const std::uint8_t* in_blob = ws.blob_in_roi.ptr<std::uint8_t>(r);
+    const cv::Vec3b* px = bgr.ptr<cv::Vec3b>(roi.y + r) + roi.x;
+    for (int x = 0; x < roi.width; ++x) {
+      if (!in_blob[x]) continue;
+      const cv::Vec3f d = cv::Vec3f(px[x][0], px[x][1], px[x][2]) - floor_colour;
+      core.emplace_back(d.dot(d), cv::Point(roi.x + x, roi.y + r));
+    }
+  }
+  const size_t top = std::min(core.size(), static_cast<size_t>(params.contrast_top_px));
+  if (top == 0) return true;
+  std::partial_sort(core.begin(), core.begin() + static_cast<std::ptrdiff_t>(top), core.end(),
+                    [](const auto& a, const auto& b) { return a.first > b.first; });
+  core.resize(top);
+  cv::Vec3f spot(0, 0, 0);
+  for (const auto& pixel : core) {
+    const cv::Vec3b& c = bgr.at<cv::Vec3b>(pixel.second);
+    spot += cv::Vec3f(c[0], c[1], c[2]);
+  }
+  const cv::Vec3f spot_difference = spot * (1.0f / static_cast<float>(top)) - floor_colour;
+  const float spot_norm2 = spot_difference.dot(spot_difference);
+  if (std::sqrt(spot_norm2) < params.spot_min_difference) return true;  // too faint to follow
+
+  // Like the spot: the difference from the floor, projected on the spot's, reaches the share.
+  const int reach = params.spot_reach_px;
+  const cv::Rect unclipped(box.x - reach, box.y - reach, box.width + 2 * reach,
+                           box.height + 2 * reach);
+  const cv::Rect window = unclipped & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  const float like_from = static_cast<float>(params.spot_like_fraction) * spot_norm2;
+  ws.like_spot.create(window.size(), CV_8UC1);
+  for (int r = 0; r < window.height; ++r) {
+    const cv::Vec3b* px = bgr.ptr<cv::Vec3b>(window.y + r) + window.x;
+    const std::uint8_t* ok =
+        valid.empty() ? nullptr : valid.ptr<std::uint8_t>(window.y + r) + window.x;
+    std::uint8_t* like = ws.like_spot.ptr<std::uint8_t>(r);
+    for (int x = 0; x < window.width; ++x) {
+      const cv::Vec3f d = cv::Vec3f(px[x][0], px[x][1], px[x][2]) - floor_colour;
+      like[x] = (ok == nullptr || ok[x]) && d.dot(spot_difference) >= like_from ? 255 : 0;
+    }
+  }
+  cv::connectedComponentsWithStats(ws.like_spot, ws.spot_labels, ws.spot_stats, ws.spot_centroids,
+                                   4, CV_32S);
+  // A side of the window reached by the spot's region, where the view did not cut the window.
+  for (const auto& pixel : core) {
+    const int label = ws.spot_labels.at<int>(pixel.second - window.tl());
+    if (label == 0) continue;  // a core pixel off the spot's direction
+    const int* stat = ws.spot_stats.ptr<int>(label);
+    const int left = window.x + stat[cv::CC_STAT_LEFT];
+    const int top_row = window.y + stat[cv::CC_STAT_TOP];
+    const int right = left + stat[cv::CC_STAT_WIDTH];
+    const int bottom = top_row + stat[cv::CC_STAT_HEIGHT];
+    if ((left == unclipped.x) || (top_row == unclipped.y) || (right == unclipped.br().x) ||
+        (bottom == unclipped.br().y))
+      return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
@@ -160,12 +234,13 @@ std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
   }
 
   const bool contrast_test = params.min_contrast_sigma > 0.0;
-  const bool needs_ring = contrast_test || params.describe_colour;
+  const bool bounded_test = params.spot_reach_px > 0;
+  const bool needs_ring = contrast_test || params.describe_colour || bounded_test;
   if (needs_ring) {
     if (bgr.type() != CV_8UC3 || bgr.size() != d.size())
       throw std::invalid_argument(
-          "threshold: the visible-contrast test and describe_colour need the bird's-eye colour "
-          "image (CV_8UC3 of the saliency's size)");
+          "threshold: the visible-contrast test, describe_colour and the bounded-spot test need "
+          "the bird's-eye colour image (CV_8UC3 of the saliency's size)");
     // The ring's disc kernels, made once for every blob of the frame (and kept while the
     // parameters stay the same).
     auto disc = [](cv::Mat& kernel, int radius) {
@@ -217,6 +292,7 @@ std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
                             : has_ring     ? visible_contrast(roi, bgr, params, ws)
                                            : std::numeric_limits<double>::infinity();
     if (contrast_test && contrast < params.min_contrast_sigma) continue;
+    if (bounded_test && has_ring && !spot_is_bounded(box, roi, bgr, valid, params, ws)) continue;
 
     DirtBlob b;
     b.rect = cv::minAreaRect(c);

@@ -20,6 +20,8 @@
 //   min_contrast_sigma 0   the visible-contrast test (0 = off): a blob is kept only if some of
 //                          its pixels differ in colour from the floor around it by at least
 //                          this many of that floor's standard deviations (below).
+//   spot_reach_px      0   the bounded-spot test (0 = off): a blob is dropped when what makes
+//                          it different reaches this far beyond it (below).
 //
 // The visible-contrast test. The saliency is blind to amplitude: whitening makes a faint
 // blotch in the grain as salient as a sheet of paper. With the bird's-eye colour image, each
@@ -35,6 +37,17 @@
 // different from the same floor ring and that ring's mean colour, for dirt_map's common-spot
 // test: a floor's own specks and blotches are many spots of one colour difference, an item is
 // one of few. NaN when the ring has too little valid floor.
+//
+// The bounded-spot test (spot_reach_px). An item is a bounded thing on the floor: around it
+// there is floor. Many of a floor's own salient spots are a piece of something larger: the
+// crossing of two grout lines, the corner of a dark inlay, a bend of a crack or of a dark vein.
+// The spot's colour is the mean of the contrast_top_px blob pixels most different (BGR) from
+// the mean of the floor ring above; a pixel is like the spot when its difference from the ring's
+// mean, projected on the spot's, is at least `spot_like_fraction` of the spot's. The blob is
+// dropped when the 4-connected like-the-spot region that holds those most different pixels
+// reaches spot_reach_px beyond the blob's bounding box on any side (within the view and its
+// valid mask; a region cut by the view's edge counts as bounded). A blob whose ring has too
+// little floor, or whose spot differs from it by less than spot_min_difference, is kept.
 //
 // Reentrant: scratch in DirtThresholdWorkspace (one per thread).
 //
@@ -57,16 +70,19 @@
 namespace dirtflow::stages {
 
 struct DirtThresholdParams {
-  double dirt_threshold = 0.15;     ///< T_d: D_s strictly above it is dirt ([0, 1])
-  double min_area_px = 4.0;         ///< smallest blob kept (pixels, >= 0; 0 = keep all)
-  bool include_holes = false;       ///< also return hole contours (reference behaviour: true)
-  bool pixel_area_rect = true;      ///< grow rect by 1 px per side pair (reference: false)
-  double min_contrast_sigma = 0.0;  ///< visible-contrast test: floor sigmas a blob needs (0 = off)
-  int contrast_gap_px = 2;          ///< gap between the blob and its floor ring (px)
-  int contrast_ring_px = 12;        ///< width of the floor ring (px)
-  int contrast_top_px = 5;          ///< blob pixels whose contrast is averaged (the largest)
-  double contrast_min_std = 2.0;    ///< smallest floor std per Lab channel (8-bit units)
-  bool describe_colour = false;     ///< each blob's L*a*b* difference to its floor ring
+  double dirt_threshold = 0.15;      ///< T_d: D_s strictly above it is dirt ([0, 1])
+  double min_area_px = 4.0;          ///< smallest blob kept (pixels, >= 0; 0 = keep all)
+  bool include_holes = false;        ///< also return hole contours (reference behaviour: true)
+  bool pixel_area_rect = true;       ///< grow rect by 1 px per side pair (reference: false)
+  double min_contrast_sigma = 0.0;   ///< visible-contrast test: floor sigmas a blob needs (0 = off)
+  int contrast_gap_px = 2;           ///< gap between the blob and its floor ring (px)
+  int contrast_ring_px = 12;         ///< width of the floor ring (px)
+  int contrast_top_px = 5;           ///< blob pixels whose contrast is averaged (the largest)
+  double contrast_min_std = 2.0;     ///< smallest floor std per Lab channel (8-bit units)
+  bool describe_colour = false;      ///< each blob's L*a*b* difference to its floor ring
+  int spot_reach_px = 0;             ///< bounded-spot test: largest reach of the spot (px; 0 = off)
+  double spot_like_fraction = 0.5;   ///< bounded-spot test: share of the spot's difference
+  double spot_min_difference = 6.0;  ///< bounded-spot test: smallest spot difference tested (BGR)
 
   /// Empty when valid, else a description of every problem.
   std::string validate() const;
@@ -99,12 +115,14 @@ struct DirtThresholdWorkspace {
   /// describe_colour: one blob's pixels, squared distance and L*a*b* difference to the floor
   std::vector<std::pair<float, cv::Vec3f>> blob_differences;
   cv::Mat gap_kernel, reach_kernel;  ///< visible-contrast test: the floor ring's discs
+  cv::Mat like_spot, spot_labels, spot_stats, spot_centroids;  ///< bounded-spot test
+  std::vector<std::pair<float, cv::Point>> spot_core;  ///< bounded-spot test: the blob's core
 };
 
 /// Throws std::invalid_argument on an empty or non-CV_32FC1 map, a mask of another size or
 /// type, or invalid params. NaN in D_s counts as no dirt. `bgr` is the bird's-eye colour image
-/// (CV_8UC3 of the map's size) the visible-contrast test and describe_colour need; it may be
-/// empty when both are off.
+/// (CV_8UC3 of the map's size) the visible-contrast test, describe_colour and the bounded-spot
+/// test need; it may be empty when all three are off.
 std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& normalised, const cv::Mat& valid_mask,
                                       const DirtThresholdParams& params,
                                       DirtThresholdWorkspace& workspace, const cv::Mat& bgr = {});

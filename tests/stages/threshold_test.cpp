@@ -319,3 +319,72 @@ TEST(Threshold, DescribesTheSpotsColourAgainstTheFloorAroundIt) {
   // It needs the colour image.
   EXPECT_THROW(ds::find_dirt_blobs(saliency, {}, p, ws), std::invalid_argument);
 }
+
+// The bounded-spot test on a noisy tile floor (grey 170, noise sigma 6) with dark grout lines
+// (grey 70, 4 px) every 120 px and four blobs of equal saliency: over a grout crossing, over
+// the corner of a 90 px dark inlay (grey 60) inside a tile, over a small dark crumb and over a
+// white paper snippet (30 x 20 px), each of the last three inside a tile of its own. At a
+// reach of 30 px the crossing and the corner are dropped (their dark region runs on), the crumb
+// and the paper kept; with the test off all four are kept.
+TEST(Threshold, BoundedSpotTestDropsPiecesOfGroutAndInlaysAndKeepsItems) {
+  cv::Mat grey(360, 480, CV_32F);
+  cv::RNG(5).fill(grey, cv::RNG::NORMAL, 170.0, 6.0);
+  for (int at = 60; at < 480; at += 120) {
+    grey(cv::Rect(at - 2, 0, 4, grey.rows)).setTo(70.0f);
+    if (at < 360) grey(cv::Rect(0, at - 2, grey.cols, 4)).setTo(70.0f);
+  }
+  // Tiles span 62-177, 182-297, 302-417 px between the grout lines.
+  const cv::Point crossing(180, 180), inlay_corner(310, 70), crumb(120, 120), paper(240, 240);
+  grey(cv::Rect(inlay_corner.x, inlay_corner.y, 90, 90)).setTo(60.0f);  // down and right
+  cv::circle(grey, crumb, 5, cv::Scalar(50), cv::FILLED);
+  cv::rectangle(grey, paper - cv::Point(15, 10), paper + cv::Point(15, 10), cv::Scalar(250),
+                cv::FILLED);
+  cv::Mat grey8, bgr;
+  grey.convertTo(grey8, CV_8U);
+  cv::cvtColor(grey8, bgr, cv::COLOR_GRAY2BGR);
+  cv::Mat saliency = cv::Mat::zeros(grey.size(), CV_32F);
+  for (const cv::Point& at : {crossing, inlay_corner, crumb, paper})
+    cv::circle(saliency, at, 12, cv::Scalar(0.5), cv::FILLED);
+  auto kept_centres = [&](const cv::Mat& valid, const ds::DirtThresholdParams& p) {
+    ds::DirtThresholdWorkspace ws;
+    std::vector<cv::Point> centres;
+    for (const ds::DirtBlob& b : ds::find_dirt_blobs(saliency, valid, p, ws, bgr))
+      centres.emplace_back(cvRound(b.rect.center.x), cvRound(b.rect.center.y));
+    std::sort(centres.begin(), centres.end(),
+              [](const cv::Point& a, const cv::Point& b) { return a.x < b.x; });
+    return centres;
+  };
+  using Points = std::vector<cv::Point>;
+
+  ds::DirtThresholdParams p;
+  EXPECT_EQ(kept_centres({}, p), (Points{crumb, crossing, paper, inlay_corner}));
+  p.spot_reach_px = 30;
+  EXPECT_EQ(kept_centres({}, p), (Points{crumb, paper}));
+
+  // A reach longer than the inlay (100 px beyond the blob's box; the inlay runs on 78 px
+  // beyond it) takes the inlay for a bounded thing; the grout network still reaches.
+  p.spot_reach_px = 100;
+  EXPECT_EQ(kept_centres({}, p), (Points{crumb, paper, inlay_corner}));
+
+  // The view's edge cuts a region, it does not make it reach: grout lines that leave the valid
+  // floor 22 px beyond the crossing's blob are bounded there (the other blobs lie off it).
+  cv::Mat valid = cv::Mat::zeros(grey.size(), CV_8UC1);
+  cv::circle(valid, crossing, 34, cv::Scalar(255), cv::FILLED);
+  p.spot_reach_px = 30;
+  EXPECT_EQ(kept_centres(valid, p), (Points{crossing}));
+}
+
+TEST(Threshold, BoundedSpotTestNeedsTheColourImageAndValidParameters) {
+  const cv::Mat saliency(50, 50, CV_32F, cv::Scalar(0.5));
+  ds::DirtThresholdParams p;
+  p.spot_reach_px = 20;
+  ds::DirtThresholdWorkspace ws;
+  EXPECT_THROW(ds::find_dirt_blobs(saliency, {}, p, ws), std::invalid_argument);
+  p.spot_reach_px = -1;
+  p.spot_like_fraction = 0.0;
+  p.spot_min_difference = -1.0;
+  const std::string e = p.validate();
+  EXPECT_NE(e.find("spot_reach_px must be >= 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("spot_like_fraction must be in (0, 1]"), std::string::npos) << e;
+  EXPECT_NE(e.find("spot_min_difference must be >= 0"), std::string::npos) << e;
+}

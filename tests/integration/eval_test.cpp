@@ -73,8 +73,8 @@ TEST(EvalCommand, DefaultGraphOnSyntheticScenes) {
   const double recall = op["recall"], precision = op["precision"];
   const double found = obj["found_fraction"];
   std::cout << "default.yaml on " << all["scenes"] << " synthetic scenes, " << all["frames"]
-            << " frames, T_d 0.15, T_c " << op["cell_threshold"] << " %: IPA recall " << recall
-            << ", precision " << precision << "; items found " << obj["found"] << "/"
+            << " frames, the graph's own T_d, T_c " << op["cell_threshold"] << " %: IPA recall "
+            << recall << ", precision " << precision << "; items found " << obj["found"] << "/"
             << obj["items"] << " (" << found << "), false alarms/m^2 " << obj["false_alarms_per_m2"]
             << "\n";
   // Issue 6's targets: recall >= 0.85, precision >= 0.5, items found >= 80 %.

@@ -16,4 +16,4 @@ for r in csv.DictReader(open(d+'/curves.csv')):
     k=(r['graph'],float(r['dirt_threshold']),int(r['cell_threshold']))
     if k[2] not in (25,50) or k not in obj: continue
     o=obj[k]
-    print(f"{k[0]:14s} Td {k[1]:.2f} Tc {k[2]:3d}  R {float(r['recall']):.3f} P {float(r['precision']):.3f}  items {float(o['found_fraction']):.3f} FA/m2 {float(o['false_alarms_per_m2']):.3f}")
+    print(f"{k[0]:14s} Td {k[1]:<5g} Tc {k[2]:3d}  R {float(r['recall']):.3f} P {float(r['precision']):.3f}  items {float(o['found_fraction']):.3f} FA/m2 {float(o['false_alarms_per_m2']):.3f}")

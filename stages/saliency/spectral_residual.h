@@ -128,12 +128,12 @@ struct SaliencyWorkspace {
   cv::Mat padded;                       // one channel mirrored at its edges (edge_padding)
   std::vector<cv::Mat> small_channels;  // its channels, CV_8U
   cv::Mat channel;                      // one channel in [0, 1], CV_32F
-  cv::Mat spectrum;                     // DFT, CV_32FC2
+  cv::Mat spectrum;                     // DFT, CV_32FC2 (phase_only: packed, CV_32F)
   cv::Mat amplitude;                    // |F|, CV_32F
   cv::Mat log_amplitude;                // L, CV_32F
   cv::Mat log_mean;                     // mean3x3(L), CV_32F
   cv::Mat gain;                         // exp(R) / A, CV_32F
-  cv::Mat back;                         // inverse DFT, CV_32FC2
+  cv::Mat back;                         // inverse DFT, CV_32FC2 (phase_only: real, CV_32F)
   cv::Mat accumulator;                  // combined channels, CV_32F (small size)
   cv::Mat smoothed;                     // Gaussian ping-pong buffer, CV_32F (small size)
   cv::Mat mask_a, mask_b;               // mask morphology buffers, CV_8U (input size)

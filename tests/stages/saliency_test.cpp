@@ -104,6 +104,33 @@ cv::Mat reference_by_hand(const cv::Mat& bgr, double ratio, int blur_iterations,
   return out;
 }
 
+// The phase-only map by hand, in double, with complex transforms both ways: per channel the
+// squared magnitude of the unscaled inverse DFT of F / |F| (1 where F = 0), summed over the
+// channels; ratio 1, no blur.
+cv::Mat phase_only_by_hand(const cv::Mat& bgr) {
+  std::vector<cv::Mat> channels;
+  cv::split(bgr, channels);
+  cv::Mat sum(bgr.size(), CV_64F, cv::Scalar(0));
+  for (const cv::Mat& c8 : channels) {
+    cv::Mat c, spec, back;
+    c8.convertTo(c, CV_64F, 1.0 / 255.0);
+    cv::dft(c, spec, cv::DFT_COMPLEX_OUTPUT);
+    for (int y = 0; y < spec.rows; ++y)
+      for (int x = 0; x < spec.cols; ++x) {
+        cv::Vec2d& f = spec.at<cv::Vec2d>(y, x);
+        const double amp = std::hypot(f[0], f[1]);
+        f = amp > 0 ? cv::Vec2d(f[0] / amp, f[1] / amp) : cv::Vec2d(1.0, 0.0);
+      }
+    cv::dft(spec, back, cv::DFT_INVERSE | cv::DFT_COMPLEX_OUTPUT);
+    for (int y = 0; y < back.rows; ++y)
+      for (int x = 0; x < back.cols; ++x) {
+        const cv::Vec2d& d = back.at<cv::Vec2d>(y, x);
+        sum.at<double>(y, x) += d[0] * d[0] + d[1] * d[1];
+      }
+  }
+  return sum;
+}
+
 cv::Mat random_image(cv::Size size, int seed) {
   cv::Mat img(size, CV_8UC3);
   cv::RNG rng(seed);
@@ -529,6 +556,33 @@ TEST(SpectralResidualSaliency, EdgePaddingOutsideItsRangeIsNamed) {
   EXPECT_NE(params.validate().find("edge_padding"), std::string::npos);
   params.edge_padding = 0.5;
   EXPECT_EQ(params.validate(), "");
+}
+
+// The phase-only variant runs on the packed real spectrum and a real-output inverse; it must
+// give the complex pair's map for every parity of width and height (the packing differs), and
+// for a single row or column. (A constant channel is no test: its spectrum off DC is rounding
+// noise, whose phases either way are noise.)
+TEST(SpectralResidualSaliency, PhaseOnlyOnThePackedSpectrumEqualsTheComplexTransform) {
+  SpectralResidualParams params;
+  params.variant = SaliencyVariant::kPhaseOnly;
+  params.image_size_ratio = 1.0;
+  params.blur_iterations = 0;
+  SaliencyWorkspace ws;
+  cv::Mat raw;
+  int seed = 1;
+  for (const cv::Size size : {cv::Size(17, 11), cv::Size(18, 12), cv::Size(17, 12),
+                              cv::Size(18, 11), cv::Size(40, 1), cv::Size(1, 9)}) {
+    SCOPED_TRACE(std::to_string(size.width) + "x" + std::to_string(size.height));
+    const cv::Mat img = random_image(size, seed++);
+    compute_raw_saliency(img, params, ws, raw);
+    const cv::Mat expected = phase_only_by_hand(img);
+    cv::Mat raw64;
+    raw.convertTo(raw64, CV_64F);
+    double peak = 0;
+    cv::minMaxLoc(expected, nullptr, &peak);
+    ASSERT_GT(peak, 0.0);
+    EXPECT_LE(cv::norm(raw64, expected, cv::NORM_INF), 1e-4 * peak);
+  }
 }
 
 }  // namespace

@@ -63,6 +63,10 @@ const ParamTable<SpectralResidualNodeParams>& spectral_table() {
         .doc("downscale before the DFT (reference 0.25: 640x480 -> 160x120)");
     t.enumeration("downscale", &S::downscale, {"bilinear", "area"}, stages::parse_downscale_method)
         .doc("bilinear (reference) or area: anti-aliased, fine texture and noise average out");
+    t.enumeration("channels", &S::channels, {"bgr", "grey"}, stages::parse_saliency_channels)
+        .doc(
+            "bgr: a transform per colour channel (reference); grey: one on their grey, a third of "
+            "the DFTs, blind to an item that differs in colour only");
     t.integer("blur_iterations", &S::blur_iterations)
         .range(0, 100)
         .doc("3x3 Gaussian passes at the small size");

@@ -37,6 +37,16 @@ std::string to_string(DownscaleMethod method) {
   return method == DownscaleMethod::kArea ? "area" : "bilinear";
 }
 
+std::optional<SaliencyChannels> parse_saliency_channels(std::string_view name) {
+  if (name == "bgr") return SaliencyChannels::kBgr;
+  if (name == "grey") return SaliencyChannels::kGrey;
+  return std::nullopt;
+}
+
+std::string to_string(SaliencyChannels channels) {
+  return channels == SaliencyChannels::kGrey ? "grey" : "bgr";
+}
+
 std::string SpectralResidualParams::validate() const {
   std::ostringstream err;
   if (!(image_size_ratio > 0.0 && image_size_ratio <= 1.0))
@@ -207,7 +217,12 @@ void compute_raw_saliency(const cv::Mat& bgr, const SpectralResidualParams& para
   else
     cv::resize(bgr, ws.small_bgr, small, 0, 0,
                params.downscale == DownscaleMethod::kArea ? cv::INTER_AREA : cv::INTER_LINEAR);
-  cv::split(ws.small_bgr, ws.small_channels);
+  if (params.channels == SaliencyChannels::kGrey) {
+    ws.small_channels.resize(1);
+    cv::cvtColor(ws.small_bgr, ws.small_channels[0], cv::COLOR_BGR2GRAY);
+  } else {
+    cv::split(ws.small_bgr, ws.small_channels);
+  }
 
   // Mirrored margins: `edge_padding` of the size on the left and top, at least that much on the
   // right and bottom, up to the next size OpenCV's DFT is fast at (a prime size is ~30x slower).

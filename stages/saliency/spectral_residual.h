@@ -87,12 +87,21 @@ enum class DownscaleMethod { kBilinear, kArea };
 std::optional<DownscaleMethod> parse_downscale_method(std::string_view name);
 std::string to_string(DownscaleMethod method);
 
+/// What the transform runs on: each colour channel (the reference) or one grey channel (a third
+/// of the DFTs; an item that differs from the floor in colour only is lost).
+enum class SaliencyChannels { kBgr, kGrey };
+/// "bgr" | "grey" -> channels; nullopt for anything else.
+std::optional<SaliencyChannels> parse_saliency_channels(std::string_view name);
+std::string to_string(SaliencyChannels channels);
+
 struct SpectralResidualParams {
   SaliencyVariant variant = SaliencyVariant::kReference;  ///< combination of the channels
   double image_size_ratio = 0.25;  ///< downscale factor before the DFT (1); (0, 1]
   /// How step 1 downscales: bilinear (reference; samples 2x2 pixels, so detail finer than the
   /// small image's pixel aliases into it) or area (averages every input pixel: anti-aliased).
   DownscaleMethod downscale = DownscaleMethod::kBilinear;
+  /// Each of B, G, R (the reference), or their grey (cv::COLOR_BGR2GRAY) alone.
+  SaliencyChannels channels = SaliencyChannels::kBgr;
   int blur_iterations = 3;  ///< 3x3 Gaussian passes at the small size (count); >= 0
   /// sigma of the 3x3 Gaussian (small-size px); 0 = OpenCV's fixed [1/4 1/2 1/4] (reference)
   double blur_sigma = 0.8;

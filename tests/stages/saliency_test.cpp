@@ -585,5 +585,51 @@ TEST(SpectralResidualSaliency, PhaseOnlyOnThePackedSpectrumEqualsTheComplexTrans
   }
 }
 
+// The grey channel: on a grey image the three colour channels are the grey one, so the
+// phase-only map over B, G, R is exactly three times the map of the grey channel alone; an item
+// that differs from the floor in hue but not in grey is seen by the colour channels only.
+TEST(SpectralResidualSaliency, GreyChannelSeesGreyOnly) {
+  EXPECT_EQ(parse_saliency_channels("grey"), SaliencyChannels::kGrey);
+  EXPECT_EQ(parse_saliency_channels(to_string(SaliencyChannels::kBgr)), SaliencyChannels::kBgr);
+  EXPECT_FALSE(parse_saliency_channels("gray").has_value());
+
+  SpectralResidualParams params;
+  params.variant = SaliencyVariant::kPhaseOnly;
+  params.image_size_ratio = 1.0;
+  params.blur_iterations = 0;
+  SaliencyWorkspace ws;
+  cv::Mat grey8(24, 32, CV_8U), grey_image, bgr_map, grey_map;
+  cv::RNG(4).fill(grey8, cv::RNG::UNIFORM, 0, 256);
+  cv::cvtColor(grey8, grey_image, cv::COLOR_GRAY2BGR);
+  compute_raw_saliency(grey_image, params, ws, bgr_map);
+  params.channels = SaliencyChannels::kGrey;
+  compute_raw_saliency(grey_image, params, ws, grey_map);
+  double peak = 0;
+  cv::minMaxLoc(bgr_map, nullptr, &peak);
+  EXPECT_LE(cv::norm(bgr_map, 3.0 * grey_map, cv::NORM_INF), 1e-4 * peak);
+
+  // A floor of grey noise (128, sigma 8, the same in B, G and R) with a 6 px square shifted in
+  // hue but not in grey (B +60, G -30, R +36: 0.114 B + 0.587 G + 0.299 R unchanged).
+  cv::Mat noise(48, 64, CV_32F), noise8, floor;
+  cv::RNG(6).fill(noise, cv::RNG::NORMAL, 128.0, 8.0);
+  noise.convertTo(noise8, CV_8U);
+  cv::cvtColor(noise8, floor, cv::COLOR_GRAY2BGR);
+  const cv::Rect square(30, 20, 6, 6);
+  cv::add(floor(square), cv::Scalar(60, 0, 36), floor(square));
+  cv::subtract(floor(square), cv::Scalar(0, 30, 0), floor(square));
+  cv::Mat grey_floor;
+  cv::cvtColor(floor, grey_floor, cv::COLOR_BGR2GRAY);
+  ASSERT_LE(cv::norm(grey_floor, noise8, cv::NORM_INF), 2.0);  // the square is not in the grey
+  auto contrast = [&](const cv::Mat& map) {  // mean over the square / mean over the image
+    return cv::mean(map(square))[0] / cv::mean(map)[0];
+  };
+  params.channels = SaliencyChannels::kBgr;
+  compute_raw_saliency(floor, params, ws, bgr_map);
+  params.channels = SaliencyChannels::kGrey;
+  compute_raw_saliency(floor, params, ws, grey_map);
+  EXPECT_GT(contrast(bgr_map), 5.0);
+  EXPECT_LT(contrast(grey_map), 2.0);
+}
+
 }  // namespace
 }  // namespace dirtflow::stages

@@ -7,8 +7,7 @@ namespace ds = dirtflow::stages;
 
 // Normalised saliency of a floor: low noise plus `blobs` dirt spots of 3-8 px radius; with
 // `ring_test` 1, each blob's colour against its floor ring too (describe_colour), with 2 the
-// bounded-spot test (spot_reach_px 20, spot_like_fraction 0.7), on a grey noise floor (where
-// a spot's region is the noise's: the test's worst case).
+// bounded-spot test (spot_reach_px 20), on a grey noise floor.
 static void BM_Threshold_FindBlobs(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   const int n = static_cast<int>(state.range(2));
@@ -25,10 +24,7 @@ static void BM_Threshold_FindBlobs(benchmark::State& state) {
   ds::DirtThresholdWorkspace ws;
   ds::DirtThresholdParams p;
   p.describe_colour = ring_test == 1;
-  if (ring_test == 2) {
-    p.spot_reach_px = 20;
-    p.spot_like_fraction = 0.7;
-  }
+  if (ring_test == 2) p.spot_reach_px = 20;
   size_t found = 0;
   for (auto _ : state) {
     const auto blobs = ds::find_dirt_blobs(d, valid, p, ws, bgr);

@@ -81,7 +81,7 @@ struct DirtThresholdParams {
   double contrast_min_std = 2.0;     ///< smallest floor std per Lab channel (8-bit units)
   bool describe_colour = false;      ///< each blob's L*a*b* difference to its floor ring
   int spot_reach_px = 0;             ///< bounded-spot test: largest reach of the spot (px; 0 = off)
-  double spot_like_fraction = 0.5;   ///< bounded-spot test: share of the spot's difference
+  double spot_like_fraction = 0.7;   ///< bounded-spot test: share of the spot's difference
   double spot_min_difference = 6.0;  ///< bounded-spot test: smallest spot difference tested (BGR)
 
   /// Empty when valid, else a description of every problem.

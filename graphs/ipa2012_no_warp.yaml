@@ -36,6 +36,7 @@ nodes:
       max_floor_height: 0.3
       floor_search_iterations: 3
       fit_subsample: full
+      refit_sample_points: 0
       close_holes_px: 0
 
   # No warp: the camera image itself, non-floor pixels black (the reference's plane

@@ -36,6 +36,7 @@ nodes:
       max_floor_height: 0.3
       floor_search_iterations: 3
       fit_subsample: full
+      refit_sample_points: 0
       close_holes_px: 0
 
   # Bird's-eye view at 300 px/m of the floor within 3 m, output the input size

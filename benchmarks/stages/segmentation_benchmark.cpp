@@ -27,13 +27,15 @@ dt::RenderedScene make_scene(int width, int height) {
 }
 
 // subsample: 0 = full (reference), 1 = stride (default), 2 = voxel 1 cm;
-// reference_refit: 1 = only the reference refinement (refine_distance = 0).
+// reference_refit: 1 = only the reference refinement (refine_distance = 0);
+// refit_sample: refit_sample_points (0 = every inlier).
 void BM_Segmentation_Ransac(benchmark::State& state) {
   const dt::RenderedScene scene =
       make_scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   ds::GroundSegmentationParams params;
   params.fit_subsample = static_cast<ds::FitSubsample>(state.range(2));
   if (state.range(3)) params.refine_distance = 0.0;
+  params.refit_sample_points = static_cast<int>(state.range(4));
   const dirtflow::Pose pose = dt::robot_camera_pose(1.26, 30.0);
   ds::GroundSegmentationWorkspace ws;
   const ds::FloorSegmentation first = ds::segment_ground(scene.cloud, pose, params, ws);
@@ -50,11 +52,13 @@ void BM_Segmentation_Ransac(benchmark::State& state) {
   state.SetLabel(ds::to_string(params.fit_subsample));
 }
 BENCHMARK(BM_Segmentation_Ransac)
-    ->ArgNames({"width", "height", "subsample", "reference_refit"})
-    ->Args({640, 480, 0, 1})
-    ->Args({640, 480, 0, 0})
-    ->Args({640, 480, 1, 0})
-    ->Args({640, 480, 2, 0})
+    ->ArgNames({"width", "height", "subsample", "reference_refit", "refit_sample"})
+    ->Args({640, 480, 0, 1, 0})
+    ->Args({640, 480, 0, 0, 0})
+    ->Args({640, 480, 1, 0, 0})
+    ->Args({640, 480, 1, 0, 20000})
+    ->Args({640, 480, 1, 0, 5000})
+    ->Args({640, 480, 2, 0, 0})
     ->Unit(benchmark::kMillisecond);
 
 void BM_Segmentation_FixedPlane(benchmark::State& state) {

@@ -64,6 +64,11 @@ const ParamTable<stages::GroundSegmentationParams>& ransac_table() {
     t.integer("fit_sample_points", &S::fit_sample_points)
         .range(100, 1e7)
         .doc("target RANSAC sample size for fit_subsample: stride");
+    t.integer("refit_sample_points", &S::refit_sample_points)
+        .range(0, 1e7)
+        .doc(
+            "the least-squares refits see about this many valid points (every k-th); 0 = all "
+            "(reference); at least 100");
     t.real("voxel_leaf_size", &S::voxel_leaf_size)
         .range(0.001, 1)
         .unit_of("m")

@@ -137,6 +137,9 @@ std::string GroundSegmentationParams::validate() const {
     return "floor_search_iterations must be >= 1, got " + std::to_string(floor_search_iterations);
   if (fit_sample_points < 3)
     return "fit_sample_points must be >= 3, got " + std::to_string(fit_sample_points);
+  if (refit_sample_points != 0 && refit_sample_points < 100)
+    return "refit_sample_points must be 0 (every inlier) or >= 100, got " +
+           std::to_string(refit_sample_points);
   if (!(voxel_leaf_size > 0.0 && std::isfinite(voxel_leaf_size)))
     return "voxel_leaf_size must be > 0 m, got " + fmt(voxel_leaf_size);
   if (close_holes_px < 0 || close_holes_px > 50)
@@ -179,15 +182,16 @@ GroundSegmentationWorkspace& GroundSegmentationWorkspace::operator=(
 
 namespace {
 
-// Full-cloud inliers of `plane` (indices into `cloud`); returns their count.
+// Inliers of `plane` among every `stride`-th point of `cloud` (indices into `cloud`); returns
+// their count.
 int collect_inliers(const pcl::PointCloud<pcl::PointXYZ>& cloud, const Eigen::Vector4d& plane,
-                    double band, pcl::Indices& out) {
+                    double band, int stride, pcl::Indices& out) {
   out.clear();
   const float a = static_cast<float>(plane[0]), b = static_cast<float>(plane[1]),
               c = static_cast<float>(plane[2]), d = static_cast<float>(plane[3]);
   const float fband = static_cast<float>(band);
   const int n = static_cast<int>(cloud.size());
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < n; i += stride) {
     const pcl::PointXYZ& p = cloud[i];
     if (std::fabs(a * p.x + b * p.y + c * p.z + d) <= fband) out.push_back(i);
   }
@@ -257,6 +261,10 @@ FloorSegmentation segment_ground(const OrganizedCloud& cloud, const Pose& world_
     for (int i = 0; i < n_valid; i += stride) remaining.push_back(i);
   }
   const double sample_ratio = static_cast<double>(remaining.size()) / n_valid;
+  // The least-squares refits see every refit_stride-th valid point: a plane from tens of
+  // thousands of points is as good as one from all of them, at a fraction of the passes.
+  const int refit_stride =
+      params.refit_sample_points > 0 ? std::max(1, n_valid / params.refit_sample_points) : 1;
   // Fewer sample points than this cannot hold min_plane_points full-cloud inliers.
   const std::size_t min_sample =
       std::max<std::size_t>(3, static_cast<std::size_t>(params.min_plane_points * sample_ratio));
@@ -295,16 +303,18 @@ FloorSegmentation segment_ground(const OrganizedCloud& cloud, const Pose& world_
     plane = oriented(plane);
     const Eigen::Vector4d ransac_plane = plane;
 
-    // Inliers on the full cloud; refit on them (the sample's refinement saw only the sample),
-    // then optionally in a tighter band: the 5 cm band includes the foot of every wall and
-    // box, which tilts a least-squares plane by up to a degree.
-    int count = collect_inliers(valid, plane, params.inlier_distance, ws.full_inliers);
+    // Inliers on the full cloud (or on the refit sample); refit on them (the RANSAC sample's
+    // refinement saw only that sample), then optionally in a tighter band: the 5 cm band
+    // includes the foot of every wall and box, which tilts a least-squares plane by up to a
+    // degree.
     if (params.refine_coefficients) {
+      collect_inliers(valid, plane, params.inlier_distance, refit_stride, ws.full_inliers);
       const bool wide_refit = params.fit_subsample != FitSubsample::full;
       const int passes = (wide_refit ? 1 : 0) + (params.refine_distance > 0.0 ? 2 : 0);
       for (int pass = 0; pass < passes; ++pass) {
         const bool tight = params.refine_distance > 0.0 && (pass > 0 || !wide_refit);
-        if (tight) collect_inliers(valid, plane, params.refine_distance, ws.full_inliers);
+        if (tight)
+          collect_inliers(valid, plane, params.refine_distance, refit_stride, ws.full_inliers);
         if (ws.full_inliers.size() < 3) break;
         Eigen::Matrix3d covariance;
         Eigen::Vector4d centroid;
@@ -316,8 +326,9 @@ FloorSegmentation segment_ground(const OrganizedCloud& cloud, const Pose& world_
         plane = oriented(
             Eigen::Vector4d(normal.x(), normal.y(), normal.z(), -normal.dot(centroid.head<3>())));
       }
-      count = collect_inliers(valid, plane, params.inlier_distance, ws.full_inliers);
     }
+    // The acceptance tests count the full cloud's inliers.
+    const int count = collect_inliers(valid, plane, params.inlier_distance, 1, ws.full_inliers);
 
     std::string why;
     Eigen::Vector3d centroid_w = Eigen::Vector3d::Zero();

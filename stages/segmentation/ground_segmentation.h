@@ -32,6 +32,8 @@
 //   fit_subsample          -    full | stride | voxel: which points RANSAC sees [reference: full;
 //                               later reference versions: voxel 1 cm; default: stride]
 //   fit_sample_points      -    target sample size for `stride` [5000]
+//   refit_sample_points    -    the least-squares refits see about this many valid points (every
+//                               k-th); 0 = all of them [reference: 0; default 20000]
 //   voxel_leaf_size        m    leaf for `voxel` [0.01]
 //   close_holes_px         px   radius of the hole-closing close; 0 = off (reference) [default 4]
 //
@@ -81,8 +83,9 @@ struct GroundSegmentationParams {
   int floor_search_iterations = 3;     ///< plane attempts before giving up
   FitSubsample fit_subsample = FitSubsample::stride;  ///< points RANSAC fits on
   int fit_sample_points = 5000;                       ///< target RANSAC sample size for `stride`
-  double voxel_leaf_size = 0.01;                      ///< m: voxel edge for `voxel`
-  int close_holes_px = 4;  ///< px: close radius for depth holes in the floor; 0 = off
+  int refit_sample_points = 20000;  ///< target size of the refits' sample; 0 = every inlier
+  double voxel_leaf_size = 0.01;    ///< m: voxel edge for `voxel`
+  int close_holes_px = 4;           ///< px: close radius for depth holes in the floor; 0 = off
 
   /// Empty if valid, else a sentence naming the first bad field.
   std::string validate() const;
@@ -92,6 +95,7 @@ struct GroundSegmentationParams {
   static GroundSegmentationParams reference() {
     GroundSegmentationParams p;
     p.fit_subsample = FitSubsample::full;
+    p.refit_sample_points = 0;
     p.refine_distance = 0.0;
     p.close_holes_px = 0;
     return p;

@@ -115,6 +115,39 @@ TEST(GroundSegmentation, EverySubsampleModeFindsTheFloor) {
   }
 }
 
+// The refits on every k-th valid point give the plane of the refits on all of them: on boxes and
+// a wall at 2.2 m with strong depth noise (the scene where the tight-band refit matters), and
+// the tight band still removes the wall-foot tilt.
+TEST(GroundSegmentation, RefitSampleGivesThePlaneOfTheFullRefit) {
+  Scene scene = box_scene(0.0025, 0.02);
+  scene.walls.push_back({2.2});
+  const RenderedScene rendered = render_scene(scene);
+  const Pose& pose = scene.pose;
+  const Eigen::Vector4d truth = true_floor_plane(pose);
+  GroundSegmentationWorkspace ws;
+  GroundSegmentationParams all_inliers;
+  all_inliers.refit_sample_points = 0;
+  const FloorSegmentation full = segment_ground(rendered.cloud, pose, all_inliers, ws);
+  ASSERT_TRUE(full.found) << full.reason;
+  for (int sample_points : {20000, 5000}) {
+    SCOPED_TRACE(sample_points);
+    GroundSegmentationParams sampled;
+    sampled.refit_sample_points = sample_points;
+    const FloorSegmentation seg = segment_ground(rendered.cloud, pose, sampled, ws);
+    expect_floor_plane(seg, pose, 0.1, 0.002);
+    EXPECT_LT(plane_angle_deg(seg.plane, full.plane), 0.03);
+    EXPECT_NEAR(seg.plane[3], full.plane[3], 0.001);
+    // Inliers and mask are still counted on the full cloud.
+    EXPECT_NEAR(seg.inliers, full.inliers, 0.001 * full.inliers);
+
+    GroundSegmentationParams sampled_wide_only = sampled;
+    sampled_wide_only.refine_distance = 0.0;
+    const FloorSegmentation tilted = segment_ground(rendered.cloud, pose, sampled_wide_only, ws);
+    ASSERT_TRUE(tilted.found) << tilted.reason;
+    EXPECT_GT(plane_angle_deg(tilted.plane, truth), 3 * plane_angle_deg(seg.plane, truth));
+  }
+}
+
 TEST(GroundSegmentation, ClosesDepthHolesInsideTheFloorOnly) {
   const RenderedScene& scene = noisy_box_scene();
   const Pose pose = test::robot_camera_pose(1.26, 30.0);
@@ -315,6 +348,9 @@ TEST(GroundSegmentationParams, ValidateAndEnumStrings) {
   p = {};
   p.close_holes_px = -1;
   EXPECT_THAT(p.validate(), HasSubstr("close_holes_px"));
+  p = {};
+  p.refit_sample_points = 50;
+  EXPECT_THAT(p.validate(), HasSubstr("refit_sample_points"));
   for (FitSubsample mode : {FitSubsample::full, FitSubsample::stride, FitSubsample::voxel})
     EXPECT_EQ(parse_fit_subsample(to_string(mode)), mode);
   EXPECT_FALSE(parse_fit_subsample("voxels").has_value());

@@ -6,11 +6,12 @@
 #   dirtflow run graphs/default.yaml                      # on the built-in synthetic scene
 #   dirtflow run graphs/default.yaml --input <folder|bag|index>
 #
-#   source -> segmentation -> warp -+-> saliency -> normalise -> periodic -+-> threshold -> map
-#                                   +-> lines -----------------------------+
-#                                   +-> mosaic (picture of the floor)
+#   source -> segmentation -> warp -+-> saliency -> normalise -----------+
+#                                   +-> saliency_fine -> normalise_fine -+-> fusion -> periodic -+
+#                                   +-> lines ---------------------------------------------------+
+#                                   +-> mosaic (picture of the floor)      threshold -> map <----+
 name: default
-description: dirtflow's default dirt detector (subsampled RANSAC, closed-form warp, hole-free floor mask, anti-aliased phase-only saliency, local sigma normalisation, periodic texture suppression, line removal of edge-aligned segments, filled footprints, undecided fringe cells)
+description: dirtflow's default dirt detector (subsampled RANSAC, closed-form warp, hole-free floor mask, anti-aliased phase-only saliency at two scales, local sigma normalisation, their mean, periodic texture suppression, line removal of edge-aligned segments, filled footprints, undecided fringe cells)
 threads: 0          # all cores
 max_in_flight: 4    # frames in the pipeline at once: enough to keep 2 cores busy
 
@@ -21,11 +22,13 @@ source:
 
 nodes:
   # Floor by RANSAC on ~5000 strided valid points (same plane as the full cloud,
-  # ~4x faster), two 2 cm refits so wall and box feet do not tilt it, and depth
-  # holes inside the floor closed so they do not become black "dirt".
+  # ~4x faster), two 2 cm refits so wall and box feet do not tilt it, each on
+  # ~20000 strided points (the same plane within 0.01 deg, 3.4 ms per frame instead
+  # of 7.9; stages/segmentation), and depth holes inside the floor closed so they
+  # do not become black "dirt".
   - name: segmentation
     plugin: ground_segmentation
-    params: {fit_subsample: stride, fit_sample_points: 5000, refine_distance: 0.02, close_holes_px: 4}
+    params: {fit_subsample: stride, fit_sample_points: 5000, refit_sample_points: 20000, refine_distance: 0.02, close_holes_px: 4}
 
   # Bird's-eye view at 300 px/m with the exact closed-form homography (no
   # sampling, no least squares).
@@ -53,7 +56,34 @@ nodes:
   # sigma: T_d 0.15 = 3.75 sigma.
   - name: normalise
     plugin: artificial_dirt_normalise
-    params: {mode: local, local_window_px: 81, local_guard_px: 35, local_sigma_scale: 0.04, output: saliency_evidence}
+    params: {mode: local, local_window_px: 81, local_guard_px: 35, local_sigma_scale: 0.04, output: coarse_evidence}
+
+  # The same saliency and normalisation at twice the resolution (1/2 size: 6.7 mm
+  # pixels against 13 mm), for the small and faint items the coarse scale blurs
+  # away, and the mean of the two scales: a spot must stand out at both, or
+  # strongly at one. Measured on the photographic tuning floors
+  # (benchmarks/results/photo_floors, round 13): at T_d 0.16 IPA R 0.871 / P 0.879,
+  # 78.6 % of the items, 0.52 false alarms per m2, against the one-scale graph's
+  # R 0.878 / P 0.880, 76.5 %, 0.57 at T_d 0.15; at equal false alarms 1.4-2.8
+  # points more of the items (T_d 0.20: 76.3 % at 0.27 per m2, one scale about
+  # 74.6 %). The fine scale alone (1/2 or 3/8 size) gains less (0.4-2.2). Procedural
+  # floors at T_d 0.16: R 0.861 / P 0.571 / 79.5 % / 2.24 per m2 against R 0.881 /
+  # P 0.576 / 79.8 % / 2.30 with one scale at 0.15. It costs ~7 ms of CPU per frame,
+  # bought back by the segmentation's refit sample and the line detection at half
+  # scale below.
+  - name: saliency_fine
+    plugin: spectral_residual_saliency
+    after: [warp]
+    params: {output: saliency_fine, variant: phase_only, image_size_ratio: 0.5, downscale: area, blur_iterations: 2, log_epsilon: 1.0e-9}
+
+  - name: normalise_fine
+    plugin: artificial_dirt_normalise
+    params: {input: saliency_fine, output: fine_evidence, mode: local, local_window_px: 81, local_guard_px: 35, local_sigma_scale: 0.04}
+
+  - name: fusion
+    plugin: evidence_fusion
+    after: [normalise, normalise_fine]
+    params: {inputs: [coarse_evidence, fine_evidence], mode: mean, output: saliency_evidence}
 
   # Texture that repeats is not dirt: the floor's periods (tile lattice, print or
   # parquet repeat) from the autocorrelation of the bird's-eye view, and every spot
@@ -68,7 +98,7 @@ nodes:
   # A floor that does not repeat gets no period and passes unchanged.
   - name: periodic
     plugin: periodic_texture_suppression
-    after: [normalise]
+    after: [fusion]
     params: {input: saliency_evidence, output: dirt_saliency, keep_ratio: 0.5, drop_ratio: 1.0}
 
   # Line removal beside the saliency branch. Lower Canny thresholds than the
@@ -84,17 +114,30 @@ nodes:
   # without the test; at equal false alarms 5-6 points more of the items (T_d
   # 0.25: 72.3 % vs 66.9 % at 0.30 per m2); 0.7 measured the same as 0.5.
   # Procedural floors unchanged (R 0.882 / P 0.565 / 80.1 % vs 0.882 / 0.574 / 80.1 %).
+  # Canny, Hough and the alignment test run on the view at half scale (the band is
+  # painted at full scale): 2.7-3.1 ms per frame instead of 5.0-5.4; on the tuning
+  # floors the same curve (two scales, T_d 0.15: 79.3 % of the items at 0.62 false
+  # alarms per m2, against 79.3 % at 0.60 at full scale).
   - name: lines
     plugin: hough_line_mask
     after: [warp]
-    params: {canny_low: 40.0, canny_high: 90.0, votes: 80, min_length_px: 60.0, max_gap_px: 10.0, thickness_px: 7, min_alignment: 0.5}
+    params: {canny_low: 40.0, canny_high: 90.0, votes: 80, min_length_px: 60.0, max_gap_px: 10.0, thickness_px: 7, min_alignment: 0.5, detect_scale: 0.5}
 
-  # T_d = 0.15 (3.75 sigma); external contours only; every blob counts (the
+  # T_d = 0.18 (4.5 sigma of the two scales' mean) with hysteresis: a blob reaches as
+  # far as the evidence stays above half of T_d (extent_fraction 0.5), so a found item
+  # is marked over its whole extent, not only its core. Measured on the photographic
+  # tuning floors (benchmarks/results/photo_floors, round 14): IPA R 0.885 / P 0.877,
+  # P at R 90 % 0.74, 78.6 % of the items, 0.48 false alarms per m2, against R 0.870 /
+  # P 0.881, 0.64, 78.9 %, 0.51 without hysteresis at T_d 0.16 and 77.9 % at 0.36 at
+  # 0.18: the most items within 0.5 false alarms per m2. The items against false
+  # alarms lie on one curve with and without it (extent 0.75 and 0.5 measured).
+  # Procedural floors: R 0.872 / P 0.578 / 77.8 % / 1.76 per m2 (one scale at T_d 0.15:
+  # 0.879 / 0.572 / 80.7 % / 2.38). External contours only; every blob counts (the
   # local normalisation already rejects isolated noise; 1 vs 4 px: same or better).
   - name: threshold
     plugin: dirt_threshold
     after: [periodic, lines]
-    params: {dirt_threshold: 0.15, min_area_px: 1.0, include_holes: false, remove_lines: true}
+    params: {dirt_threshold: 0.18, extent_fraction: 0.5, min_area_px: 1.0, include_holes: false, remove_lines: true}
 
   # 5 cm cells; a detection counts in every cell its rectangle covers that was
   # observed in the same frame; a cell is observed only where a detection could

@@ -13,6 +13,11 @@ namespace dirtflow::plugins {
 /// bound to the fields of `S` (a DirtThresholdParams or a struct derived from it).
 template <class S>
 void add_dirt_blob_params(ParamTable<S>& t) {
+  t.real("extent_fraction", &S::extent_fraction)
+      .range(0.01, 1)
+      .doc(
+          "hysteresis: a blob reaches as far as the saliency stays above this share of T_d, and "
+          "counts when its peak passes T_d; 1 = off");
   t.real("min_area_px", &S::min_area_px)
       .range(0, 1e7)
       .unit_of("px")

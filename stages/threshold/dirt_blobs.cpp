@@ -16,6 +16,8 @@ std::string DirtThresholdParams::validate() const {
   std::ostringstream err;
   if (!(std::isfinite(dirt_threshold) && dirt_threshold >= 0.0 && dirt_threshold <= 1.0))
     err << "dirt_threshold must be in [0, 1] (got " << dirt_threshold << "); ";
+  if (!(std::isfinite(extent_fraction) && extent_fraction > 0.0 && extent_fraction <= 1.0))
+    err << "extent_fraction must be in (0, 1] (got " << extent_fraction << "); ";
   if (!(std::isfinite(min_area_px) && min_area_px >= 0.0))
     err << "min_area_px must be >= 0 (got " << min_area_px << "); ";
   if (!(std::isfinite(min_contrast_sigma) && min_contrast_sigma >= 0.0))
@@ -251,8 +253,10 @@ std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
     disc(ws.reach_kernel, params.contrast_gap_px + params.contrast_ring_px);
   }
 
-  // NaN > T_d is false, so NaN never becomes dirt.
-  cv::compare(d, params.dirt_threshold, ws.binary, cv::CMP_GT);
+  // NaN > T_d is false, so NaN never becomes dirt. With hysteresis the blobs' extent comes
+  // from the lower threshold and only those whose peak passes T_d are kept (below).
+  const double extent_threshold = params.extent_fraction * params.dirt_threshold;
+  cv::compare(d, extent_threshold, ws.binary, cv::CMP_GT);
   if (!valid.empty()) {
     // binary &= (valid != 0)
     cv::compare(valid, 0, ws.blob_mask, cv::CMP_NE);
@@ -277,13 +281,14 @@ std::vector<DirtBlob> find_dirt_blobs(const cv::Mat& d, const cv::Mat& valid,
     ws.blob_mask.setTo(0);
     cv::drawContours(ws.blob_mask, ws.contours, static_cast<int>(i), cv::Scalar(255), cv::FILLED,
                      cv::LINE_8, cv::noArray(), 0, -box.tl());
-    // Blob pixels: inside the contour and above T_d (holes of an outer blob excluded; for a
-    // hole contour these are the dirt pixels bordering the hole).
+    // Blob pixels: inside the contour and above the extent threshold (holes of an outer blob
+    // excluded; for a hole contour these are the dirt pixels bordering the hole).
     cv::bitwise_and(ws.blob_mask, ws.binary(box), ws.blob_mask);
     const int count = cv::countNonZero(ws.blob_mask);
     if (count <= 0 || count < params.min_area_px) continue;
     double peak = 0.0;
     cv::minMaxLoc(d(box), nullptr, &peak, nullptr, nullptr, ws.blob_mask);
+    if (!(peak > params.dirt_threshold)) continue;
     const double mean = cv::mean(d(box), ws.blob_mask)[0];
     cv::Rect roi;
     const bool has_ring = needs_ring && floor_ring(ws.blob_mask, box, bgr, valid, params, ws, roi);

@@ -11,6 +11,10 @@
 //
 // Parameters (DirtThresholdParams):
 //   dirt_threshold  0.15   T_d, [0, 1] (paper's evaluated value; reference configs 0.2)
+//   extent_fraction 1      hysteresis (1 = off): a blob is a connected region above
+//                          extent_fraction * T_d that holds a pixel above T_d, so that T_d
+//                          decides whether there is dirt and the lower threshold how far it
+//                          reaches; (0, 1].
 //   min_area_px     4      blobs with fewer pixels are dropped (px; reference 0 = none, so
 //                          single noise pixels become detections). 4 px = 0.44 cm^2 at 300 px/m.
 //   include_holes   false  also return hole contours as blobs (reference: true)
@@ -72,6 +76,7 @@ namespace dirtflow::stages {
 struct DirtThresholdParams {
   double dirt_threshold = 0.15;      ///< T_d: D_s strictly above it is dirt ([0, 1])
   double min_area_px = 4.0;          ///< smallest blob kept (pixels, >= 0; 0 = keep all)
+  double extent_fraction = 1.0;      ///< blob extent: above this share of T_d (1 = T_d itself)
   bool include_holes = false;        ///< also return hole contours (reference behaviour: true)
   bool pixel_area_rect = true;       ///< grow rect by 1 px per side pair (reference: false)
   double min_contrast_sigma = 0.0;   ///< visible-contrast test: floor sigmas a blob needs (0 = off)
@@ -93,7 +98,7 @@ struct DirtThresholdParams {
 
 struct DirtBlob {
   cv::RotatedRect rect;   ///< bird's-eye pixels (pixel centres at integer coordinates)
-  double area_px = 0.0;   ///< pixels of the blob (inside its contour and above T_d)
+  double area_px = 0.0;   ///< pixels of the blob (inside its contour, above its extent threshold)
   double peak = 0.0;      ///< max D_s over the blob's pixels
   double mean = 0.0;      ///< mean D_s over the blob's pixels
   double contrast = 0.0;  ///< visible contrast in floor sigmas (0 when the test is off)

@@ -11,6 +11,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
 
 #include "common/slots.h"
 #include "dirt_map/dirt_map.h"
@@ -44,15 +45,22 @@ TEST(EvalMultiThresholdMap, SameCountsAsTheGraphsOwnThresholdAndMap) {
     ASSERT_TRUE(stats.errors.empty());
     const auto* map = runner.context().scene.find(slots::kDirtMap);
     ASSERT_TRUE(map && *map);
+    // The graph's own T_d, as its threshold node published it.
+    const double* graph_threshold = runner.context().scene.find(slots::kDirtThreshold);
+    ASSERT_TRUE(graph_threshold);
+    const double dirt_threshold = *graph_threshold;
+    std::ostringstream thresholds;
+    thresholds << dirt_threshold << ",0.3";
 
     const std::string cmd = std::string("'") + DIRTFLOW_EXE + "' eval --graph '" + file.string() +
                             "' --synthetic --floors office --groups paper2 --seeds 1 --frames 8 "
-                            "--thresholds 0.15,0.3 --no-plots --no-pictures --out '" +
+                            "--thresholds " +
+                            thresholds.str() + " --no-plots --no-pictures --out '" +
                             (out / "eval").string() + "' > '" + (out / "log.txt").string() +
                             "' 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     const fs::path dir = out / "eval" / name / "office-paper2";
-    const auto names = stages::map_text_names("office-paper2", 0.15);
+    const auto names = stages::map_text_names("office-paper2", dirt_threshold);
     cv::Mat det, obs;
     (*map)->detections().convertTo(det, CV_64F);
     // What both write as observations: the decided ones (cells seen fewer than the map's

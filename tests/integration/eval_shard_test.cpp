@@ -89,7 +89,7 @@ TEST(EvalShardCommand, ThreeShardsMergedEqualOneRunAndBadMergesAreRefused) {
     // 2 graphs x 2 values of the sweep: four variants, named after the value.
     for (const char* name : {"default[lines.thickness_px=7]", "default[lines.thickness_px=13]",
                              "ipa2013[lines.thickness_px=7]", "ipa2013[lines.thickness_px=13]"})
-      EXPECT_THAT(summary, HasSubstr(std::string("## ") + name + "\n\nFixed T_d = 0.15")) << name;
+      EXPECT_THAT(summary, HasSubstr(std::string("## ") + name + "\n\nFixed T_d = ")) << name;
     EXPECT_THAT(summary, HasSubstr("4 of 4 scenes counted"));
     for (const char* f :
          {"summary.md", "curves.csv", "objects.csv", "scenes.csv", "items.csv", "eval.json"}) {

@@ -116,6 +116,43 @@ TEST(Threshold, MinAreaFilter) {
   EXPECT_EQ(big[0].area_px, 25);
 }
 
+// Hysteresis: T_d decides which blobs there are, extent_fraction * T_d how far each reaches.
+TEST(Threshold, ExtentFractionGrowsBlobsThatPassTdAndAddsNone) {
+  cv::Mat d(100, 100, CV_32FC1, cv::Scalar(0.0f));
+  // An item: a core of 0.5 (10 x 10) in a fringe of 0.2 (20 x 20 in all).
+  d(cv::Rect(10, 10, 20, 20)).setTo(0.2f);
+  d(cv::Rect(15, 15, 10, 10)).setTo(0.5f);
+  // A spot that never passes T_d = 0.3: 0.2 only.
+  d(cv::Rect(60, 60, 12, 12)).setTo(0.2f);
+  // Above T_d but with nothing around it.
+  d(cv::Rect(60, 20, 6, 6)).setTo(0.4f);
+  ds::DirtThresholdParams p;
+  p.dirt_threshold = 0.3;
+  const auto plain = ds::find_dirt_blobs(d, {}, p);
+  ASSERT_EQ(plain.size(), 2u);
+  p.extent_fraction = 0.5;  // extent above 0.15
+  const auto grown = ds::find_dirt_blobs(d, {}, p);
+  ASSERT_EQ(grown.size(), 2u);
+  auto blob_at = [](const std::vector<ds::DirtBlob>& blobs, float x) {
+    return *std::min_element(blobs.begin(), blobs.end(), [x](const auto& a, const auto& b) {
+      return std::fabs(a.rect.center.x - x) < std::fabs(b.rect.center.x - x);
+    });
+  };
+  EXPECT_EQ(blob_at(plain, 19.5f).area_px, 100);
+  EXPECT_EQ(blob_at(grown, 19.5f).area_px, 400);
+  EXPECT_NEAR(shape(blob_at(grown, 19.5f).rect).longer, 20.0, 1e-4);
+  EXPECT_FLOAT_EQ(blob_at(grown, 19.5f).peak, 0.5f);
+  EXPECT_EQ(blob_at(plain, 62.5f).area_px, 36);
+  EXPECT_EQ(blob_at(grown, 62.5f).area_px, 36);
+  // The spot that never passes T_d stays out however low the extent goes.
+  p.extent_fraction = 0.1;
+  for (const auto& b : ds::find_dirt_blobs(d, {}, p)) EXPECT_LT(b.rect.center.y, 50.0f);
+  p.extent_fraction = 0.0;
+  EXPECT_NE(p.validate().find("extent_fraction"), std::string::npos);
+  p.extent_fraction = 1.5;
+  EXPECT_NE(p.validate().find("extent_fraction"), std::string::npos);
+}
+
 TEST(Threshold, HolesOnOff) {
   // A ring: 30 x 30 square with a 10 x 10 hole.
   cv::Mat d(100, 100, CV_32FC1, cv::Scalar(0.0f));

@@ -23,9 +23,9 @@ source:
 nodes:
   # Floor by RANSAC on ~5000 strided valid points (same plane as the full cloud,
   # ~4x faster), two 2 cm refits so wall and box feet do not tilt it, each on
-  # ~20000 strided points (the same plane within 0.01 deg, 3.4 ms per frame instead
-  # of 7.9; stages/segmentation), and depth holes inside the floor closed so they
-  # do not become black "dirt".
+  # ~20000 strided points (the plane's error changes by under 0.01 deg, 3.4 ms per
+  # frame instead of 7.9; stages/segmentation), and depth holes inside the floor
+  # closed so they do not become black "dirt".
   - name: segmentation
     plugin: ground_segmentation
     params: {fit_subsample: stride, fit_sample_points: 5000, refit_sample_points: 20000, refine_distance: 0.02, close_holes_px: 4}

@@ -565,12 +565,13 @@ void keep_freed_large_blocks() {
 }
 
 // A page the process touches for the first time costs a fault (12-15 us on the development VM);
-// a page mapped with its memory filled in at once costs about 1 us. With ~lock_memory the node
-// locks its memory, now and from then on (mlockall MCL_CURRENT | MCL_FUTURE): every mapping is
-// filled in when it is made, so the first seconds of the stream, whose clouds and frames all
-// land in new memory, do not fault page by page, and nothing the node holds is ever paged out
-// (the usual practice for a real-time process). Measured: the start-up's latency tail about
-// halves, the peak resident memory about doubles (benchmarks/results/ros_node), so it is opt-in.
+// a page mapped with its memory filled in at once costs about 1 us. So the node locks its memory,
+// now and from then on (mlockall MCL_CURRENT | MCL_FUTURE; ~lock_memory, default true): every
+// mapping is filled in when it is made, so the first seconds of the stream, whose clouds and
+// frames all land in new memory, do not fault page by page, and nothing the node holds is ever
+// paged out (the usual practice for a real-time process). Measured: without it a few of the
+// stream's first clouds were lost in some runs at 30 Hz, with it none; the start-up's latency
+// tail about halves and the peak resident memory about doubles (benchmarks/results/ros_node).
 // Locking needs an unlimited RLIMIT_MEMLOCK or root (CAP_IPC_LOCK): under a finite limit later
 // allocations would fail once the node outgrew it, so the node then does not lock and says why.
 void lock_memory(spdlog::logger& log) {
@@ -579,8 +580,9 @@ void lock_memory(spdlog::logger& log) {
       geteuid() == 0 || (getrlimit(RLIMIT_MEMLOCK, &limit) == 0 && limit.rlim_cur == RLIM_INFINITY);
   if (!may_lock) {
     log.warn(
-        "~lock_memory: not locked: RLIMIT_MEMLOCK is finite ({} bytes) and the node is not root; "
-        "`ulimit -l unlimited` or CAP_IPC_LOCK allows it",
+        "~lock_memory: not locked: RLIMIT_MEMLOCK is finite ({} bytes) and the node is not root "
+        "(`ulimit -l unlimited` or CAP_IPC_LOCK allows it); the stream's first clouds may be "
+        "lost while new memory is faulted in",
         limit.rlim_cur);
     return;
   }
@@ -647,7 +649,7 @@ int RosNode::run() {
         processing_nice);
     return 2;
   }
-  if (private_param(pnh, "lock_memory", false)) lock_memory(*log_);
+  if (private_param(pnh, "lock_memory", true)) lock_memory(*log_);
 
   GraphConfig graph;
   try {

@@ -115,12 +115,14 @@ rosparam set /dirtflow_aligned/grid_origin "[-1.0, -3.0]"
 rosparam set /dirtflow_aligned/grid_size "[100, 120]"
 rosparam set /dirtflow_aligned/grid_resolution 0.05
 rosparam set /dirtflow_aligned/exclusion_mask "$work/mask.yaml"
-# This one also locks its memory (~lock_memory), checked below.
+# Nodes lock their memory by default (~lock_memory); this one's is checked below, and the
+# images node runs with the lock off.
 start_group "$work/aligned_node.log" "$dirtflow" ros "$src/graphs/default.yaml" --threads 1 \
-  --out "$work/aligned_out" __name:=dirtflow_aligned _lock_memory:=true
+  --out "$work/aligned_out" __name:=dirtflow_aligned
 aligned=${groups[-1]}
 start_group "$work/images_node.log" "$dirtflow" ros "$src/graphs/default.yaml" --threads 1 \
-  --out "$work/images_out" __name:=dirtflow_images _input:=images
+  --out "$work/images_out" __name:=dirtflow_images _input:=images _lock_memory:=false
+images=${groups[-1]}
 
 echo "== the client's assertions"
 DIRTFLOW_TEST_BAG=$work/scene.bag DIRTFLOW_TEST_FRAMES=$frames DIRTFLOW_TEST_REFERENCE=$work/reference \
@@ -131,7 +133,13 @@ wait "${groups[-1]}" || client_rc=$?
 cat "$work/client.log"
 ((client_rc == 0)) || { echo "client failed with $client_rc"; exit 1; }
 
-echo "== ~lock_memory: the node's memory is locked (root), or it says why not"
+echo "== ~lock_memory: by default the node's memory is locked (root), or it says why not"
+images_locked_kb=$(awk '/^VmLck/ {print $2}' "/proc/$images/status")
+((images_locked_kb == 0)) || { echo "_lock_memory:=false: $images_locked_kb kB locked"; exit 1; }
+if grep -q "memory locked" "$work/images_node.log"; then
+  echo "_lock_memory:=false: the images node says it locked its memory"
+  exit 1
+fi
 if [ "$(id -u)" = 0 ]; then
   grep -q "memory locked" "$work/aligned_node.log" ||
     { echo "~lock_memory as root: no 'memory locked' in the log"; cat "$work/aligned_node.log"; exit 1; }

@@ -20,8 +20,9 @@
     <param name="receive_queue" value="4"/>
     <param name="waiting_frames" value="32"/>
     <param name="processing_nice" value="10"/>
-    <!-- true: mlockall, memory filled in when mapped (needs root or ulimit -l unlimited) -->
-    <param name="lock_memory" value="false"/>
+    <!-- true: mlockall, memory filled in when mapped (needs root or ulimit -l unlimited);
+         false: about half the resident memory, a few clouds may be lost at the start -->
+    <param name="lock_memory" value="true"/>
     <param name="map_topic" value="$(arg map_topic)"/>
     <param name="exclusion_mask" value="$(arg exclusion_mask)"/>
     <param name="threads" value="$(arg threads)"/>

@@ -11,7 +11,7 @@
 #                                   +-> lines ---------------------------------------------------+
 #                                   +-> mosaic (picture of the floor)      threshold -> map <----+
 name: default
-description: dirtflow's default dirt detector (subsampled RANSAC, closed-form warp, hole-free floor mask, anti-aliased phase-only saliency at two scales, local sigma normalisation, their mean, periodic texture suppression, line removal of edge-aligned segments, filled footprints, undecided fringe cells)
+description: dirtflow's default dirt detector (subsampled RANSAC, closed-form warp, hole-free floor mask, anti-aliased phase-only saliency at two scales (the coarse one with mirrored margins), local sigma normalisation, their mean, periodic texture suppression, line removal of edge-aligned segments, filled footprints, undecided fringe cells)
 threads: 0          # all cores
 max_in_flight: 4    # frames in the pipeline at once: enough to keep 2 cores busy
 
@@ -44,9 +44,21 @@ nodes:
   # normalisation below) at T_d 0.15: PFT + area IPA R 0.91, P 0.58, 84 % of the
   # items; PFT + bilinear R 0.90, P 0.62, 82 %; the reference arithmetic + area
   # R 0.85, P 0.64, 75 %.
+  # The small image is mirrored by a tenth of its size on every side before the DFT
+  # (edge_padding 0.1), which treats it as periodic: without the margins the left
+  # edge meets the right one out of step, and the strongest spots of a clean frame
+  # lay just inside the view's border band, at the fringe of the mapped floor.
+  # Measured on the photographic tuning floors (benchmarks/results/photo_floors,
+  # round 15), with the fine scale below: 79.3 % of the items at 0.36 false alarms
+  # per m2 (T_d 0.16), IPA P at R 90 % 0.82, clean scenes 0.25; without the margins
+  # 77.0 % at 0.34 (T_d 0.20), P at R 90 % 0.74, and at T_d 0.18 78.6 % at 0.48,
+  # clean 0.32. At equal false alarms 2-3 points more of the items; 0.05 and 0.2
+  # measured within a point of 0.1. The same margins on the fine scale too find
+  # fewer (77.9 % at 0.50, T_d 0.14). About 0.5 ms per frame (a 288 x 288 DFT for
+  # 225 x 225; 5-10 % of the graph's speed on one thread, README "Performance").
   - name: saliency
     plugin: spectral_residual_saliency
-    params: {variant: phase_only, image_size_ratio: 0.25, downscale: area, blur_iterations: 2, log_epsilon: 1.0e-9}
+    params: {variant: phase_only, image_size_ratio: 0.25, downscale: area, blur_iterations: 2, log_epsilon: 1.0e-9, edge_padding: 0.1}
 
   # Local (texture-aware) normalisation instead of the artificial dots: how many
   # standard deviations each pixel stands above the ring of floor 12-27 cm around
@@ -123,21 +135,23 @@ nodes:
     after: [warp]
     params: {canny_low: 40.0, canny_high: 90.0, votes: 80, min_length_px: 60.0, max_gap_px: 10.0, thickness_px: 7, min_alignment: 0.5, detect_scale: 0.5}
 
-  # T_d = 0.18 (4.5 sigma of the two scales' mean) with hysteresis: a blob reaches as
+  # T_d = 0.16 (4 sigma of the two scales' mean) with hysteresis: a blob reaches as
   # far as the evidence stays above half of T_d (extent_fraction 0.5), so a found item
-  # is marked over its whole extent, not only its core. Measured on the photographic
-  # tuning floors (benchmarks/results/photo_floors, round 14): IPA R 0.885 / P 0.877,
-  # P at R 90 % 0.74, 78.6 % of the items, 0.48 false alarms per m2, against R 0.870 /
-  # P 0.881, 0.64, 78.9 %, 0.51 without hysteresis at T_d 0.16 and 77.9 % at 0.36 at
-  # 0.18: the most items within 0.5 false alarms per m2. The items against false
-  # alarms lie on one curve with and without it (extent 0.75 and 0.5 measured).
-  # Procedural floors: R 0.872 / P 0.578 / 77.8 % / 1.76 per m2 (one scale at T_d 0.15:
-  # 0.879 / 0.572 / 80.7 % / 2.38). External contours only; every blob counts (the
-  # local normalisation already rejects isolated noise; 1 vs 4 px: same or better).
+  # is marked over its whole extent, not only its core. The rule, set before the runs:
+  # the most items within 0.5 false alarms per m2 on the photographic tuning floors,
+  # ties (within a point) broken by IPA recall and precision at recall 90 %
+  # (benchmarks/results/photo_floors, rounds 14-15). T_d 0.15, 0.16 and 0.17 tie
+  # (79.8 % at 0.50, 79.3 % at 0.36, 79.1 % at 0.28 per m2); 0.16 has the best P at
+  # R 90 % (0.82, against 0.80 and 0.81) at an IPA recall 0.004 below 0.15's
+  # (R 0.888 / P 0.910). Hysteresis (round 14, without the margins above): IPA P at
+  # R 90 % 0.74 against 0.64 without it, the items against false alarms on one curve.
+  # Procedural floors: R 0.880 / P 0.523 / 80.1 % / 2.14 per m2 (one scale at T_d
+  # 0.15: 0.879 / 0.572 / 80.7 % / 2.38). External contours only; every blob counts
+  # (the local normalisation already rejects isolated noise; 1 vs 4 px: same or better).
   - name: threshold
     plugin: dirt_threshold
     after: [periodic, lines]
-    params: {dirt_threshold: 0.18, extent_fraction: 0.5, min_area_px: 1.0, include_holes: false, remove_lines: true}
+    params: {dirt_threshold: 0.16, extent_fraction: 0.5, min_area_px: 1.0, include_holes: false, remove_lines: true}
 
   # 5 cm cells; a detection counts in every cell its rectangle covers that was
   # observed in the same frame; a cell is observed only where a detection could
